@@ -1,0 +1,20 @@
+# adaptive_guide: ROS 1 package root. The only compiled part is the ROS-free C++ Cartesian
+# impedance controller (cpp_controller/). Built two ways:
+#  - by scikit-build-core through `pip install -e .`: the Python module adaptive_guide.impedance;
+#  - by plain CMake (make test): the library, its gtest suite (ctest) and the C++ benchmark.
+cmake_minimum_required(VERSION 3.16)
+project(adaptive_guide VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(ADAPTIVE_GUIDE_TESTS "Build the C++ tests and benchmark" ON)
+if(SKBUILD)
+  set(ADAPTIVE_GUIDE_TESTS OFF)
+endif()
+
+add_subdirectory(cpp_controller)

@@ -1,0 +1,46 @@
+# ROS-free Cartesian impedance controller: Eigen + KDL + urdfdom (Debian packages).
+# Debian's packages are searched first: pinocchio's wheels ship their own urdfdom and Eigen under
+# site-packages (cmeel), which must not leak into this build.
+set(_debian_cmake /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake)
+find_package(Eigen3 REQUIRED NO_MODULE PATHS /usr/share/eigen3/cmake NO_DEFAULT_PATH)
+find_package(orocos_kdl REQUIRED PATHS ${_debian_cmake}/orocos_kdl NO_DEFAULT_PATH)
+# kdl_parser's CMake config drags in ROS 2's ament through urdf/pluginlib: find it directly.
+find_path(kdl_parser_INCLUDE_DIRS kdl_parser/kdl_parser.hpp REQUIRED)
+find_library(kdl_parser_LIBRARIES kdl_parser REQUIRED)
+find_package(urdfdom REQUIRED PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/urdfdom/cmake
+             NO_DEFAULT_PATH)
+find_package(urdfdom_headers REQUIRED PATHS /usr/share/urdfdom_headers/cmake NO_DEFAULT_PATH)
+message(STATUS "adaptive_guide: Eigen ${Eigen3_DIR}, KDL ${orocos_kdl_DIR}, urdfdom ${urdfdom_DIR}")
+
+add_library(adaptive_guide_controller STATIC src/cartesian_impedance_controller.cpp)
+target_include_directories(adaptive_guide_controller
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${orocos_kdl_INCLUDE_DIRS} ${kdl_parser_INCLUDE_DIRS}
+         ${urdfdom_INCLUDE_DIRS} ${urdfdom_headers_INCLUDE_DIRS})
+target_link_libraries(adaptive_guide_controller
+  PUBLIC Eigen3::Eigen ${orocos_kdl_LIBRARIES} ${kdl_parser_LIBRARIES} ${urdfdom_LIBRARIES})
+target_compile_options(adaptive_guide_controller PRIVATE -Wall -Wextra)
+
+if(SKBUILD)
+  find_package(Python COMPONENTS Interpreter Development.Module REQUIRED)
+  execute_process(COMMAND "${Python_EXECUTABLE}" -m pybind11 --cmakedir
+                  OUTPUT_VARIABLE pybind11_DIR OUTPUT_STRIP_TRAILING_WHITESPACE)
+  find_package(pybind11 2.12 CONFIG REQUIRED)
+  pybind11_add_module(impedance python/binding.cpp)
+  target_link_libraries(impedance PRIVATE adaptive_guide_controller)
+  install(TARGETS impedance LIBRARY DESTINATION adaptive_guide)
+endif()
+
+if(ADAPTIVE_GUIDE_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  set(_urdf ${PROJECT_SOURCE_DIR}/urdf/adaptive_guide.urdf)
+  add_executable(test_controller test/test_controller.cpp)
+  target_link_libraries(test_controller PRIVATE adaptive_guide_controller GTest::gtest
+                        GTest::gtest_main)
+  target_compile_definitions(test_controller PRIVATE ADAPTIVE_GUIDE_URDF="${_urdf}")
+  add_test(NAME test_controller COMMAND test_controller)
+
+  add_executable(bench_update bench/bench_update.cpp)
+  target_link_libraries(bench_update PRIVATE adaptive_guide_controller)
+  target_compile_definitions(bench_update PRIVATE ADAPTIVE_GUIDE_URDF="${_urdf}")
+endif()

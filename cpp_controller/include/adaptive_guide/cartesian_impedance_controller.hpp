@@ -1,0 +1,182 @@
+// Cartesian impedance controller with online impedance tuning (paper Sec. II-A and II-B).
+//
+// ROS-free: built from a URDF string and the names of the chain's root and tip links. Every
+// buffer is allocated in the constructor; update() performs no heap allocation, so it can run
+// inside a 1 kHz hardware loop. Naming follows franka_ros: `_d` is the (filtered) desired value
+// applied in the control law, `_target` the unfiltered set-point received from outside.
+#pragma once
+
+#include <kdl/chain.hpp>
+#include <kdl/chaindynparam.hpp>
+#include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainjnttojacsolver.hpp>
+#include <kdl/frames.hpp>
+#include <kdl/jacobian.hpp>
+#include <kdl/jntarray.hpp>
+#include <kdl/jntspaceinertiamatrix.hpp>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "adaptive_guide/impedance_tuning.hpp"
+
+namespace adaptive_guide {
+
+class CartesianImpedanceController {
+ public:
+  static constexpr int kDof = 7;
+  using Vector7d = Eigen::Matrix<double, kDof, 1>;
+  using Vector6d = Eigen::Matrix<double, 6, 1>;
+  using Matrix6d = Eigen::Matrix<double, 6, 6>;
+  using Matrix7d = Eigen::Matrix<double, kDof, kDof>;
+  using Jacobian = Eigen::Matrix<double, 6, kDof>;
+
+  /// Why the last rejected input was rejected.
+  enum class Rejection : std::uint8_t {
+    kNone = 0,
+    kNonFiniteState,        ///< q, dq or dt not finite, or dt <= 0: torque held
+    kNonFiniteEquilibrium,  ///< set_equilibrium with NaN/inf or a zero quaternion: ignored
+    kNonFiniteStiffness,    ///< set_stiffness with NaN/inf: ignored
+    kNonFiniteOutput,       ///< the law produced NaN (e.g. singular numerics): torque held
+  };
+
+  /// @param urdf_xml the robot description (URDF XML text)
+  /// @param root_link chain root, the frame of every Cartesian quantity (e.g. "arm_link0")
+  /// @param tip_link the controlled link (e.g. "ee_link")
+  /// @throws std::invalid_argument if the URDF does not parse, a link is unknown, or the chain
+  ///         does not have exactly 7 movable joints; the message names the culprit.
+  CartesianImpedanceController(const std::string& urdf_xml, const std::string& root_link,
+                               const std::string& tip_link);
+
+  /// @param filter_gain first-order filter gain per update() toward the targets, in (0, 1];
+  ///        1.0 applies targets at once (franka_ros uses 0.005 at 1 kHz)
+  /// @param nullspace_stiffness posture stiffness in the null space of J [Nm/rad], >= 0
+  /// @param damping_ratio zeta in d_i = 2 zeta sqrt(k_i), >= 0
+  /// @param max_torque_rate_nm_per_s slew limit on every joint torque [Nm/s], > 0; a Franka
+  ///        accepts 1 Nm per 1 ms cycle = 1000 Nm/s; +inf disables it
+  /// @throws std::invalid_argument on a value out of range (names it)
+  void configure(double filter_gain, double nullspace_stiffness, double damping_ratio,
+                 double max_torque_rate_nm_per_s);
+
+  /// Bounds to which stiffness targets are clamped [N/m] and [Nm/rad].
+  void setStiffnessBounds(double min_translational, double max_translational,
+                          double min_rotational, double max_rotational);
+
+  /// Stiffness targets: k_x, k_y, k_z along the motion axes a_x, a_y, a_z [N/m] and
+  /// rotational stiffness about the root frame's x, y, z [Nm/rad]. Clamped to the bounds.
+  /// Non-finite values are rejected (the previous targets stay). Returns false if rejected.
+  bool setStiffness(const Eigen::Vector3d& translational, const Eigen::Vector3d& rotational);
+
+  /// Equilibrium target X_d in the root frame: position [m], orientation (any norm > 0).
+  /// Non-finite values or a zero quaternion are rejected. Returns false if rejected.
+  bool setEquilibrium(const Eigen::Vector3d& position, const Eigen::Quaterniond& orientation);
+
+  /// Joint posture the null-space torque pulls toward [rad] (default: the first q seen).
+  bool setNullspacePosture(const Vector7d& q_ns);
+
+  /// Minimum horizontal motion of the equilibrium per cycle to re-orient the axes [m].
+  void setMinAxisStep(double min_step_m);
+
+  /// Upper bound of the desired velocity derived from the equilibrium's motion [m/s]; a step in
+  /// the equilibrium would otherwise turn into an impulse through D (X_dot_d of eq. 3).
+  void setMaxDesiredSpeed(double max_speed_mps);
+
+  /// One control cycle: joint positions [rad], velocities [rad/s], cycle time [s].
+  /// Returns the 7 joint torques [Nm] of eq. 2 (tau_ext = J^T F_c + tau_st) plus Coriolis,
+  /// gravity excluded. Never allocates, never returns NaN: on a non-finite input the last
+  /// torque is held and the rejection counted.
+  const Vector7d& update(const Vector7d& q, const Vector7d& dq, double dt);
+
+  /// Re-anchor the equilibrium (target and filtered) at the pose of configuration q.
+  void resetEquilibriumTo(const Vector7d& q);
+
+  // ---- state of the last update (all in the root frame) ----
+  const Matrix6d& cartesianStiffness() const { return K_; }
+  const Matrix6d& cartesianDamping() const { return D_; }
+  const Eigen::Matrix3d& motionAxes() const { return axes_.basis(); }
+  const Eigen::Vector3d& eePosition() const { return position_; }
+  const Eigen::Quaterniond& eeOrientation() const { return orientation_; }
+  const Jacobian& jacobian() const { return J_; }
+  const Vector7d& coriolis() const { return coriolis_; }
+  const Vector6d& poseError() const { return error_; }
+  const Vector6d& cartesianForce() const { return F_c_; }
+  const Vector7d& torque() const { return tau_; }
+  const Eigen::Vector3d& equilibriumPosition() const { return position_d_; }
+  const Eigen::Quaterniond& equilibriumOrientation() const { return orientation_d_; }
+  const Eigen::Vector3d& translationalStiffness() const { return k_t_d_; }
+  const Eigen::Vector3d& rotationalStiffness() const { return k_r_d_; }
+  std::uint64_t rejectedCount() const { return rejected_count_; }
+  Rejection lastRejection() const { return last_rejection_; }
+  std::uint64_t clampedCount() const { return clamped_count_; }
+
+  // ---- model queries (not for the real-time loop) ----
+  void forwardKinematics(const Vector7d& q, Eigen::Vector3d& position,
+                         Eigen::Quaterniond& orientation);
+  void jacobianAt(const Vector7d& q, Jacobian& J);
+  void coriolisAt(const Vector7d& q, const Vector7d& dq, Vector7d& c);
+  /// Gravity torque [Nm] for the given gravity vector in the root frame [m/s^2].
+  void gravityAt(const Vector7d& q, const Eigen::Vector3d& gravity, Vector7d& g);
+  void massMatrixAt(const Vector7d& q, Matrix7d& M);
+  const std::vector<std::string>& jointNames() const { return joint_names_; }
+  const Vector7d& torqueLimits() const { return tau_max_; }
+  const Vector7d& jointLowerLimits() const { return q_min_; }
+  const Vector7d& jointUpperLimits() const { return q_max_; }
+
+ private:
+  void computeKinematics(const Vector7d& q, const Vector7d& dq);
+  void filterTargets();
+  void shapeImpedance();
+  void reject(Rejection why);
+
+  // model
+  KDL::Chain chain_;
+  std::unique_ptr<KDL::ChainFkSolverPos_recursive> fk_;
+  std::unique_ptr<KDL::ChainJntToJacSolver> jac_;
+  std::unique_ptr<KDL::ChainDynParam> dyn_;
+  KDL::JntArray q_kdl_, dq_kdl_, c_kdl_;
+  KDL::Jacobian J_kdl_;
+  KDL::Frame frame_kdl_;
+  std::vector<std::string> joint_names_;
+  Vector7d tau_max_, q_min_, q_max_;
+
+  // configuration
+  double filter_gain_ = 1.0;
+  double nullspace_stiffness_ = 0.0;
+  double damping_ratio_ = 1.0;
+  double max_torque_rate_ = 0.0;  // [Nm/s], +inf = off
+  double k_t_min_ = 0.0, k_t_max_ = 5000.0;
+  double k_r_min_ = 0.0, k_r_max_ = 300.0;
+  double max_desired_speed_ = 2.0;  // [m/s]
+  double pinv_damping_ = 1e-3;      // lambda of the damped pseudo-inverse in the projector
+
+  // targets (unfiltered) and desired (filtered)
+  Eigen::Vector3d position_target_, position_d_, position_d_prev_;
+  Eigen::Quaterniond orientation_target_, orientation_d_;
+  Eigen::Vector3d k_t_target_, k_r_target_, k_t_d_, k_r_d_;
+  Vector7d q_ns_;
+  bool have_equilibrium_ = false;
+  bool have_posture_ = false;
+  bool have_torque_ = false;
+
+  // impedance
+  MotionAxes axes_;
+  Matrix6d K_, D_;
+
+  // state of the last cycle
+  Eigen::Vector3d position_;
+  Eigen::Quaterniond orientation_;
+  Jacobian J_;
+  Vector7d coriolis_;
+  Vector6d error_, velocity_error_, F_c_;
+  Vector7d tau_, tau_prev_;
+  std::uint64_t rejected_count_ = 0;
+  std::uint64_t clamped_count_ = 0;
+  Rejection last_rejection_ = Rejection::kNone;
+};
+
+}  // namespace adaptive_guide

@@ -1,0 +1,367 @@
+// Cartesian impedance controller (paper Sec. II-A, eqs. 1-3) with the impedance tuning of
+// Sec. II-B (eqs. 4-9). See the header for the contract.
+#include "adaptive_guide/cartesian_impedance_controller.hpp"
+
+#include <kdl_parser/kdl_parser.hpp>
+#include <urdf_model/model.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace adaptive_guide {
+
+namespace {
+
+template <typename Derived>
+bool allFinite(const Eigen::MatrixBase<Derived>& m) {
+  return m.allFinite();
+}
+
+void requireRange(const char* name, double value, double lo, double hi, bool lo_open = false) {
+  const bool ok = std::isfinite(value) ? (lo_open ? value > lo : value >= lo) && value <= hi
+                                       : (value == std::numeric_limits<double>::infinity() &&
+                                          hi == std::numeric_limits<double>::infinity());
+  if (!ok) {
+    std::ostringstream msg;
+    msg << name << " = " << value << " is out of range " << (lo_open ? "(" : "[") << lo << ", "
+        << hi << "]";
+    throw std::invalid_argument(msg.str());
+  }
+}
+
+}  // namespace
+
+CartesianImpedanceController::CartesianImpedanceController(const std::string& urdf_xml,
+                                                           const std::string& root_link,
+                                                           const std::string& tip_link) {
+  // urdfdom first: its parser reports malformed XML, kdl_parser only says "failed".
+  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(urdf_xml);
+  if (!model) {
+    throw std::invalid_argument("malformed URDF: urdfdom could not parse the robot description");
+  }
+  if (!model->getLink(root_link)) {
+    throw std::invalid_argument("unknown link '" + root_link + "' (root) in URDF robot '" +
+                                model->getName() + "'");
+  }
+  if (!model->getLink(tip_link)) {
+    throw std::invalid_argument("unknown link '" + tip_link + "' (tip) in URDF robot '" +
+                                model->getName() + "'");
+  }
+  KDL::Tree tree;
+  if (!kdl_parser::treeFromUrdfModel(*model, tree)) {
+    throw std::invalid_argument("kdl_parser could not build a tree from URDF robot '" +
+                                model->getName() + "'");
+  }
+  if (!tree.getChain(root_link, tip_link, chain_)) {
+    throw std::invalid_argument("no kinematic chain from '" + root_link + "' to '" + tip_link +
+                                "'");
+  }
+  if (static_cast<int>(chain_.getNrOfJoints()) != kDof) {
+    std::ostringstream msg;
+    msg << "chain '" << root_link << "' -> '" << tip_link << "' has " << chain_.getNrOfJoints()
+        << " movable joints, the controller needs " << kDof;
+    throw std::invalid_argument(msg.str());
+  }
+
+  int j = 0;
+  for (const KDL::Segment& seg : chain_.segments) {
+    if (seg.getJoint().getType() == KDL::Joint::Fixed) continue;
+    const std::string& name = seg.getJoint().getName();
+    joint_names_.push_back(name);
+    const urdf::JointConstSharedPtr joint = model->getJoint(name);
+    const double inf = std::numeric_limits<double>::infinity();
+    if (joint && joint->limits) {
+      tau_max_[j] = joint->limits->effort > 0.0 ? joint->limits->effort : inf;
+      q_min_[j] = joint->limits->lower;
+      q_max_[j] = joint->limits->upper;
+    } else {
+      tau_max_[j] = inf;
+      q_min_[j] = -inf;
+      q_max_[j] = inf;
+    }
+    ++j;
+  }
+
+  fk_ = std::make_unique<KDL::ChainFkSolverPos_recursive>(chain_);
+  jac_ = std::make_unique<KDL::ChainJntToJacSolver>(chain_);
+  dyn_ = std::make_unique<KDL::ChainDynParam>(chain_, KDL::Vector(0.0, 0.0, -9.81));
+  q_kdl_.resize(kDof);
+  dq_kdl_.resize(kDof);
+  c_kdl_.resize(kDof);
+  J_kdl_.resize(kDof);
+
+  configure(1.0, 0.0, 1.0, std::numeric_limits<double>::infinity());
+  position_target_.setZero();
+  position_d_.setZero();
+  position_d_prev_.setZero();
+  orientation_target_.setIdentity();
+  orientation_d_.setIdentity();
+  k_t_target_ << 500.0, 500.0, 500.0;
+  k_r_target_ << 30.0, 30.0, 30.0;
+  k_t_d_ = k_t_target_;
+  k_r_d_ = k_r_target_;
+  q_ns_.setZero();
+  K_.setZero();
+  D_.setZero();
+  position_.setZero();
+  orientation_.setIdentity();
+  J_.setZero();
+  coriolis_.setZero();
+  error_.setZero();
+  velocity_error_.setZero();
+  F_c_.setZero();
+  tau_.setZero();
+  tau_prev_.setZero();
+}
+
+void CartesianImpedanceController::configure(double filter_gain, double nullspace_stiffness,
+                                             double damping_ratio,
+                                             double max_torque_rate_nm_per_s) {
+  const double inf = std::numeric_limits<double>::infinity();
+  requireRange("filter_gain", filter_gain, 0.0, 1.0, true);
+  requireRange("nullspace_stiffness", nullspace_stiffness, 0.0, 1e4);
+  requireRange("damping_ratio", damping_ratio, 0.0, 10.0);
+  requireRange("max_torque_rate", max_torque_rate_nm_per_s, 0.0, inf, true);
+  filter_gain_ = filter_gain;
+  nullspace_stiffness_ = nullspace_stiffness;
+  damping_ratio_ = damping_ratio;
+  max_torque_rate_ = max_torque_rate_nm_per_s;
+}
+
+void CartesianImpedanceController::setStiffnessBounds(double min_translational,
+                                                      double max_translational,
+                                                      double min_rotational,
+                                                      double max_rotational) {
+  requireRange("min_translational_stiffness", min_translational, 0.0, 1e6);
+  requireRange("max_translational_stiffness", max_translational, min_translational, 1e6);
+  requireRange("min_rotational_stiffness", min_rotational, 0.0, 1e5);
+  requireRange("max_rotational_stiffness", max_rotational, min_rotational, 1e5);
+  k_t_min_ = min_translational;
+  k_t_max_ = max_translational;
+  k_r_min_ = min_rotational;
+  k_r_max_ = max_rotational;
+  setStiffness(k_t_target_, k_r_target_);  // re-clamp the current targets
+}
+
+bool CartesianImpedanceController::setStiffness(const Eigen::Vector3d& translational,
+                                                const Eigen::Vector3d& rotational) {
+  if (!allFinite(translational) || !allFinite(rotational)) {
+    reject(Rejection::kNonFiniteStiffness);
+    return false;
+  }
+  const Eigen::Vector3d kt = translational.cwiseMax(k_t_min_).cwiseMin(k_t_max_);
+  const Eigen::Vector3d kr = rotational.cwiseMax(k_r_min_).cwiseMin(k_r_max_);
+  if (kt != translational || kr != rotational) ++clamped_count_;
+  k_t_target_ = kt;
+  k_r_target_ = kr;
+  return true;
+}
+
+bool CartesianImpedanceController::setEquilibrium(const Eigen::Vector3d& position,
+                                                  const Eigen::Quaterniond& orientation) {
+  const double norm = orientation.norm();
+  if (!allFinite(position) || !allFinite(orientation.coeffs()) || !(norm > 1e-9)) {
+    reject(Rejection::kNonFiniteEquilibrium);
+    return false;
+  }
+  position_target_ = position;
+  orientation_target_.coeffs() = orientation.coeffs() / norm;
+  if (!have_equilibrium_) {
+    // The first equilibrium is taken at once: there is no earlier one to filter from.
+    position_d_ = position_target_;
+    position_d_prev_ = position_target_;
+    orientation_d_ = orientation_target_;
+    have_equilibrium_ = true;
+  }
+  return true;
+}
+
+bool CartesianImpedanceController::setNullspacePosture(const Vector7d& q_ns) {
+  if (!allFinite(q_ns)) {
+    reject(Rejection::kNonFiniteState);
+    return false;
+  }
+  q_ns_ = q_ns;
+  have_posture_ = true;
+  return true;
+}
+
+void CartesianImpedanceController::setMinAxisStep(double min_step_m) {
+  requireRange("min_axis_step", min_step_m, 0.0, 1.0);
+  axes_.setMinStep(min_step_m);
+}
+
+void CartesianImpedanceController::setMaxDesiredSpeed(double max_speed_mps) {
+  requireRange("max_desired_speed", max_speed_mps, 0.0, 100.0);
+  max_desired_speed_ = max_speed_mps;
+}
+
+void CartesianImpedanceController::reject(Rejection why) {
+  ++rejected_count_;
+  last_rejection_ = why;
+}
+
+void CartesianImpedanceController::computeKinematics(const Vector7d& q, const Vector7d& dq) {
+  q_kdl_.data = q;  // same size: Eigen copies in place, no reallocation
+  dq_kdl_.data = dq;
+  fk_->JntToCart(q_kdl_, frame_kdl_);
+  jac_->JntToJac(q_kdl_, J_kdl_);
+  dyn_->JntToCoriolis(q_kdl_, dq_kdl_, c_kdl_);
+  position_ << frame_kdl_.p.x(), frame_kdl_.p.y(), frame_kdl_.p.z();
+  double x, y, z, w;
+  frame_kdl_.M.GetQuaternion(x, y, z, w);
+  orientation_ = Eigen::Quaterniond(w, x, y, z);
+  J_ = J_kdl_.data;
+  coriolis_ = c_kdl_.data;
+}
+
+void CartesianImpedanceController::filterTargets() {
+  // First-order filter toward the targets, as franka_ros does for its set-points.
+  const double a = filter_gain_;
+  position_d_prev_ = position_d_;
+  position_d_ = a * position_target_ + (1.0 - a) * position_d_;
+  orientation_d_ = orientation_d_.slerp(a, orientation_target_);
+  k_t_d_ = a * k_t_target_ + (1.0 - a) * k_t_d_;
+  k_r_d_ = a * k_r_target_ + (1.0 - a) * k_r_d_;
+}
+
+void CartesianImpedanceController::shapeImpedance() {
+  axes_.update(position_d_ - position_d_prev_);  // eqs. 5-8, a_x = x_d,t - x_d,t-1 (eq. 6)
+  const Eigen::Matrix3d& U = axes_.basis();
+  Eigen::Matrix3d block;
+  shapeStiffness(U, k_t_d_, block);  // eq. 4 left, Sigma_k of eq. 9
+  K_.topLeftCorner<3, 3>() = block;
+  shapeStiffness(U, dampingFromStiffness(k_t_d_, damping_ratio_), block);  // eq. 4 right
+  D_.topLeftCorner<3, 3>() = block;
+  // Rotational stiffness is set directly in the root frame's axes.
+  K_.bottomRightCorner<3, 3>() = k_r_d_.asDiagonal();
+  D_.bottomRightCorner<3, 3>() = dampingFromStiffness(k_r_d_, damping_ratio_).asDiagonal();
+}
+
+const CartesianImpedanceController::Vector7d& CartesianImpedanceController::update(
+    const Vector7d& q, const Vector7d& dq, double dt) {
+  if (!allFinite(q) || !allFinite(dq) || !std::isfinite(dt) || !(dt > 0.0)) {
+    reject(Rejection::kNonFiniteState);
+    return tau_;  // hold the last valid torque
+  }
+  computeKinematics(q, dq);
+  if (!have_equilibrium_) {
+    // Like franka_ros' starting(): with no equilibrium yet, hold the current pose.
+    position_target_ = position_d_ = position_d_prev_ = position_;
+    orientation_target_ = orientation_d_ = orientation_;
+    have_equilibrium_ = true;
+  }
+  if (!have_posture_) {
+    q_ns_ = q;
+    have_posture_ = true;
+  }
+  filterTargets();
+  shapeImpedance();
+
+  // Pose error X_d - X: position, and orientation as the rotation vector of the shortest
+  // rotation from the measured to the desired orientation (expressed in the root frame).
+  error_.head<3>() = position_d_ - position_;
+  Eigen::Quaterniond q_err = orientation_d_ * orientation_.conjugate();
+  if (q_err.w() < 0.0) q_err.coeffs() = -q_err.coeffs();  // shortest of the two covers
+  const double s = q_err.vec().norm();
+  const double angle_over_s = s > 1e-12 ? 2.0 * std::atan2(s, q_err.w()) / s : 2.0;
+  error_.tail<3>() = angle_over_s * q_err.vec();
+
+  // X_dot_d: the motion of the filtered equilibrium, bounded so that a step is not an impulse.
+  velocity_error_.head<3>() = (position_d_ - position_d_prev_) / dt;
+  const double speed = velocity_error_.head<3>().norm();
+  if (speed > max_desired_speed_) velocity_error_.head<3>() *= max_desired_speed_ / speed;
+  velocity_error_.tail<3>().setZero();
+  velocity_error_.noalias() -= J_ * dq;  // X_dot_d - X_dot
+
+  F_c_.noalias() = K_ * error_;  // eq. 3
+  F_c_.noalias() += D_ * velocity_error_;
+
+  // Null-space posture task (tau_st of eq. 2): tau_ns = (I - J^T J^T#) y with the damped
+  // pseudo-inverse J^T# = (J J^T + lambda^2 I)^-1 J; a 6x6 Cholesky, no SVD in the loop.
+  Vector7d y = nullspace_stiffness_ * (q_ns_ - q) - 2.0 * std::sqrt(nullspace_stiffness_) * dq;
+  Matrix6d A;
+  A.noalias() = J_ * J_.transpose();
+  A.diagonal().array() += pinv_damping_ * pinv_damping_;
+  const Vector6d Jy = J_ * y;
+  const Vector6d z = A.llt().solve(Jy);
+  Vector7d tau;
+  tau.noalias() = J_.transpose() * F_c_;  // eq. 2, J^T F_c
+  tau += y;
+  tau.noalias() -= J_.transpose() * z;
+  tau += coriolis_;  // eq. 1 without M q_ddot and g: the robot compensates gravity
+
+  if (!allFinite(tau)) {
+    reject(Rejection::kNonFiniteOutput);
+    return tau_;
+  }
+  // Torque-rate limit, then the URDF's effort limits.
+  if (std::isfinite(max_torque_rate_)) {
+    const double max_delta = max_torque_rate_ * dt;
+    tau = tau_prev_ + (tau - tau_prev_).cwiseMax(-max_delta).cwiseMin(max_delta);
+  }
+  tau_ = tau.cwiseMax(-tau_max_).cwiseMin(tau_max_);
+  tau_prev_ = tau_;
+  return tau_;
+}
+
+void CartesianImpedanceController::resetEquilibriumTo(const Vector7d& q) {
+  Eigen::Vector3d p;
+  Eigen::Quaterniond o;
+  forwardKinematics(q, p, o);
+  position_target_ = position_d_ = position_d_prev_ = p;
+  orientation_target_ = orientation_d_ = o;
+  have_equilibrium_ = true;
+}
+
+void CartesianImpedanceController::forwardKinematics(const Vector7d& q, Eigen::Vector3d& position,
+                                                     Eigen::Quaterniond& orientation) {
+  KDL::JntArray jq(kDof);
+  jq.data = q;
+  KDL::Frame f;
+  fk_->JntToCart(jq, f);
+  position << f.p.x(), f.p.y(), f.p.z();
+  double x, y, z, w;
+  f.M.GetQuaternion(x, y, z, w);
+  orientation = Eigen::Quaterniond(w, x, y, z);
+}
+
+void CartesianImpedanceController::jacobianAt(const Vector7d& q, Jacobian& J) {
+  KDL::JntArray jq(kDof);
+  jq.data = q;
+  KDL::Jacobian jac(kDof);
+  jac_->JntToJac(jq, jac);
+  J = jac.data;
+}
+
+void CartesianImpedanceController::coriolisAt(const Vector7d& q, const Vector7d& dq,
+                                              Vector7d& c) {
+  KDL::JntArray jq(kDof), jdq(kDof), jc(kDof);
+  jq.data = q;
+  jdq.data = dq;
+  dyn_->JntToCoriolis(jq, jdq, jc);
+  c = jc.data;
+}
+
+void CartesianImpedanceController::gravityAt(const Vector7d& q, const Eigen::Vector3d& gravity,
+                                             Vector7d& g) {
+  KDL::ChainDynParam dyn(chain_, KDL::Vector(gravity.x(), gravity.y(), gravity.z()));
+  KDL::JntArray jq(kDof), jg(kDof);
+  jq.data = q;
+  dyn.JntToGravity(jq, jg);
+  g = jg.data;
+}
+
+void CartesianImpedanceController::massMatrixAt(const Vector7d& q, Matrix7d& M) {
+  KDL::JntArray jq(kDof);
+  jq.data = q;
+  KDL::JntSpaceInertiaMatrix m(kDof);
+  dyn_->JntToMass(jq, m);
+  M = m.data;
+}
+
+}  // namespace adaptive_guide

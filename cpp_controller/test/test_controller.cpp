@@ -1,0 +1,352 @@
+// gtest suite of the Cartesian impedance controller (paper Sec. II-A, II-B).
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <limits>
+#include <new>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "adaptive_guide/cartesian_impedance_controller.hpp"
+
+// ---- allocation counter: every malloc/calloc/realloc and operator new in the process -------
+// Eigen allocates with malloc and KDL with operator new, so both are counted.
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+extern "C" void* __libc_malloc(size_t);
+extern "C" void* __libc_calloc(size_t, size_t);
+extern "C" void* __libc_realloc(void*, size_t);
+extern "C" void* malloc(size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+  return __libc_malloc(n);
+}
+extern "C" void* calloc(size_t n, size_t s) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+  return __libc_calloc(n, s);
+}
+extern "C" void* realloc(void* p, size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+  return __libc_realloc(p, n);
+}
+void* operator new(size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+  void* p = __libc_malloc(n);
+  if (!p) throw std::bad_alloc();
+  return p;
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, size_t) noexcept { std::free(p); }
+
+namespace {
+
+using adaptive_guide::CartesianImpedanceController;
+using adaptive_guide::MotionAxes;
+using Ctrl = CartesianImpedanceController;
+using Vec7 = Ctrl::Vector7d;
+
+std::string readUrdf() {
+  std::ifstream f(ADAPTIVE_GUIDE_URDF);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+const std::string& urdf() {
+  static const std::string text = readUrdf();
+  return text;
+}
+
+Vec7 defaultPosture() {
+  Vec7 q;
+  q << 0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.785;
+  return q;
+}
+
+Vec7 randomPosture(std::mt19937& rng, const Ctrl& c) {
+  Vec7 q;
+  for (int i = 0; i < 7; ++i) {
+    std::uniform_real_distribution<double> d(c.jointLowerLimits()[i] + 0.1,
+                                             c.jointUpperLimits()[i] - 0.1);
+    q[i] = d(rng);
+  }
+  return q;
+}
+
+Eigen::Vector3d rotationVector(const Eigen::Quaterniond& q) {
+  const Eigen::AngleAxisd aa(q);
+  return aa.angle() * aa.axis();
+}
+
+TEST(Construction, MalformedUrdfNamed) {
+  try {
+    Ctrl c("<robot name='x'><link name='a'>", "a", "b");
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("malformed URDF"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Construction, UnknownLinkNamed) {
+  try {
+    Ctrl c(urdf(), "arm_link0", "no_such_link");
+    FAIL() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("no_such_link"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Construction, JointsAndLimitsFromUrdf) {
+  Ctrl c(urdf(), "arm_link0", "ee_link");
+  ASSERT_EQ(c.jointNames().size(), 7u);
+  EXPECT_EQ(c.jointNames()[0], "arm_joint1");
+  EXPECT_DOUBLE_EQ(c.torqueLimits()[0], 87.0);
+  EXPECT_DOUBLE_EQ(c.torqueLimits()[6], 12.0);
+  EXPECT_DOUBLE_EQ(c.jointLowerLimits()[3], -3.0718);
+}
+
+TEST(Construction, BadConfigurationNamed) {
+  Ctrl c(urdf(), "arm_link0", "ee_link");
+  EXPECT_THROW(c.configure(0.0, 0.0, 1.0, 1000.0), std::invalid_argument);
+  EXPECT_THROW(c.configure(1.0, -1.0, 1.0, 1000.0), std::invalid_argument);
+  EXPECT_THROW(c.configure(1.0, 0.0, std::nan(""), 1000.0), std::invalid_argument);
+  try {
+    c.configure(2.0, 0.0, 1.0, 1000.0);
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("filter_gain"), std::string::npos);
+  }
+}
+
+// The geometric Jacobian against central finite differences of forward kinematics.
+TEST(Kinematics, JacobianMatchesFiniteDifferences) {
+  Ctrl c(urdf(), "arm_link0", "ee_link");
+  std::mt19937 rng(1);
+  const double h = 1e-6;
+  for (int trial = 0; trial < 20; ++trial) {
+    const Vec7 q = randomPosture(rng, c);
+    Ctrl::Jacobian J;
+    c.jacobianAt(q, J);
+    for (int j = 0; j < 7; ++j) {
+      Vec7 qp = q, qm = q;
+      qp[j] += h;
+      qm[j] -= h;
+      Eigen::Vector3d pp, pm;
+      Eigen::Quaterniond op, om;
+      c.forwardKinematics(qp, pp, op);
+      c.forwardKinematics(qm, pm, om);
+      const Eigen::Vector3d v = (pp - pm) / (2 * h);
+      const Eigen::Vector3d w = rotationVector(op * om.conjugate()) / (2 * h);
+      EXPECT_LT((v - J.col(j).head<3>()).norm(), 1e-6) << "joint " << j;
+      EXPECT_LT((w - J.col(j).tail<3>()).norm(), 1e-6) << "joint " << j;
+    }
+  }
+}
+
+// Eqs. 4-9: K_t = U diag(k) U^T with U from the equilibrium's motion.
+TEST(Tuning, StiffnessEllipsoidFollowsMotion) {
+  Ctrl c(urdf(), "arm_link0", "ee_link");
+  c.configure(1.0, 0.0, 0.7, std::numeric_limits<double>::infinity());
+  const Vec7 q = defaultPosture();
+  const Vec7 dq = Vec7::Zero();
+  c.resetEquilibriumTo(q);
+  Eigen::Vector3d p;
+  Eigen::Quaterniond o;
+  c.forwardKinematics(q, p, o);
+  const Eigen::Vector3d k(1000.0, 50.0, 500.0);
+  c.setStiffness(k, Eigen::Vector3d(20, 20, 20));
+  const Eigen::Vector3d motion = Eigen::Vector3d(0.6, -0.3, 0.1) * 1e-3;  // one cycle [m]
+  c.setEquilibrium(p + motion, o);
+  c.update(q, dq, 1e-3);
+
+  const Eigen::Matrix3d K = c.cartesianStiffness().topLeftCorner<3, 3>();
+  const Eigen::Matrix3d U = c.motionAxes();
+  EXPECT_LT((K - K.transpose()).norm(), 1e-9);
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(K);
+  EXPECT_GT(es.eigenvalues().minCoeff(), 0.0);  // positive definite
+  // U orthonormal and right-handed
+  EXPECT_LT((U.transpose() * U - Eigen::Matrix3d::Identity()).norm(), 1e-12);
+  EXPECT_NEAR(U.determinant(), 1.0, 1e-12);
+  // columns of U are the eigenvectors with eigenvalues k_x, k_y, k_z
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LT((K * U.col(i) - k[i] * U.col(i)).norm(), 1e-9) << "axis " << i;
+  }
+  EXPECT_LT((U.col(0) - motion.normalized()).norm(), 1e-12);  // a_x along the motion (eq. 6)
+  EXPECT_NEAR(U.col(1).z(), 0.0, 1e-15);                       // a_y horizontal (eq. 7)
+  EXPECT_GT(U.col(2).z(), 0.0);                                // a_z upward (eq. 8)
+  // damping d_i = 2 zeta sqrt(k_i) along the same axes
+  const Eigen::Matrix3d D = c.cartesianDamping().topLeftCorner<3, 3>();
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_NEAR(U.col(i).dot(D * U.col(i)), 2 * 0.7 * std::sqrt(k[i]), 1e-9);
+  }
+}
+
+TEST(Tuning, AxesKeptWhenStillOrVertical) {
+  MotionAxes axes(1e-7);
+  EXPECT_TRUE(axes.basis().isIdentity());  // starts from the arm base axes
+  EXPECT_FALSE(axes.update(Eigen::Vector3d::Zero()));
+  EXPECT_TRUE(axes.basis().isIdentity());
+  EXPECT_TRUE(axes.update(Eigen::Vector3d(0, 1e-4, 0)));
+  const Eigen::Matrix3d U = axes.basis();
+  EXPECT_LT((U.col(0) - Eigen::Vector3d::UnitY()).norm(), 1e-12);
+  EXPECT_FALSE(axes.update(Eigen::Vector3d(0, 0, 1e-3)));  // straight up: a_y degenerate
+  EXPECT_FALSE(axes.update(Eigen::Vector3d(1e-9, 0, -1e-3)));
+  EXPECT_TRUE(axes.basis().isApprox(U));
+}
+
+TEST(Tuning, StiffnessClampedAndFiltered) {
+  Ctrl c(urdf(), "arm_link0", "ee_link");
+  c.configure(0.1, 0.0, 1.0, std::numeric_limits<double>::infinity());
+  c.setStiffnessBounds(0.0, 2000.0, 0.0, 100.0);
+  const Vec7 q = defaultPosture();
+  c.update(q, Vec7::Zero(), 1e-3);
+  c.setStiffness(Eigen::Vector3d(5000.0, -10.0, 500.0), Eigen::Vector3d(20, 20, 20));
+  EXPECT_EQ(c.clampedCount(), 1u);
+  for (int i = 0; i < 500; ++i) c.update(q, Vec7::Zero(), 1e-3);
+  EXPECT_NEAR(c.translationalStiffness()[0], 2000.0, 1e-6);
+  EXPECT_NEAR(c.translationalStiffness()[1], 0.0, 1e-6);
+  // one filtered step from 500 toward 2000 with gain 0.1 is 650
+  Ctrl f(urdf(), "arm_link0", "ee_link");
+  f.configure(0.1, 0.0, 1.0, std::numeric_limits<double>::infinity());
+  f.setStiffness(Eigen::Vector3d(500, 500, 500), Eigen::Vector3d(20, 20, 20));
+  f.update(q, Vec7::Zero(), 1e-3);
+  f.setStiffness(Eigen::Vector3d(2000, 500, 500), Eigen::Vector3d(20, 20, 20));
+  f.update(q, Vec7::Zero(), 1e-3);
+  EXPECT_NEAR(f.translationalStiffness()[0], 650.0, 1e-9);
+}
+
+// Eq. 3 at rest: tau = J^T K e for a small offset of the equilibrium.
+TEST(Law, AtRestTorqueIsJTransposeKe) {
+  Ctrl c(urdf(), "arm_link0", "ee_link");
+  c.configure(1.0, 0.0, 1.0, std::numeric_limits<double>::infinity());
+  c.setMaxDesiredSpeed(0.0);  // no feed-forward velocity from the step
+  const Vec7 q = defaultPosture();
+  Eigen::Vector3d p;
+  Eigen::Quaterniond o;
+  c.forwardKinematics(q, p, o);
+  c.setStiffness(Eigen::Vector3d(800, 300, 500), Eigen::Vector3d(25, 25, 25));
+  c.setEquilibrium(p + Eigen::Vector3d(0.01, -0.005, 0.002), o);
+  const Vec7 tau = c.update(q, Vec7::Zero(), 1e-3);
+  Ctrl::Vector6d e;
+  e << 0.01, -0.005, 0.002, 0, 0, 0;
+  const Vec7 expected = c.jacobian().transpose() * c.cartesianStiffness() * e;
+  EXPECT_LT((tau - expected).norm(), 1e-9);
+}
+
+TEST(Safety, NoHeapAllocationInUpdate) {
+  Ctrl c(urdf(), "arm_link0", "ee_link");
+  c.configure(0.01, 10.0, 1.0, 1000.0);
+  const Vec7 q0 = defaultPosture();
+  c.update(q0, Vec7::Zero(), 1e-3);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n(0.0, 0.05);
+  Vec7 q = q0, dq;
+  Eigen::Vector3d p;
+  Eigen::Quaterniond o;
+  c.forwardKinematics(q0, p, o);
+  const Eigen::Vector3d kt(1000, 10, 500), kr(20, 20, 20);
+  g_allocations = 0;
+  g_counting = true;
+  for (int i = 0; i < 2000; ++i) {
+    for (int j = 0; j < 7; ++j) {
+      q[j] = q0[j] + n(rng);
+      dq[j] = n(rng);
+    }
+    c.setEquilibrium(p + Eigen::Vector3d(1e-4 * i, 0, 0), o);
+    c.setStiffness(kt, kr);
+    c.update(q, dq, 1e-3);
+  }
+  g_counting = false;
+  EXPECT_EQ(g_allocations.load(), 0);
+  // the counter does count: a vector allocation is seen
+  g_counting = true;
+  std::vector<double>* v = new std::vector<double>(10);
+  g_counting = false;
+  delete v;
+  EXPECT_GE(g_allocations.load(), 1);
+}
+
+TEST(Safety, NonFiniteInputsRejectedAndCounted) {
+  Ctrl c(urdf(), "arm_link0", "ee_link");
+  const Vec7 q = defaultPosture();
+  Eigen::Vector3d p;
+  Eigen::Quaterniond o;
+  c.forwardKinematics(q, p, o);
+  c.setEquilibrium(p + Eigen::Vector3d(0.02, 0, 0), o);
+  const Vec7 tau0 = c.update(q, Vec7::Zero(), 1e-3);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+
+  EXPECT_FALSE(c.setEquilibrium(Eigen::Vector3d(nan, 0, 0), o));
+  EXPECT_FALSE(c.setEquilibrium(p, Eigen::Quaterniond(0, 0, 0, 0)));
+  EXPECT_FALSE(c.setStiffness(Eigen::Vector3d(inf, 0, 0), Eigen::Vector3d(1, 1, 1)));
+  EXPECT_EQ(c.rejectedCount(), 3u);
+  // the last valid targets stay: same torque as before
+  Vec7 tau = c.update(q, Vec7::Zero(), 1e-3);
+  EXPECT_LT((tau - tau0).norm(), 1e-9);
+
+  Vec7 bad = q;
+  bad[2] = nan;
+  tau = c.update(bad, Vec7::Zero(), 1e-3);
+  EXPECT_TRUE(tau.allFinite());
+  EXPECT_LT((tau - tau0).norm(), 1e-9);  // held
+  tau = c.update(q, Vec7::Constant(inf), 1e-3);
+  EXPECT_TRUE(tau.allFinite());
+  tau = c.update(q, Vec7::Zero(), nan);
+  EXPECT_TRUE(tau.allFinite());
+  tau = c.update(q, Vec7::Zero(), -1e-3);
+  EXPECT_TRUE(tau.allFinite());
+  EXPECT_EQ(c.rejectedCount(), 7u);
+  EXPECT_EQ(c.lastRejection(), Ctrl::Rejection::kNonFiniteState);
+}
+
+TEST(Safety, TorqueRateAndEffortLimited) {
+  Ctrl c(urdf(), "arm_link0", "ee_link");
+  c.configure(1.0, 0.0, 1.0, 1000.0);  // 1 Nm per 1 ms cycle
+  c.setStiffnessBounds(0, 5000, 0, 300);
+  const Vec7 q = defaultPosture();
+  Eigen::Vector3d p;
+  Eigen::Quaterniond o;
+  c.forwardKinematics(q, p, o);
+  c.setStiffness(Eigen::Vector3d(5000, 5000, 5000), Eigen::Vector3d(300, 300, 300));
+  c.setEquilibrium(p + Eigen::Vector3d(0.3, 0.3, -0.2), o);  // ~2.5 kN: far past the limits
+  Vec7 prev = Vec7::Zero();
+  double max_step = 0.0;
+  for (int i = 0; i < 200; ++i) {
+    const Vec7 tau = c.update(q, Vec7::Zero(), 1e-3);
+    max_step = std::max(max_step, (tau - prev).cwiseAbs().maxCoeff());
+    prev = tau;
+  }
+  EXPECT_LE(max_step, 1.0 + 1e-9);
+  EXPECT_GT(max_step, 0.99);  // the limit is reached, so it binds
+  for (int j = 0; j < 7; ++j) {
+    EXPECT_LE(std::abs(prev[j]), c.torqueLimits()[j] + 1e-9);
+  }
+  EXPECT_NEAR(prev.cwiseAbs().maxCoeff(), 87.0, 1e-9);  // saturated at a shoulder's 87 Nm
+}
+
+TEST(Law, NullspaceTorqueDoesNotMoveTheEndEffector) {
+  Ctrl c(urdf(), "arm_link0", "ee_link");
+  c.configure(1.0, 20.0, 1.0, std::numeric_limits<double>::infinity());
+  c.setStiffness(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+  Vec7 q = defaultPosture();
+  Vec7 q_ns = q;
+  q_ns[2] += 0.4;
+  c.setNullspacePosture(q_ns);
+  c.resetEquilibriumTo(q);
+  const Vec7 tau = c.update(q, Vec7::Zero(), 1e-3);
+  // with K = 0, tau = N y: a torque with no Cartesian force, J^T# tau ~ 0
+  Ctrl::Jacobian J = c.jacobian();
+  const Ctrl::Vector6d F = (J * J.transpose()).ldlt().solve(J * tau);
+  EXPECT_LT(F.norm(), 1e-3 * tau.norm());
+  EXPECT_GT(tau.norm(), 1.0);
+}
+
+}  // namespace
