@@ -55,7 +55,7 @@ demo: setup
 	$(PY) -m adaptive_guide.demo_controller $(ARGS)
 
 bench: setup
-	$(PY) bench/bench_controller.py $(ARGS)
+	$(PY) bench/run.py $(ARGS)
 
 experiment: setup
 	@echo "The validation study needs the emulator and the guidance chain (issues 3-7)." >&2

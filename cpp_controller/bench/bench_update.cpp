@@ -3,15 +3,14 @@
 // Prints JSON lines (INTERFACES.md "Benchmark output"). Usage: bench_update [N] [states.txt]
 // states.txt: one "q1..q7 dq1..dq7" line per state (written by bench/bench_controller.py so
 // that pinocchio is timed on exactly the same states).
-#include <kdl/chaindynparam.hpp>
-#include <kdl/chainfksolverpos_recursive.hpp>
-#include <kdl/chainjnttojacsolver.hpp>
-#include <kdl_parser/kdl_parser.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <kdl/chaindynparam.hpp>
+#include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/chainjnttojacsolver.hpp>
+#include <kdl_parser/kdl_parser.hpp>
 #include <random>
 #include <sstream>
 #include <string>
@@ -35,9 +34,10 @@ Stats summarize(std::vector<double>& ns) {
 }
 
 void emit(const char* metric, double value, const char* unit) {
-  std::printf("{\"bench\": \"controller_update_cpp\", \"metric\": \"%s\", \"value\": %.4f, "
-              "\"unit\": \"%s\"}\n",
-              metric, value, unit);
+  std::printf(
+      "{\"bench\": \"controller_update_cpp\", \"metric\": \"%s\", \"value\": %.4f, "
+      "\"unit\": \"%s\"}\n",
+      metric, value, unit);
 }
 
 }  // namespace

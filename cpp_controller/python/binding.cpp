@@ -90,8 +90,8 @@ PYBIND11_MODULE(impedance, m) {
           [](Ctrl& c, double tmin, double tmax, double rmin, double rmax) {
             c.setStiffnessBounds(tmin, tmax, rmin, rmax);
           },
-          py::arg("min_translational"), py::arg("max_translational"),
-          py::arg("min_rotational"), py::arg("max_rotational"),
+          py::arg("min_translational"), py::arg("max_translational"), py::arg("min_rotational"),
+          py::arg("max_rotational"),
           "Bounds [N/m], [Nm/rad] to which stiffness targets are clamped.")
       .def(
           "set_stiffness",
@@ -129,35 +129,44 @@ PYBIND11_MODULE(impedance, m) {
           "One cycle: q [rad], dq [rad/s], dt [s] -> 7 joint torques [Nm], gravity excluded.")
       .def(
           "reset_equilibrium",
-          [](Ctrl& c, const py::object& q) { c.resetEquilibriumTo(vec<7>(q, "q")); },
-          py::arg("q"), "Put the equilibrium at the end-effector pose of configuration q.")
-      .def("cartesian_stiffness", [](const Ctrl& c) { return Ctrl::Matrix6d(c.cartesianStiffness()); },
-           "6x6 stiffness of the last update, in arm_link0 [N/m, Nm/rad].")
-      .def("cartesian_damping", [](const Ctrl& c) { return Ctrl::Matrix6d(c.cartesianDamping()); },
-           "6x6 damping of the last update, in arm_link0 [Ns/m, Nms/rad].")
-      .def("motion_axes", [](const Ctrl& c) { return Eigen::Matrix3d(c.motionAxes()); },
-           "U = [a_x, a_y, a_z] as columns (eq. 5).")
-      .def("ee_pose", [](const Ctrl& c) { return pose(c.eePosition(), c.eeOrientation()); },
-           "Measured end-effector pose of the last update: (position [m], quaternion xyzw).")
-      .def("equilibrium",
-           [](const Ctrl& c) {
-             return pose(c.equilibriumPosition(), c.equilibriumOrientation());
-           },
-           "Filtered equilibrium X_d applied in the last update.")
-      .def("stiffness",
-           [](const Ctrl& c) {
-             return py::make_tuple(Eigen::Vector3d(c.translationalStiffness()),
-                                   Eigen::Vector3d(c.rotationalStiffness()));
-           },
-           "Filtered (k_x, k_y, k_z) [N/m] and rotational stiffness [Nm/rad].")
-      .def("jacobian", [](const Ctrl& c) { return Ctrl::Jacobian(c.jacobian()); },
-           "6x7 geometric Jacobian of the last update (reference point ee, arm_link0 axes).")
-      .def("coriolis", [](const Ctrl& c) { return Ctrl::Vector7d(c.coriolis()); },
-           "C(q, dq) dq of the last update [Nm].")
-      .def("pose_error", [](const Ctrl& c) { return Ctrl::Vector6d(c.poseError()); },
-           "X_d - X of the last update: position [m] and rotation vector [rad].")
-      .def("cartesian_force", [](const Ctrl& c) { return Ctrl::Vector6d(c.cartesianForce()); },
-           "F_c of eq. 3 in the last update [N, Nm].")
+          [](Ctrl& c, const py::object& q) { c.resetEquilibriumTo(vec<7>(q, "q")); }, py::arg("q"),
+          "Put the equilibrium at the end-effector pose of configuration q.")
+      .def(
+          "cartesian_stiffness",
+          [](const Ctrl& c) { return Ctrl::Matrix6d(c.cartesianStiffness()); },
+          "6x6 stiffness of the last update, in arm_link0 [N/m, Nm/rad].")
+      .def(
+          "cartesian_damping", [](const Ctrl& c) { return Ctrl::Matrix6d(c.cartesianDamping()); },
+          "6x6 damping of the last update, in arm_link0 [Ns/m, Nms/rad].")
+      .def(
+          "motion_axes", [](const Ctrl& c) { return Eigen::Matrix3d(c.motionAxes()); },
+          "U = [a_x, a_y, a_z] as columns (eq. 5).")
+      .def(
+          "ee_pose", [](const Ctrl& c) { return pose(c.eePosition(), c.eeOrientation()); },
+          "Measured end-effector pose of the last update: (position [m], quaternion xyzw).")
+      .def(
+          "equilibrium",
+          [](const Ctrl& c) { return pose(c.equilibriumPosition(), c.equilibriumOrientation()); },
+          "Filtered equilibrium X_d applied in the last update.")
+      .def(
+          "stiffness",
+          [](const Ctrl& c) {
+            return py::make_tuple(Eigen::Vector3d(c.translationalStiffness()),
+                                  Eigen::Vector3d(c.rotationalStiffness()));
+          },
+          "Filtered (k_x, k_y, k_z) [N/m] and rotational stiffness [Nm/rad].")
+      .def(
+          "jacobian", [](const Ctrl& c) { return Ctrl::Jacobian(c.jacobian()); },
+          "6x7 geometric Jacobian of the last update (reference point ee, arm_link0 axes).")
+      .def(
+          "coriolis", [](const Ctrl& c) { return Ctrl::Vector7d(c.coriolis()); },
+          "C(q, dq) dq of the last update [Nm].")
+      .def(
+          "pose_error", [](const Ctrl& c) { return Ctrl::Vector6d(c.poseError()); },
+          "X_d - X of the last update: position [m] and rotation vector [rad].")
+      .def(
+          "cartesian_force", [](const Ctrl& c) { return Ctrl::Vector6d(c.cartesianForce()); },
+          "F_c of eq. 3 in the last update [N, Nm].")
       .def_property_readonly("rejected_count", &Ctrl::rejectedCount,
                              "Inputs rejected because of NaN/inf since construction.")
       .def_property_readonly("last_rejection",

@@ -2,12 +2,12 @@
 // Sec. II-B (eqs. 4-9). See the header for the contract.
 #include "adaptive_guide/cartesian_impedance_controller.hpp"
 
-#include <kdl_parser/kdl_parser.hpp>
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
 #include <cmath>
+#include <kdl_parser/kdl_parser.hpp>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -338,8 +338,7 @@ void CartesianImpedanceController::jacobianAt(const Vector7d& q, Jacobian& J) {
   J = jac.data;
 }
 
-void CartesianImpedanceController::coriolisAt(const Vector7d& q, const Vector7d& dq,
-                                              Vector7d& c) {
+void CartesianImpedanceController::coriolisAt(const Vector7d& q, const Vector7d& dq, Vector7d& c) {
   KDL::JntArray jq(kDof), jdq(kDof), jc(kDof);
   jq.data = q;
   jdq.data = dq;

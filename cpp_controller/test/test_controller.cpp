@@ -179,8 +179,8 @@ TEST(Tuning, StiffnessEllipsoidFollowsMotion) {
     EXPECT_LT((K * U.col(i) - k[i] * U.col(i)).norm(), 1e-9) << "axis " << i;
   }
   EXPECT_LT((U.col(0) - motion.normalized()).norm(), 1e-12);  // a_x along the motion (eq. 6)
-  EXPECT_NEAR(U.col(1).z(), 0.0, 1e-15);                       // a_y horizontal (eq. 7)
-  EXPECT_GT(U.col(2).z(), 0.0);                                // a_z upward (eq. 8)
+  EXPECT_NEAR(U.col(1).z(), 0.0, 1e-15);                      // a_y horizontal (eq. 7)
+  EXPECT_GT(U.col(2).z(), 0.0);                               // a_z upward (eq. 8)
   // damping d_i = 2 zeta sqrt(k_i) along the same axes
   const Eigen::Matrix3d D = c.cartesianDamping().topLeftCorner<3, 3>();
   for (int i = 0; i < 3; ++i) {

@@ -93,7 +93,9 @@ def _convert(key: str, value: Any, tp: Any, meta: Mapping[str, Any]) -> Any:
     return value
 
 
-def from_mapping(cls: type[T], data: Mapping[str, Any], namespace: str = "", strict: bool = False) -> T:
+def from_mapping(
+    cls: type[T], data: Mapping[str, Any], namespace: str = "", strict: bool = False
+) -> T:
     """Build ``cls`` from ``data``; ``namespace`` prefixes key names in errors.
 
     strict: every field must be present (a node's YAML lists all its parameters); otherwise

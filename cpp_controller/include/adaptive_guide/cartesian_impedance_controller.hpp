@@ -6,6 +6,10 @@
 // applied in the control law, `_target` the unfiltered set-point received from outside.
 #pragma once
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
+#include <cstdint>
 #include <kdl/chain.hpp>
 #include <kdl/chaindynparam.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>
@@ -14,11 +18,6 @@
 #include <kdl/jacobian.hpp>
 #include <kdl/jntarray.hpp>
 #include <kdl/jntspaceinertiamatrix.hpp>
-
-#include <Eigen/Core>
-#include <Eigen/Geometry>
-#include <array>
-#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -64,8 +63,8 @@ class CartesianImpedanceController {
                  double max_torque_rate_nm_per_s);
 
   /// Bounds to which stiffness targets are clamped [N/m] and [Nm/rad].
-  void setStiffnessBounds(double min_translational, double max_translational,
-                          double min_rotational, double max_rotational);
+  void setStiffnessBounds(double min_translational, double max_translational, double min_rotational,
+                          double max_rotational);
 
   /// Stiffness targets: k_x, k_y, k_z along the motion axes a_x, a_y, a_z [N/m] and
   /// rotational stiffness about the root frame's x, y, z [Nm/rad]. Clamped to the bounds.

@@ -1,0 +1,147 @@
+"""Fixtures for ROS-level tests: a real roscore on a free loopback port per test session, and
+the real nodes started as processes. Only processes started here are stopped, by their PID."""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+VENV_BIN = Path(sys.executable).parent
+
+
+def _free_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _stop(proc: subprocess.Popen, timeout_s: float = 5.0) -> None:
+    if proc.poll() is not None:
+        return
+    try:
+        os.killpg(proc.pid, signal.SIGINT)
+        proc.wait(timeout=timeout_s)
+    except (subprocess.TimeoutExpired, ProcessLookupError):
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        proc.wait()
+
+
+class RosGraph:
+    """A roscore of this test session and the nodes a test starts in it."""
+
+    def __init__(self, port: int, log_dir: Path):
+        self.port = port
+        self.log_dir = log_dir
+        self.env = dict(os.environ)
+        self.env.update(
+            ROS_MASTER_URI=f"http://127.0.0.1:{port}",
+            ROS_IP="127.0.0.1",
+            ROS_HOSTNAME="127.0.0.1",
+            ROS_PACKAGE_PATH=str(ROOT),
+            ROS_LOG_DIR=str(log_dir),
+            ROS_HOME=str(log_dir),
+            PATH=f"{VENV_BIN}:{os.environ.get('PATH', '')}",
+            PYTHONUNBUFFERED="1",
+        )
+        self.procs: list[subprocess.Popen] = []
+        self.core: subprocess.Popen | None = None
+
+    def start_core(self) -> None:
+        log = open(self.log_dir / "roscore.log", "w")
+        self.core = subprocess.Popen(
+            ["roscore", "-p", str(self.port)],
+            env=self.env,
+            stdout=log,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+        )
+        deadline = time.monotonic() + 30.0
+        while time.monotonic() < deadline:
+            try:
+                with socket.create_connection(("127.0.0.1", self.port), timeout=0.5):
+                    break
+            except OSError:
+                time.sleep(0.2)
+        else:
+            raise RuntimeError(f"roscore did not come up on port {self.port}")
+        # the master answers before rosout and /run_id are ready
+        import rosgraph
+
+        master = rosgraph.Master("/conftest", master_uri=self.env["ROS_MASTER_URI"])
+        while time.monotonic() < deadline:
+            try:
+                master.getParam("/run_id")
+                return
+            except Exception:
+                time.sleep(0.2)
+        raise RuntimeError("roscore did not set /run_id")
+
+    def start_node(self, name: str, *args: str, log_name: str | None = None) -> subprocess.Popen:
+        """Start nodes/<name> with ROS remapping/param args (e.g. "_rate_hz:=10")."""
+        log = open(self.log_dir / f"{log_name or name}.log", "w")
+        proc = subprocess.Popen(
+            [str(VENV_BIN / "python"), str(ROOT / "nodes" / name), *args],
+            env=self.env,
+            stdout=log,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+        )
+        self.procs.append(proc)
+        return proc
+
+    def stop(self, proc: subprocess.Popen) -> None:
+        _stop(proc)
+
+    def shutdown(self) -> None:
+        for p in reversed(self.procs):
+            _stop(p)
+        if self.core is not None:
+            _stop(self.core, timeout_s=10.0)
+
+
+@pytest.fixture(scope="session")
+def ros_graph(tmp_path_factory):
+    """A roscore on a free port for the whole session; this process becomes a client of it."""
+    graph = RosGraph(_free_port(), tmp_path_factory.mktemp("ros"))
+    graph.start_core()
+    os.environ.update(
+        {k: graph.env[k] for k in ("ROS_MASTER_URI", "ROS_IP", "ROS_HOSTNAME", "ROS_LOG_DIR")}
+    )
+    yield graph
+    graph.shutdown()
+
+
+@pytest.fixture(scope="session")
+def ros_client(ros_graph):
+    """Init this test process as a rospy node (once per session, as rospy allows)."""
+    import rospy
+
+    rospy.init_node("pytest_client", anonymous=True, disable_signals=True)
+    yield rospy
+    rospy.signal_shutdown("tests done")
+
+
+@pytest.fixture
+def node_procs(ros_graph):
+    """Nodes started in a test are stopped at its end."""
+    started: list[subprocess.Popen] = []
+
+    def start(name: str, *args: str, log_name: str | None = None) -> subprocess.Popen:
+        p = ros_graph.start_node(name, *args, log_name=log_name)
+        started.append(p)
+        return p
+
+    yield start
+    for p in reversed(started):
+        _stop(p)
