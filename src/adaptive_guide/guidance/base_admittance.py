@@ -1,0 +1,145 @@
+"""Cartesian admittance controller of the mobile base (paper Sec. II-C, eqs. 10-12), ROS-free.
+
+Eq. 10, M_adm q̈ + D_adm q̇ = τ_vir + τ_ext with diagonal M_adm, D_adm over (x, y, yaw) in
+base_link, discretized with q̈(t) = (q̇(t) - q̇(t-1)) / t_s as eq. 12:
+q̇(t) = (M_adm / t_s + D_adm)^-1 (τ_vir(t) + τ_ext(t) + M_adm / t_s q̇(t-1)),
+then bounded by the acceleration and velocity limits (the bounded value is the state of the next
+step, so the integrator never winds up). The step response of eq. 12 is
+q̇_k = τ/D (1 - (M / (M + D t_s))^k), which tends to eq. 10's τ/D (1 - exp(-D t / M)).
+
+τ_ext is the person's wrench at the handle moved into base_link (:func:`wrench_to_base`) and
+scaled per axis by ``external_wrench_gain``: by default only its x component is used (the person
+holding back slows the base, as α_B does); the lateral force and the yaw moment are off by
+default because they would push the base sideways off the collision-free path that the virtual
+torques follow, toward where the person drifts (the case the adaptive pulling corrects).
+
+Stale input (no virtual torques within the node's timeout): τ = 0 and the velocity is also held
+under a linear envelope from its value at the moment the input went stale down to zero at
+``stale_stop_time_s``, so the base is stopped within that time whatever M_adm / D_adm are.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from adaptive_guide.params import param
+
+
+@dataclass(frozen=True)
+class BaseAdmittanceParams:
+    """config/base_admittance.yaml. Triples are (x [m], y [m], yaw [rad]) in base_link."""
+
+    sample_time_s: float = param(0.01, lo=0.0, hi=0.5, lo_open=True)  # t_s of eq. 12
+    virtual_mass: list[float] = param([40.0, 40.0, 20.0], lo=0.0, hi=1e4)  # kg, kg, kg m^2
+    virtual_damping: list[float] = param([160.0, 160.0, 40.0], lo=0.0, hi=1e5)  # N s/m, N m s
+    max_velocity: list[float] = param([0.8, 0.5, 1.0], lo=0.0, hi=5.0)  # m/s, m/s, rad/s
+    max_acceleration: list[float] = param([1.0, 1.0, 2.0], lo=0.0, hi=50.0, lo_open=True)
+    use_external_wrench: bool = param(True)
+    external_wrench_gain: list[float] = param([1.0, 0.0, 0.0], lo=0.0, hi=10.0)
+    # node: input timeouts and the stop time once the virtual torques go stale
+    input_timeout_s: float = param(0.3, lo=0.0, lo_open=True)
+    wrench_timeout_s: float = param(0.3, lo=0.0, lo_open=True)
+    stale_stop_time_s: float = param(1.0, lo=0.0, lo_open=True)
+    base_frame: str = param("base_link")
+
+    def __post_init__(self) -> None:
+        for name in (
+            "virtual_mass",
+            "virtual_damping",
+            "max_velocity",
+            "max_acceleration",
+            "external_wrench_gain",
+        ):
+            if len(getattr(self, name)) != 3:
+                raise ValueError(f"{name} needs 3 values (x, y, yaw)")
+        for m, d in zip(self.virtual_mass, self.virtual_damping, strict=True):
+            if m / self.sample_time_s + d <= 0.0:
+                raise ValueError("virtual_mass / sample_time_s + virtual_damping must be > 0")
+
+
+def wrench_to_base(
+    force: Sequence[float],
+    torque: Sequence[float],
+    rotation: np.ndarray,
+    origin: Sequence[float],
+) -> tuple[float, float, float]:
+    """(f_x [N], f_y [N], μ_z [N m]) in base_link of a wrench given in a frame F.
+
+    rotation: R_base_F (3x3); origin: F's origin in base_link [m]. The moment about the base's
+    z axis adds r × f of the force applied at F's origin.
+    """
+    f = rotation @ np.asarray(force, float)
+    m = rotation @ np.asarray(torque, float) + np.cross(np.asarray(origin, float), f)
+    return (float(f[0]), float(f[1]), float(m[2]))
+
+
+class BaseAdmittance:
+    """Eq. 12 with limits; call :meth:`step` every t_s."""
+
+    def __init__(self, params: BaseAdmittanceParams):
+        self.p = params
+        self.ts = params.sample_time_s
+        self.m = np.array(params.virtual_mass, float)
+        self.d = np.array(params.virtual_damping, float)
+        self.vmax = np.array(params.max_velocity, float)
+        self.amax = np.array(params.max_acceleration, float)
+        self.gain = np.array(params.external_wrench_gain, float)
+        if not params.use_external_wrench:
+            self.gain[:] = 0.0
+        self.v = np.zeros(3)
+        self._stale_v0: np.ndarray | None = None
+        self._stale_t = 0.0
+
+    def reset(self) -> None:
+        self.v[:] = 0.0
+        self._stale_v0 = None
+
+    def step(
+        self,
+        tau_vir: Sequence[float] | None,
+        tau_ext: Sequence[float] | None = None,
+    ) -> np.ndarray:
+        """One period: the commanded (v_x [m/s], v_y [m/s], ω_z [rad/s]) in base_link.
+
+        tau_vir None (stale or invalid input) starts/continues the stop; tau_ext None = zero.
+        Non-finite components count as stale (virtual) or zero (external).
+        """
+        vir = None if tau_vir is None else np.asarray(tau_vir, float)
+        if vir is not None and not np.all(np.isfinite(vir)):
+            vir = None
+        ext = np.zeros(3) if tau_ext is None else np.asarray(tau_ext, float) * self.gain
+        if not np.all(np.isfinite(ext)):
+            ext = np.zeros(3)
+        if vir is None:
+            tau = np.zeros(3)
+            if self._stale_v0 is None:
+                self._stale_v0, self._stale_t = np.abs(self.v), 0.0
+            self._stale_t += self.ts
+        else:
+            tau = vir + ext
+            self._stale_v0 = None
+        mts = self.m / self.ts
+        v = (tau + mts * self.v) / (mts + self.d)  # eq. 12
+        dv = np.clip(v - self.v, -self.amax * self.ts, self.amax * self.ts)
+        v = np.clip(self.v + dv, -self.vmax, self.vmax)
+        if self._stale_v0 is not None:
+            envelope = self._stale_v0 * max(0.0, 1.0 - self._stale_t / self.p.stale_stop_time_s)
+            v = np.clip(v, -envelope, envelope)
+        v[np.abs(v) < 1e-6] = 0.0
+        self.v = v
+        return v.copy()
+
+    @property
+    def stopped(self) -> bool:
+        return bool(np.all(self.v == 0.0))
+
+
+def step_response(tau: float, m: float, d: float, t_s: float, k: int) -> tuple[float, float]:
+    """(discrete eq. 12, continuous eq. 10) velocity after k steps of constant τ from rest."""
+    discrete = tau / d * (1.0 - (m / (m + d * t_s)) ** k)
+    continuous = tau / d * (1.0 - math.exp(-d * k * t_s / m))
+    return discrete, continuous

@@ -1,0 +1,101 @@
+"""Adaptive pulling (Sec. II-F, eqs. 13-17) with the paper's equations."""
+
+import itertools
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from adaptive_guide.guidance.adaptive_pulling import (
+    AdaptivePulling,
+    AdaptivePullingParams,
+    alpha_base,
+    lateral_stiffness,
+    pulling_vector,
+    saturate,
+)
+from adaptive_guide.params import load_yaml
+
+CONFIG = Path(__file__).resolve().parents[2] / "config" / "adaptive_pulling.yaml"
+P = AdaptivePullingParams()
+
+
+def test_person_exactly_on_the_desired_pose():
+    out = AdaptivePulling(P).update((3.0, 4.0), (3.0, 4.0), 1.2)
+    assert out.p == (0.0, 0.0) and out.p_sat == (0.0, 0.0)
+    assert out.alpha_b == 1.0 and out.y_adaptive_m == 0.0
+    k0 = P.ky_min_zeta_n_per_m + (P.ky_max_eta_n_per_m - P.ky_min_zeta_n_per_m) / (
+        1 + math.exp(P.ky_inflection_gamma_m * P.ky_steepness_kappa_per_m)
+    )
+    assert out.stiffness_n_per_m == pytest.approx((1000.0, k0, 500.0))
+    assert k0 < 0.02 * P.ky_max_eta_n_per_m  # compliant when on track (Sec. III-A)
+
+
+def test_pulling_vector_in_the_desired_frame():
+    # Σ_H_des at (1, 1) facing +y; the person 0.3 m to its left (-x in odom), 0.2 m behind
+    p = pulling_vector((1.0 - 0.3, 1.0 - 0.2), (1.0, 1.0), math.pi / 2)
+    assert p == pytest.approx((0.2, -0.3))  # p = -l: forward to catch up, pull to the right
+
+
+def test_saturation_of_long_pulling_vectors():
+    assert saturate((0.3, 0.4)) == (0.3, 0.4)
+    assert saturate((0.6, 0.8)) == (0.6, 0.8)  # ||p|| = 1 exactly: unchanged
+    ps = saturate((3.0, -4.0))
+    assert ps == pytest.approx((0.6, -0.8))
+    out = AdaptivePulling(P).update((0.0, 4.0), (0.0, 0.0), 0.0)  # 4 m to the left
+    assert out.p == pytest.approx((0.0, -4.0)) and out.p_sat == pytest.approx((0.0, -1.0))
+    assert out.y_adaptive_m == pytest.approx(-1.0)
+    assert out.stiffness_n_per_m[1] == pytest.approx(P.ky_max_eta_n_per_m, rel=1e-6)
+
+
+def test_alpha_at_and_beyond_d_stop():
+    d = 0.5
+    assert alpha_base(0.0, d) == (1.0, 1.0)
+    assert alpha_base(0.25, d) == pytest.approx((0.5, 0.5))
+    assert alpha_base(d, d) == pytest.approx((0.0, 0.0))  # at d_stop: stop
+    raw, a = alpha_base(0.8, d)
+    assert raw == pytest.approx(-0.6) and a == 0.0  # beyond: clamped to 0
+    raw, a = alpha_base(-0.3, d)  # the person ahead of the desired pose
+    assert raw == pytest.approx(1.6) and a == 1.0
+    # through the whole chain: the person lags 0.5 m behind Σ_H_des -> p_x = 0.5 -> α_B = 0
+    out = AdaptivePulling(replace(P, stop_distance_m=d)).update((-0.5, 0.0), (0.0, 0.0), 0.0)
+    assert out.p_sat[0] == pytest.approx(0.5) and out.alpha_b == pytest.approx(0.0)
+
+
+def test_logistic_asymptotes_and_inflection():
+    eta, zeta, gamma, kappa = 400.0, 20.0, 0.15, 30.0
+    assert lateral_stiffness(gamma, eta, zeta, gamma, kappa) == pytest.approx(0.5 * (eta + zeta))
+    assert lateral_stiffness(-gamma, eta, zeta, gamma, kappa) == pytest.approx(0.5 * (eta + zeta))
+    assert lateral_stiffness(5.0, eta, zeta, gamma, kappa) == pytest.approx(eta, rel=1e-12)
+    assert lateral_stiffness(0.0, eta, zeta, gamma, 1e4) == pytest.approx(zeta)  # no overflow
+    # steepest at the inflection: slope there is (η - ζ) κ / 4
+    h = 1e-6
+    slope = (
+        lateral_stiffness(gamma + h, eta, zeta, gamma, kappa)
+        - lateral_stiffness(gamma - h, eta, zeta, gamma, kappa)
+    ) / (2 * h)
+    assert slope == pytest.approx((eta - zeta) * kappa / 4, rel=1e-6)
+    ks = [lateral_stiffness(0.01 * i, eta, zeta, gamma, kappa) for i in range(100)]
+    assert all(b > a for a, b in itertools.pairwise(ks))
+
+
+def test_baseline_mode_has_no_lateral_stiffness_and_no_shift():
+    out = AdaptivePulling(replace(P, mode="baseline")).update((-0.1, 0.4), (0.0, 0.0), 0.0)
+    assert out.y_adaptive_m == 0.0
+    assert out.stiffness_n_per_m == (1000.0, 0.0, 500.0)
+    assert out.alpha_b == pytest.approx(0.8)  # 1 - 0.1 / 0.5: the base still waits
+
+
+def test_nan_input_means_person_lost_and_base_stops():
+    out = AdaptivePulling(P).update((float("nan"), 0.0), (0.0, 0.0), 0.0)
+    assert not out.valid and out.alpha_b == 0.0 and out.y_adaptive_m == 0.0
+    assert out.stiffness_n_per_m[1] == P.ky_min_zeta_n_per_m
+
+
+def test_bad_params_and_config():
+    with pytest.raises(ValueError):
+        AdaptivePullingParams(mode="fast")
+    with pytest.raises(ValueError):
+        AdaptivePullingParams(ky_max_eta_n_per_m=1.0, ky_min_zeta_n_per_m=2.0)
+    assert load_yaml(AdaptivePullingParams, CONFIG) == P

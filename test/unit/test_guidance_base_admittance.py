@@ -1,0 +1,81 @@
+"""Base admittance (Sec. II-C, eqs. 10-12): step response, limits, stale input, wrench."""
+
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from adaptive_guide.guidance.base_admittance import (
+    BaseAdmittance,
+    BaseAdmittanceParams,
+    step_response,
+    wrench_to_base,
+)
+from adaptive_guide.params import load_yaml
+
+CONFIG = Path(__file__).resolve().parents[2] / "config" / "base_admittance.yaml"
+P = BaseAdmittanceParams()
+FREE = replace(P, max_velocity=[5.0, 5.0, 5.0], max_acceleration=[50.0, 50.0, 50.0])
+
+
+def test_step_response_matches_eq_12_and_the_first_order_response_of_eq_10():
+    a = BaseAdmittance(FREE)
+    tau = np.array([40.0, -20.0, 8.0])
+    m, d, ts = np.array(FREE.virtual_mass), np.array(FREE.virtual_damping), FREE.sample_time_s
+    vs = np.array([a.step(tau) for _ in range(1000)])
+    for k in (1, 10, 25, 100, 300):
+        for i in range(3):
+            disc, cont = step_response(tau[i], m[i], d[i], ts, k)
+            assert vs[k - 1, i] == pytest.approx(disc, rel=1e-9)
+            # backward Euler lags the analytic response by at most ~ t_s / T of the step
+            assert abs(vs[k - 1, i] - cont) <= abs(tau[i] / d[i]) * d[i] * ts / m[i] + 1e-12
+    assert vs[-1] == pytest.approx(tau / d, rel=1e-5)  # steady state τ / D_adm
+    # time constant M / D: 63.2 % after T (x: 40 / 160 = 0.25 s = 25 steps)
+    assert vs[24, 0] / (tau[0] / d[0]) == pytest.approx(1 - math.exp(-1), abs=0.01)
+
+
+def test_velocity_and_acceleration_limits():
+    a = BaseAdmittance(P)
+    v1 = a.step([1000.0, 0.0, 0.0])
+    assert v1[0] == pytest.approx(P.max_acceleration[0] * P.sample_time_s)
+    for _ in range(500):
+        v = a.step([1000.0, -1000.0, 1000.0])
+    assert v == pytest.approx([0.8, -0.5, 1.0])
+
+
+def test_stale_input_stops_within_the_stop_time():
+    a = BaseAdmittance(replace(FREE, virtual_mass=[400.0, 400.0, 400.0]))  # T = 2.5 s: slow
+    for _ in range(400):
+        a.step([80.0, 0.0, 20.0])
+    assert a.v[0] > 0.3
+    n = round(P.stale_stop_time_s / P.sample_time_s)
+    vs = [a.step(None) for _ in range(n)]
+    assert vs[n // 2][0] <= 0.5 * vs[0][0] / (1 - 1 / n) + 1e-9  # under the linear envelope
+    assert np.all(vs[-1] == 0.0) and a.stopped
+    assert np.all(a.step([float("nan"), 0.0, 0.0]) == 0.0)  # NaN counts as stale
+
+
+def test_external_wrench_gain_and_switch():
+    a = BaseAdmittance(FREE)
+    for _ in range(400):
+        v = a.step([0.0, 0.0, 0.0], [-32.0, 50.0, 10.0])
+    assert v == pytest.approx([-32.0 / 160.0, 0.0, 0.0], abs=1e-6)  # only x by default
+    b = BaseAdmittance(replace(FREE, use_external_wrench=False))
+    assert np.all(b.step([0.0, 0.0, 0.0], [-32.0, 50.0, 10.0]) == 0.0)
+
+
+def test_wrench_moved_into_base_link():
+    # the handle at (-0.8, 0, 0.94); a frame yawed by pi (as arm_link0); the person pulls
+    # back (+x of the yawed frame = -x of the base) with 10 N and 5 N to the base's left
+    rot = np.array([[-1.0, 0, 0], [0, -1.0, 0], [0, 0, 1.0]])
+    fx, fy, mz = wrench_to_base([10.0, -5.0, 0.0], [0.0, 0.0, 1.0], rot, [-0.8, 0.0, 0.94])
+    assert (fx, fy) == pytest.approx((-10.0, 5.0))
+    assert mz == pytest.approx(1.0 + (-0.8) * 5.0)  # r x f about z: x f_y - y f_x
+
+
+def test_config_file():
+    assert load_yaml(BaseAdmittanceParams, CONFIG) == P
+    with pytest.raises(ValueError):
+        BaseAdmittanceParams(virtual_mass=[1.0, 1.0])
