@@ -1,0 +1,77 @@
+"""Parameters of the emulator (config/emulator.yaml), one frozen dataclass per concern.
+
+Values of the real hardware are documented in docs/emulator.md with their sources; every value
+here is a default that config/emulator.yaml restates.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from adaptive_guide.params import param
+
+
+@dataclass(frozen=True)
+class BaseParams:
+    """Omnidirectional base (SUMMIT-XL STEEL class, mecanum wheels), velocity-controlled."""
+
+    # data sheet max 1.5 m/s (3 m/s^2 class accelerations); guidance-appropriate limit
+    max_linear_speed_mps: float = param(1.0, lo=0.0, hi=3.0, lo_open=True)
+    max_angular_speed_radps: float = param(1.5, lo=0.0, hi=5.0, lo_open=True)
+    max_linear_accel_mps2: float = param(1.0, lo=0.0, hi=10.0, lo_open=True)
+    max_angular_accel_radps2: float = param(2.0, lo=0.0, hi=20.0, lo_open=True)
+    # deceleration used after a command timeout (a driver's "soft stop")
+    timeout_decel_mps2: float = param(1.5, lo=0.0, hi=10.0, lo_open=True)
+    timeout_angular_decel_radps2: float = param(3.0, lo=0.0, hi=30.0, lo_open=True)
+    cmd_timeout_s: float = param(0.2, lo=0.0, hi=10.0, lo_open=True)
+
+
+@dataclass(frozen=True)
+class LidarParams:
+    """A 2D safety laser scanner (SICK S300 / microScan3 class)."""
+
+    fov_deg: float = param(270.0, lo=1.0, hi=360.0)
+    resolution_deg: float = param(0.5, lo=0.05, hi=10.0)
+    range_min_m: float = param(0.05, lo=0.0, hi=1.0)
+    range_max_m: float = param(30.0, lo=0.5, hi=100.0)
+    rate_hz: float = param(25.0, lo=1.0, hi=100.0)
+    noise_sigma_m: float = param(0.015, lo=0.0, hi=0.2)
+    dropout_prob: float = param(0.005, lo=0.0, hi=0.5)
+
+
+@dataclass(frozen=True)
+class ArmParams:
+    """The torque-controlled arm (Franka Panda class) in the 1 kHz loop."""
+
+    controller_config: str = "config/cartesian_impedance_controller.yaml"
+    # a Franka adds gravity compensation itself; the controller's torques exclude it
+    gravity_compensation: bool = True
+    # viscous joint friction [Nm s/rad] of the emulated joints (Panda: ~0.1-0.5 identified)
+    joint_damping_nms_per_rad: float = param(0.1, lo=0.0, hi=10.0)
+
+
+@dataclass(frozen=True)
+class RatesParams:
+    """Publication rates of the node [Hz] (physics always runs at physics_rate_hz)."""
+
+    physics_rate_hz: float = param(1000.0, lo=100.0, hi=5000.0)
+    clock_rate_hz: float = param(200.0, lo=1.0, hi=1000.0)
+    odom_rate_hz: float = param(50.0, lo=1.0, hi=1000.0)
+    joint_states_rate_hz: float = param(100.0, lo=1.0, hi=1000.0)
+    ee_rate_hz: float = param(100.0, lo=1.0, hi=1000.0)
+    ground_truth_rate_hz: float = param(50.0, lo=1.0, hi=1000.0)
+
+
+@dataclass(frozen=True)
+class EmulatorParams:
+    """config/emulator.yaml."""
+
+    scenario: str = "config/scenarios/open_lab.yaml"  # relative to the package root
+    subject_id: int = param(1, lo=0, hi=12)  # 1..12; 0 = no walker
+    seed: int = param(0, lo=0)
+    real_time_factor: float = param(1.0, lo=0.0, hi=100.0)  # 1 = wall time, 0 = flat out
+    walker_holds_handle: bool = True
+    base: BaseParams = field(default_factory=BaseParams)
+    lidar: LidarParams = field(default_factory=LidarParams)
+    arm: ArmParams = field(default_factory=ArmParams)
+    rates: RatesParams = field(default_factory=RatesParams)

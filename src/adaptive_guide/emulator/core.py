@@ -1,0 +1,317 @@
+"""The ROS-free emulator: robot, scanners, walker and world stepped at 1 kHz in one PyBullet
+client. ``nodes/emulator`` wraps it for ROS; experiments and sim tests step it directly.
+
+Per physics step (1 ms): base driver -> base pose; arm: q, dq -> controller update (eq. 1-3,
+the C++ controller as ros_control would run it) + gravity compensation (the Franka's own) +
+the person's hand force J^T F -> joint torques -> stepSimulation; the walker feels the
+reaction. Scans are cast at their own rate only. See docs/emulator.md for the API.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import pybullet as p
+
+from adaptive_guide import robot_description as rd
+from adaptive_guide.emulator.base_drive import BaseDrive
+from adaptive_guide.emulator.config import EmulatorParams
+from adaptive_guide.emulator.frames import Quat, YawFrame
+from adaptive_guide.emulator.lidar import Lidar2D, ScanData
+from adaptive_guide.emulator.pedestrian import Pedestrian
+from adaptive_guide.emulator.robot import RobotSim
+from adaptive_guide.emulator.scenario import Scenario, empty_scenario, load_scenario
+from adaptive_guide.emulator.subjects import Subject, subject
+from adaptive_guide.emulator.walker import Walker
+from adaptive_guide.emulator.world import World
+from adaptive_guide.impedance_config import ImpedanceControllerParams, make_controller
+from adaptive_guide.params import load_yaml
+
+log = logging.getLogger("adaptive_guide.emulator")
+
+SCAN_FRONT = "front"
+SCAN_REAR = "rear"
+
+
+class Emulator:
+    """Robot + walker + world in an injected PyBullet client, stepped from Python.
+
+    client: a PyBullet physics client id (``p.connect(p.DIRECT)``, owned by the caller, empty).
+    scenario: a Scenario, a scenario name (config/scenarios/<name>.yaml) or None (params').
+    subject_id: 1..12, 0 for no walker, None for params'. Same seed -> same trajectory.
+    """
+
+    def __init__(
+        self,
+        client: int,
+        params: EmulatorParams | None = None,
+        scenario: Scenario | str | Path | None = None,
+        subject_id: int | None = None,
+        seed: int | None = None,
+        walker_subject: Subject | None = None,
+    ):
+        self.params = prm = params or EmulatorParams()
+        self.cid = client
+        self.seed = prm.seed if seed is None else seed
+        if scenario is None:
+            scenario = prm.scenario
+        self.scenario = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+        self.dt = 1.0 / prm.rates.physics_rate_hz
+        self.time = 0.0
+        self.steps = 0
+        p.setGravity(0.0, 0.0, -9.81, physicsClientId=client)
+        p.setTimeStep(self.dt, physicsClientId=client)
+        # --- robot and its controller (1 kHz, in the physics loop)
+        self.robot = RobotSim(client)
+        ctrl_path = Path(prm.arm.controller_config)
+        if not ctrl_path.is_absolute():
+            ctrl_path = rd.PACKAGE_ROOT / ctrl_path
+        self.ctrl_params = load_yaml(ImpedanceControllerParams, ctrl_path)
+        self.controller = make_controller(self.ctrl_params)
+        self.controller.reset_equilibrium(rd.DEFAULT_ARM_POSTURE)
+        self.controller.set_nullspace_posture(rd.DEFAULT_ARM_POSTURE)
+        self._rot_stiffness = list(self.ctrl_params.rotational_stiffness_nm_per_rad)
+        st = self.scenario.start
+        self.base = BaseDrive(prm.base, st.x_m, st.y_m, st.yaw_rad)
+        self.robot.set_base_pose(self.base.x, self.base.y, self.base.yaw)
+        self.arm0 = self.robot.frames[rd.ARM_BASE_LINK]  # arm_link0 in base_link
+        self._q, self._dq = self.robot.joint_states()
+        self._tau = [0.0] * 7
+        self._ee_arm = self.controller.forward_kinematics(rd.DEFAULT_ARM_POSTURE)
+        self._ee_vel_arm = (0.0, 0.0, 0.0)
+        self._f_ee_arm = (0.0, 0.0, 0.0)
+        # --- world, scanners
+        self.world = World(client, self.scenario)
+        rng = np.random.default_rng([self.seed, 17])
+        self.lidars = {
+            SCAN_FRONT: Lidar2D(
+                client, prm.lidar, rd.FRONT_LASER, self.robot.frames[rd.FRONT_LASER], rng
+            ),
+            SCAN_REAR: Lidar2D(
+                client, prm.lidar, rd.REAR_LASER, self.robot.frames[rd.REAR_LASER], rng
+            ),
+        }
+        self._scan_period = 1.0 / prm.lidar.rate_hz
+        # the rear scanner is half a period out of phase, as two free-running devices are
+        self._next_scan = {SCAN_FRONT: self._scan_period, SCAN_REAR: 1.5 * self._scan_period}
+        self.last_scans: dict[str, ScanData] = {}
+        self._new_scans: list[ScanData] = []
+        # --- pedestrians
+        self.pedestrians = []
+        for spec in self.scenario.pedestrians:
+            ped = Pedestrian(
+                [tuple(w) for w in spec.waypoints_m], spec.speed_mps, spec.loop,
+                spec.start_delay_s, spec.leg_radius_m, spec.leg_separation_m,
+            )
+            legs = (self.world.add_leg(spec.leg_radius_m), self.world.add_leg(spec.leg_radius_m))
+            self.pedestrians.append((ped, legs))
+        # --- walker, placed so that its relaxed hand is at the handle
+        sid = prm.subject_id if subject_id is None else subject_id
+        self.walker: Walker | None = None
+        self._walker_legs: tuple[int, int] | None = None
+        if walker_subject is not None or sid:
+            subj = walker_subject or subject(sid)
+            self.walker = self._place_walker(subj, prm.walker_holds_handle)
+            self._walker_legs = (
+                self.world.add_leg(subj.leg_radius_m), self.world.add_leg(subj.leg_radius_m)
+            )
+        self._update_legs()
+        self.cmd_log: list[str] = []
+
+    # ================================================================ set-up helpers
+    def _place_walker(self, subj: Subject, holding: bool) -> Walker:
+        ee = self.ee_position_odom()
+        yaw = self.base.yaw
+        c, s = math.cos(yaw), math.sin(yaw)
+        x = ee[0] - (c * subj.hand_reach_m - s * subj.hand_lateral_m)
+        y = ee[1] - (s * subj.hand_reach_m + c * subj.hand_lateral_m)
+        w = Walker(subj, x, y, yaw, seed=self.seed, holding=holding)
+        # the person holds the handle where it is: their relaxed hand height is the handle's
+        w.hand_height_m = ee[2]
+        return w
+
+    def base_frame(self) -> YawFrame:
+        """base_link in odom."""
+        return YawFrame(self.base.x, self.base.y, 0.0, self.base.yaw)
+
+    def arm0_frame(self) -> YawFrame:
+        """arm_link0 in odom."""
+        return self.base_frame().compose(self.arm0)
+
+    # ================================================================ inputs
+    def set_cmd_vel(self, vx: float, vy: float, wz: float) -> str | None:
+        """Base velocity command in base_link [m/s, m/s, rad/s], stamped now (sim time).
+        NaN/inf is dropped, over-limit clamped; the returned message says so (also logged)."""
+        msg = self.base.command(vx, vy, wz, self.time)
+        if msg:
+            log.warning(msg)
+        return msg
+
+    def set_equilibrium(
+        self, position: Sequence[float], quaternion_xyzw: Sequence[float], frame: str = "arm_link0"
+    ) -> bool:
+        """X̂_EE_des: a pose in arm_link0, base_link or odom (transformed into arm_link0 now).
+        Returns False (and logs) for an unknown frame or a NaN/zero-quaternion pose."""
+        pos = tuple(float(v) for v in position)
+        quat = tuple(float(v) for v in quaternion_xyzw)
+        if frame in ("odom", rd.BASE_LINK):
+            f = self.arm0_frame() if frame == "odom" else self.arm0
+            pos, quat = f.from_parent(pos), f.quat_from_parent(quat)
+        elif frame != rd.ARM_BASE_LINK:
+            log.warning("equilibrium pose in unknown frame %r dropped", frame)
+            return False
+        ok = self.controller.set_equilibrium(list(pos), list(quat))
+        if not ok:
+            log.warning("equilibrium pose %s %s rejected (NaN/inf or zero quaternion)", pos, quat)
+        return ok
+
+    def set_stiffness(
+        self, translational: Sequence[float], rotational: Sequence[float] | None = None
+    ) -> bool:
+        """k_x, k_y, k_z along the motion axes [N/m] (rotational [Nm/rad] stays unless given)."""
+        rot = list(rotational) if rotational is not None else self._rot_stiffness
+        ok = self.controller.set_stiffness([float(k) for k in translational], rot)
+        if ok:
+            self._rot_stiffness = rot
+        else:
+            log.warning("stiffness %s rejected (NaN/inf)", list(translational))
+        return ok
+
+    # ================================================================ stepping
+    def step(
+        self, duration_s: float | None = None, cmd_vel: Sequence[float] | None = None
+    ) -> list[ScanData]:
+        """Advance by duration_s (default one physics step), in whole physics steps.
+        cmd_vel (vx, vy, wz), if given, is commanded first. Returns the scans taken."""
+        if cmd_vel is not None:
+            self.set_cmd_vel(*cmd_vel)
+        n = 1 if duration_s is None else max(1, int(round(duration_s / self.dt)))
+        self._new_scans = []
+        for _ in range(n):
+            self._physics_step()
+        return self._new_scans
+
+    def _physics_step(self) -> None:
+        dt = self.dt
+        base = self.base
+        base.step(self.time, dt)
+        self.robot.set_base_pose(base.x, base.y, base.yaw)
+        q, dq = self.robot.joint_states()
+        ctrl = self.controller
+        tau = ctrl.update(q, dq, dt)  # eq. 1-3 (gravity excluded)
+        if self.params.arm.gravity_compensation:
+            tau = tau + ctrl.gravity_at(q)
+        b = self.params.arm.joint_damping_nms_per_rad
+        if b:
+            tau = tau - b * np.asarray(dq)
+        pos_a, _ = ctrl.ee_pose()
+        Jv = ctrl.jacobian()[:3]
+        v_a = Jv @ dq
+        if self.walker is not None:
+            # handle position and velocity in odom (the base moves kinematically)
+            a0 = self.arm0_frame()
+            ee = a0.to_parent(pos_a)
+            vx, vy = _rot(v_a[0], v_a[1], a0.yaw)
+            bvx, bvy, bw = base.world_velocity()
+            rx, ry = ee[0] - base.x, ee[1] - base.y
+            ee_vel = (vx + bvx - bw * ry, vy + bvy + bw * rx, float(v_a[2]))
+            f = self.walker.hand_force(ee, ee_vel)
+            self.walker.step(dt, f)
+            fx, fy = _rot(f[0], f[1], -a0.yaw)
+            f_a = (fx, fy, f[2])
+            tau = tau + Jv.T @ f_a  # the hand's force acts on ee_link
+        else:
+            f_a = (0.0, 0.0, 0.0)
+        tau_l = tau.tolist()
+        self.robot.apply_torques(tau_l)
+        p.stepSimulation(physicsClientId=self.cid)
+        self.steps += 1
+        self.time = self.steps * dt
+        self._q, self._dq, self._tau = q, dq, tau_l
+        self._ee_arm = (pos_a, None)
+        self._ee_vel_arm = tuple(v_a)
+        self._f_ee_arm = f_a
+        for name, t_next in self._next_scan.items():
+            if self.time + 1e-9 >= t_next:
+                self._next_scan[name] = t_next + self._scan_period
+                self._scan(name)
+
+    def _update_legs(self) -> None:
+        if self.walker is not None and self._walker_legs is not None:
+            for body, (x, y) in zip(self._walker_legs, self.walker.legs(), strict=True):
+                self.world.move_leg(body, x, y)
+        for ped, bodies in self.pedestrians:
+            for body, (x, y) in zip(bodies, ped.legs(self.time), strict=True):
+                self.world.move_leg(body, x, y)
+
+    def _scan(self, name: str) -> None:
+        self._update_legs()
+        scan = self.lidars[name].scan(self.base_frame(), self.time)
+        self.last_scans[name] = scan
+        self._new_scans.append(scan)
+
+    # ================================================================ outputs
+    def get_scan(self, name: str = SCAN_FRONT, fresh: bool = False) -> ScanData:
+        """The latest scan of "front" or "rear"; fresh=True casts one now (at self.time)."""
+        if fresh or name not in self.last_scans:
+            self._scan(name)
+        return self.last_scans[name]
+
+    def base_pose(self) -> tuple[float, float, float]:
+        """(x, y, yaw) of base_link in odom [m, rad] (odom = the start's world frame)."""
+        return self.base.x, self.base.y, self.base.yaw
+
+    def base_velocity(self) -> tuple[float, float, float]:
+        """(vx, vy, wz) of base_link in base_link [m/s, rad/s]."""
+        return self.base.vx, self.base.vy, self.base.wz
+
+    def joint_states(self) -> tuple[tuple[str, ...], list[float], list[float], list[float]]:
+        """Arm joint names, positions [rad], velocities [rad/s], commanded torques [Nm]."""
+        return rd.ARM_JOINTS, list(self._q), list(self._dq), list(self._tau)
+
+    def ee_pose(self) -> tuple[tuple[float, float, float], Quat]:
+        """Measured ee_link pose in arm_link0 (position [m], quaternion xyzw)."""
+        pos, quat = self.controller.forward_kinematics(self._q)
+        return tuple(float(v) for v in pos), tuple(float(v) for v in quat)
+
+    def ee_position_odom(self) -> tuple[float, float, float]:
+        pos, _ = self.controller.forward_kinematics(self._q)
+        return self.arm0_frame().to_parent(tuple(float(v) for v in pos))
+
+    def ee_wrench(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+        """External wrench at ee_link (the person's hand): force [N], torque [Nm], in the axes
+        of arm_link0 (as a Franka's O_F_ext_hat_K); the hand transmits no torque."""
+        return tuple(float(v) for v in self._f_ee_arm), (0.0, 0.0, 0.0)
+
+    def human_pose(self) -> tuple[float, float, float] | None:
+        """Ground-truth walker pose (pelvis x, y, heading) in odom, None without a walker."""
+        return None if self.walker is None else self.walker.pose()
+
+    def human_legs(self) -> tuple[tuple[float, float], tuple[float, float]] | None:
+        """Ground-truth (left, right) leg centres at scan height in odom."""
+        return None if self.walker is None else self.walker.legs()
+
+    def static_frames(self) -> dict[str, YawFrame]:
+        """base_link -> arm_link0, front_laser, rear_laser (from the URDF)."""
+        return dict(self.robot.frames)
+
+    def min_clearance(self, max_distance_m: float = 1.0) -> float:
+        """Smallest distance [m] between the robot (base and arm) and any static obstacle,
+        capped at max_distance_m (negative = penetration, i.e. a collision)."""
+        best = max_distance_m
+        for ob in self.world.obstacles:
+            pts = p.getClosestPoints(
+                self.robot.body, ob, max_distance_m, physicsClientId=self.cid
+            )
+            for pt in pts:
+                best = min(best, pt[8])
+        return best
+
+
+def _rot(x: float, y: float, yaw: float) -> tuple[float, float]:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return c * x - s * y, s * x + c * y

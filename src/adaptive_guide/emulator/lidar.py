@@ -1,0 +1,94 @@
+"""A 2D LiDAR by ray casting (rayTestBatch) at its mount's height, with the field of view,
+resolution, range, noise and dropouts of a safety scanner (LidarParams)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as p
+
+from adaptive_guide.emulator.config import LidarParams
+from adaptive_guide.emulator.frames import YawFrame
+from adaptive_guide.emulator.robot import GROUP_VISIBLE
+
+
+@dataclass
+class ScanData:
+    """One scan in the laser's frame, as sensor_msgs/LaserScan has it (REP 117: +inf = no
+    return within range, which includes dropouts)."""
+
+    frame_id: str
+    stamp_s: float
+    angle_min: float
+    angle_max: float
+    angle_increment: float
+    scan_time: float
+    range_min: float
+    range_max: float
+    ranges: np.ndarray  # float32 [m]
+    hit_ids: np.ndarray  # PyBullet body id per ray (-1 none); ground truth for tests
+
+    def points(self) -> np.ndarray:
+        """Finite returns as (N, 2) points in the laser frame."""
+        a = self.angle_min + self.angle_increment * np.arange(self.ranges.size)
+        ok = np.isfinite(self.ranges)
+        r = self.ranges[ok].astype(float)
+        return np.column_stack((r * np.cos(a[ok]), r * np.sin(a[ok])))
+
+
+class Lidar2D:
+    """Casts one horizontal fan of rays from a frame mounted on the base."""
+
+    def __init__(self, client: int, params: LidarParams, frame_id: str, mount: YawFrame, rng):
+        self.cid = client
+        self.p = params
+        self.frame_id = frame_id
+        self.mount = mount  # in base_link
+        self.rng = rng
+        fov = math.radians(params.fov_deg)
+        inc = math.radians(params.resolution_deg)
+        n = int(round(fov / inc)) + (0 if params.fov_deg >= 360.0 else 1)
+        self.angle_min = -0.5 * fov
+        self.angle_increment = inc
+        self.angles = self.angle_min + inc * np.arange(n)
+        self.angle_max = float(self.angles[-1])
+        self.period_s = 1.0 / params.rate_hz
+
+    def scan(self, base: YawFrame, stamp_s: float) -> ScanData:
+        """Cast the rays for the base at ``base`` (base_link in odom)."""
+        lf = base.compose(self.mount)
+        a = self.angles + lf.yaw
+        n = a.size
+        R = self.p.range_max_m
+        start = np.empty((n, 3))
+        start[:, 0], start[:, 1], start[:, 2] = lf.x, lf.y, lf.z
+        end = start.copy()
+        end[:, 0] += R * np.cos(a)
+        end[:, 1] += R * np.sin(a)
+        res = p.rayTestBatch(
+            start, end, collisionFilterMask=GROUP_VISIBLE, physicsClientId=self.cid
+        )
+        ids = np.fromiter((r[0] for r in res), dtype=np.int32, count=n)
+        frac = np.fromiter((r[2] for r in res), dtype=float, count=n)
+        ranges = frac * R
+        if self.p.noise_sigma_m > 0:
+            ranges += self.rng.normal(0.0, self.p.noise_sigma_m, n)
+        ranges[ids < 0] = np.inf
+        if self.p.dropout_prob > 0:
+            ranges[self.rng.random(n) < self.p.dropout_prob] = np.inf
+        ranges[ranges < self.p.range_min_m] = np.inf
+        ranges[ranges > R] = np.inf
+        return ScanData(
+            frame_id=self.frame_id,
+            stamp_s=stamp_s,
+            angle_min=self.angle_min,
+            angle_max=self.angle_max,
+            angle_increment=self.angle_increment,
+            scan_time=self.period_s,
+            range_min=self.p.range_min_m,
+            range_max=R,
+            ranges=ranges.astype(np.float32),
+            hit_ids=ids,
+        )

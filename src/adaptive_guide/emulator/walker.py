@@ -1,0 +1,145 @@
+"""The guided person: a walking admittance that holds the handle through a spring-damper arm,
+veers without sight, and swings two legs in an alternating gait. ROS-free and pybullet-free.
+
+State in odom: pelvis (x, y) [m], velocity (vx, vy) [m/s], heading theta [rad], gait phase
+[steps]. Per time step (docs/emulator.md, "Walker model"):
+
+* Hand: F_ee = k_a (h_rest - p_ee) + d_a (v_rest - v_ee), the force the hand puts on ee_link
+  (h_rest = pelvis + R(theta) (reach, lateral), at hand height); the person feels -F_ee.
+* Body (admittance, body frame: a_x along the heading, a_y to the left):
+  m dv/dt = f_pull + c_x (v_int - v_x) a_x - c_y v_y a_y,
+  v_int = v_pref when walking alone; when guided, v_int = r_lag v_pref sat(f_felt / f_follow)
+  with f_felt the forward pull low-passed with the reaction time (the tendency to lag).
+* Heading: d theta/dt = f_pull,lateral / c_turn (the person turns toward a sideways pull), and at
+  each step theta += b + sigma xi, xi ~ N(0, 1): the random walk of heading of Kallie, Schrater
+  & Legge (2007), plus an initial orientation error theta_0 ~ N(0, sigma_0).
+"""
+
+from __future__ import annotations
+
+import math
+import random
+
+from adaptive_guide.emulator.gait import leg_offsets, step_frequency_hz, step_length_m
+from adaptive_guide.emulator.subjects import Subject
+
+#: the hand lets go of nothing, but the force it transmits is bounded [N]
+MAX_HAND_FORCE_N = 200.0
+#: cross-section height of the legs that the scanners see [m]
+SCAN_HEIGHT_M = 0.28
+
+
+class Walker:
+    """One subject walking in odom. ``step(dt, f_on_ee)`` advances it."""
+
+    def __init__(
+        self,
+        subject: Subject,
+        x_m: float,
+        y_m: float,
+        heading_rad: float,
+        seed: int = 0,
+        holding: bool = True,
+        scan_height_m: float = SCAN_HEIGHT_M,
+    ):
+        self.s = subject
+        self.rng = random.Random(f"walker-{seed}-{subject.subject_id}")
+        self.x, self.y = float(x_m), float(y_m)
+        self.vx = self.vy = 0.0
+        # Kallie et al. 2007 source 1: initial orientation error
+        self.theta = float(heading_rad) + self.rng.gauss(0.0, subject.initial_heading_sigma_rad)
+        self.theta_rate = 0.0
+        self.phase = 0.0
+        self.steps = 0
+        self.holding = holding
+        self.f_felt = 0.0  # low-passed forward pull [N]
+        self.height_scale = max(0.0, 1.0 - scan_height_m / subject.leg_length_m)
+        self.last_hand_force = (0.0, 0.0, 0.0)  # on ee_link, odom axes [N]
+        # relaxed hand height [m]; the emulator sets it to the handle's height at the grasp
+        self.hand_height_m = subject.hand_height_m
+
+    # ------------------------------------------------------------------ hand
+    def hand_rest(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+        """Position and velocity (odom) of the point where the relaxed hand would be."""
+        c, s = math.cos(self.theta), math.sin(self.theta)
+        rx = c * self.s.hand_reach_m - s * self.s.hand_lateral_m
+        ry = s * self.s.hand_reach_m + c * self.s.hand_lateral_m
+        w = self.theta_rate
+        pos = (self.x + rx, self.y + ry, self.hand_height_m)
+        vel = (self.vx - w * ry, self.vy + w * rx, 0.0)
+        return pos, vel
+
+    def hand_force(
+        self, ee_pos: tuple[float, float, float], ee_vel: tuple[float, float, float]
+    ) -> tuple[float, float, float]:
+        """Force [N] (odom axes) the hand applies to ee_link; zero when not holding."""
+        if not self.holding:
+            self.last_hand_force = (0.0, 0.0, 0.0)
+            return self.last_hand_force
+        (hx, hy, hz), (hvx, hvy, hvz) = self.hand_rest()
+        k, d = self.s.arm_stiffness_n_per_m, self.s.arm_damping_ns_per_m
+        fx = k * (hx - ee_pos[0]) + d * (hvx - ee_vel[0])
+        fy = k * (hy - ee_pos[1]) + d * (hvy - ee_vel[1])
+        fz = k * (hz - ee_pos[2]) + d * (hvz - ee_vel[2])
+        n = math.sqrt(fx * fx + fy * fy + fz * fz)
+        if n > MAX_HAND_FORCE_N:
+            g = MAX_HAND_FORCE_N / n
+            fx, fy, fz = fx * g, fy * g, fz * g
+        self.last_hand_force = (fx, fy, fz)
+        return self.last_hand_force
+
+    # ------------------------------------------------------------------ body
+    def step(self, dt_s: float, f_on_ee: tuple[float, float, float] | None = None) -> None:
+        """Advance dt_s with the hand force f_on_ee (odom, N); the body feels its reaction."""
+        s = self.s
+        fx, fy = (0.0, 0.0) if f_on_ee is None else (-f_on_ee[0], -f_on_ee[1])
+        c, sn = math.cos(self.theta), math.sin(self.theta)
+        f_long = c * fx + sn * fy
+        f_lat = -sn * fx + c * fy
+        v_long = c * self.vx + sn * self.vy
+        v_lat = -sn * self.vx + c * self.vy
+        if self.holding:
+            # reaction lag: the felt pull is a first-order low-pass of the forward pull
+            a = dt_s / (s.reaction_time_s + dt_s)
+            self.f_felt += a * (f_long - self.f_felt)
+            drive = min(max(self.f_felt / s.follow_force_n, 0.0), 1.0)
+            v_int = s.guided_speed_ratio * s.preferred_speed_mps * drive
+            self.theta_rate = f_lat / s.turn_damping_ns
+        else:
+            v_int = s.preferred_speed_mps
+            self.theta_rate = 0.0
+        a_long = (f_long + s.longitudinal_damping_ns_per_m * (v_int - v_long)) / s.mass_kg
+        a_lat = (f_lat - s.lateral_damping_ns_per_m * v_lat) / s.mass_kg
+        v_long += a_long * dt_s
+        v_lat += a_lat * dt_s
+        self.vx = c * v_long - sn * v_lat
+        self.vy = sn * v_long + c * v_lat
+        self.x += self.vx * dt_s
+        self.y += self.vy * dt_s
+        self.theta += self.theta_rate * dt_s
+        # gait: the phase advances at the step frequency of the forward speed
+        new_phase = self.phase + step_frequency_hz(max(v_long, 0.0), s.walk_ratio_m_per_spm) * dt_s
+        if math.floor(new_phase) > math.floor(self.phase):
+            # a new step: Kallie et al. 2007 sources 2 and 3, bias and variable step error
+            self.steps += 1
+            self.theta += s.step_bias_rad + self.rng.gauss(0.0, s.step_sigma_rad)
+        self.phase = new_phase
+        self.theta = math.remainder(self.theta, math.tau)
+
+    # ------------------------------------------------------------------ legs
+    def forward_speed(self) -> float:
+        return math.cos(self.theta) * self.vx + math.sin(self.theta) * self.vy
+
+    def legs(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """(x, y) in odom of the left and right leg at the scan height."""
+        L = step_length_m(max(self.forward_speed(), 0.0), self.s.walk_ratio_m_per_spm)
+        ol, orr = leg_offsets(self.phase, L, self.height_scale)
+        c, sn = math.cos(self.theta), math.sin(self.theta)
+        h = 0.5 * self.s.leg_separation_m
+        left = (self.x + c * ol - sn * h, self.y + sn * ol + c * h)
+        right = (self.x + c * orr + sn * h, self.y + sn * orr - c * h)
+        return left, right
+
+    def pose(self) -> tuple[float, float, float]:
+        """(x, y, heading) of the pelvis in odom (the ground truth Σ_H)."""
+        return self.x, self.y, self.theta
