@@ -6,7 +6,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 STAMPS := build/stamps
 CPP_SOURCES := CMakeLists.txt pyproject.toml $(shell find cpp_controller -type f \( -name '*.cpp' -o -name '*.hpp' -o -name 'CMakeLists.txt' \))
-CPP_FORMAT := $(shell find cpp_controller -type f \( -name '*.cpp' -o -name '*.hpp' \))
+CPP_FORMAT := $(shell find cpp_controller bench -type f \( -name '*.cpp' -o -name '*.hpp' \))
 ARGS ?=
 
 export ROS_PACKAGE_PATH := $(CURDIR)

@@ -104,13 +104,25 @@
     <child link="front_laser"/>
     <origin xyz="0.45 0.27 0.28" rpy="0 0 0.7853981633974483"/>
   </joint>
-  <link name="front_laser"/>
+  <link name="front_laser">
+    <!-- a scanner head: a token inertia so that PyBullet does not invent 1 kg -->
+    <inertial>
+      <mass value="0.01"/>
+      <inertia ixx="1e-6" ixy="0" ixz="0" iyy="1e-6" iyz="0" izz="1e-6"/>
+    </inertial>
+  </link>
   <joint name="rear_laser_joint" type="fixed">
     <parent link="base_body"/>
     <child link="rear_laser"/>
     <origin xyz="-0.45 -0.27 0.28" rpy="0 0 -2.356194490192345"/>
   </joint>
-  <link name="rear_laser"/>
+  <link name="rear_laser">
+    <!-- a scanner head: a token inertia so that PyBullet does not invent 1 kg -->
+    <inertial>
+      <mass value="0.01"/>
+      <inertia ixx="1e-6" ixy="0" ixz="0" iyy="1e-6" iyz="0" izz="1e-6"/>
+    </inertial>
+  </link>
 
   <joint name="arm_mount_joint" type="fixed">
     <parent link="base_body"/>

@@ -1,5 +1,6 @@
 // Benchmark of CartesianImpedanceController::update() from C++ (median and p99 over N calls),
-// and of KDL's FK + Jacobian + Coriolis alone on the same states, to show what dominates.
+// and of KDL's own solvers (FK + ChainJntToJacSolver + ChainDynParam Coriolis) on the same
+// states: update() computes the same quantities in one pass over the segments instead.
 // Prints JSON lines (INTERFACES.md "Benchmark output"). Usage: bench_update [N] [states.txt]
 // states.txt: one "q1..q7 dq1..dq7" line per state (written by bench/bench_controller.py so
 // that pinocchio is timed on exactly the same states).
@@ -127,7 +128,6 @@ int main(int argc, char** argv) {
   emit("update_median", s.median_us, "us");
   emit("update_p99", s.p99_us, "us");
   emit("kdl_fk_jac_coriolis_median", k.median_us, "us");
-  emit("kdl_share_of_update", k.median_us / s.median_us, "fraction");
   std::fprintf(stderr, "calls %ld, checksum %g\n", n, sink);
   return 0;
 }

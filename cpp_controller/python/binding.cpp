@@ -39,6 +39,15 @@ Eigen::Matrix<double, N, 1> vec(const py::handle& obj, const char* what) {
   return v;
 }
 
+Ctrl::Vector7d fixed7(const Eigen::Ref<const Eigen::VectorXd>& v, const char* what) {
+  if (v.size() != Ctrl::kDof) {
+    std::ostringstream msg;
+    msg << what << " must be a sequence of " << Ctrl::kDof << " floats, got " << v.size();
+    throw py::value_error(msg.str());
+  }
+  return v;
+}
+
 py::tuple pose(const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
   Eigen::Vector4d xyzw(q.x(), q.y(), q.z(), q.w());
   return py::make_tuple(Eigen::Vector3d(p), xyzw);
@@ -122,9 +131,11 @@ PYBIND11_MODULE(impedance, m) {
            "Bound of the desired velocity derived from the equilibrium's motion [m/s].")
       .def(
           "update",
-          [](Ctrl& c, const py::object& q, const py::object& dq, double dt) {
-            return Ctrl::Vector7d(c.update(vec<7>(q, "q"), vec<7>(dq, "dq"), dt));
-          },
+          // Eigen::Ref: a float64 numpy array is read in place (the 1 kHz path); lists and
+          // other dtypes are converted by pybind11.
+          [](Ctrl& c, const Eigen::Ref<const Eigen::VectorXd>& q,
+             const Eigen::Ref<const Eigen::VectorXd>& dq,
+             double dt) { return Ctrl::Vector7d(c.update(fixed7(q, "q"), fixed7(dq, "dq"), dt)); },
           py::arg("q"), py::arg("dq"), py::arg("dt"),
           "One cycle: q [rad], dq [rad/s], dt [s] -> 7 joint torques [Nm], gravity excluded.")
       .def(

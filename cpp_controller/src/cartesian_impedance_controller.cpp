@@ -72,6 +72,9 @@ CartesianImpedanceController::CartesianImpedanceController(const std::string& ur
     if (seg.getJoint().getType() == KDL::Joint::Fixed) continue;
     const std::string& name = seg.getJoint().getName();
     joint_names_.push_back(name);
+    const KDL::Joint::JointType type = seg.getJoint().getType();
+    joint_prismatic_[j] = type == KDL::Joint::TransAxis || type == KDL::Joint::TransX ||
+                          type == KDL::Joint::TransY || type == KDL::Joint::TransZ;
     const urdf::JointConstSharedPtr joint = model->getJoint(name);
     const double inf = std::numeric_limits<double>::infinity();
     if (joint && joint->limits) {
@@ -86,13 +89,24 @@ CartesianImpedanceController::CartesianImpedanceController(const std::string& ur
     ++j;
   }
 
+  const size_t n_seg = chain_.segments.size();
+  segment_joint_.assign(n_seg, -1);
+  segment_pose_.assign(n_seg, KDL::Frame::Identity());
+  segment_twist_.assign(n_seg, KDL::Twist::Zero());
+  rne_v_.assign(n_seg, KDL::Twist::Zero());
+  rne_a_.assign(n_seg, KDL::Twist::Zero());
+  rne_f_.assign(n_seg, KDL::Wrench::Zero());
+  for (size_t s = 0, qi = 0; s < n_seg; ++s) {
+    const KDL::Segment& seg = chain_.segments[s];
+    if (seg.getJoint().getType() == KDL::Joint::Fixed) continue;
+    segment_joint_[s] = static_cast<int>(qi++);
+    // unit joint twist in the segment's tip frame: constant for revolute and prismatic joints
+    segment_twist_[s] = seg.pose(0.0).M.Inverse(seg.twist(0.0, 1.0));
+  }
+
   fk_ = std::make_unique<KDL::ChainFkSolverPos_recursive>(chain_);
   jac_ = std::make_unique<KDL::ChainJntToJacSolver>(chain_);
   dyn_ = std::make_unique<KDL::ChainDynParam>(chain_, KDL::Vector(0.0, 0.0, -9.81));
-  q_kdl_.resize(kDof);
-  dq_kdl_.resize(kDof);
-  c_kdl_.resize(kDof);
-  J_kdl_.resize(kDof);
 
   configure(1.0, 0.0, 1.0, std::numeric_limits<double>::infinity());
   position_target_.setZero();
@@ -206,17 +220,68 @@ void CartesianImpedanceController::reject(Rejection why) {
 }
 
 void CartesianImpedanceController::computeKinematics(const Vector7d& q, const Vector7d& dq) {
-  q_kdl_.data = q;  // same size: Eigen copies in place, no reallocation
-  dq_kdl_.data = dq;
-  fk_->JntToCart(q_kdl_, frame_kdl_);
-  jac_->JntToJac(q_kdl_, J_kdl_);
-  dyn_->JntToCoriolis(q_kdl_, dq_kdl_, c_kdl_);
-  position_ << frame_kdl_.p.x(), frame_kdl_.p.y(), frame_kdl_.p.z();
+  // FK and the geometric Jacobian in one forward pass over the chain's segments: joint i's axis
+  // z_i and origin o_i in the root frame give column i = [z_i x (p_ee - o_i); z_i] (revolute)
+  // or [z_i; 0] (prismatic). KDL's ChainJntToJacSolver re-walks the chain and shifts every
+  // column's reference point per joint (O(n^2)); this is O(n) and equals it to round-off
+  // (checked in the tests against the solver). The segment poses are kept for the dynamics.
+  KDL::Frame T = KDL::Frame::Identity();
+  int j = 0;
+  for (size_t s = 0; s < chain_.segments.size(); ++s) {
+    const KDL::Segment& seg = chain_.segments[s];
+    const int qi = segment_joint_[s];
+    if (qi < 0) {
+      segment_pose_[s] = seg.pose(0.0);
+    } else {
+      const KDL::Joint& joint = seg.getJoint();
+      joint_axes_[j] = T.M * joint.JointAxis();
+      joint_origins_[j] = T * joint.JointOrigin();
+      segment_pose_[s] = seg.pose(q[qi]);
+      ++j;
+    }
+    T = T * segment_pose_[s];
+  }
+  frame_kdl_ = T;
+  for (int i = 0; i < kDof; ++i) {
+    const KDL::Vector& z = joint_axes_[i];
+    if (joint_prismatic_[i]) {
+      J_.col(i) << z.x(), z.y(), z.z(), 0.0, 0.0, 0.0;
+    } else {
+      const KDL::Vector v = z * (T.p - joint_origins_[i]);
+      J_.col(i) << v.x(), v.y(), v.z(), z.x(), z.y(), z.z();
+    }
+  }
+  position_ << T.p.x(), T.p.y(), T.p.z();
   double x, y, z, w;
-  frame_kdl_.M.GetQuaternion(x, y, z, w);
+  T.M.GetQuaternion(x, y, z, w);
   orientation_ = Eigen::Quaterniond(w, x, y, z);
-  J_ = J_kdl_.data;
-  coriolis_ = c_kdl_.data;
+  computeCoriolis(dq);
+}
+
+void CartesianImpedanceController::computeCoriolis(const Vector7d& dq) {
+  // C(q, dq) dq by the recursive Newton-Euler algorithm with zero joint accelerations and no
+  // gravity: the same recursion as KDL's ChainDynParam::JntToCoriolis (ChainIdSolver_RNE), on
+  // KDL's types, but reusing the segment poses of the kinematics pass and the joint twists,
+  // which are constant in each segment's tip frame. Equal to ChainDynParam to round-off (tests).
+  const size_t n = chain_.segments.size();
+  KDL::Twist v_parent = KDL::Twist::Zero();
+  KDL::Twist a_parent = KDL::Twist::Zero();
+  for (size_t s = 0; s < n; ++s) {
+    const KDL::Frame& X = segment_pose_[s];
+    const int qi = segment_joint_[s];
+    const KDL::Twist vj = qi < 0 ? KDL::Twist::Zero() : segment_twist_[s] * dq[qi];
+    rne_v_[s] = X.Inverse(v_parent) + vj;
+    rne_a_[s] = X.Inverse(a_parent) + rne_v_[s] * vj;  // q_ddot = 0
+    const KDL::RigidBodyInertia& I = chain_.segments[s].getInertia();
+    rne_f_[s] = I * rne_a_[s] + rne_v_[s] * (I * rne_v_[s]);
+    v_parent = rne_v_[s];
+    a_parent = rne_a_[s];
+  }
+  for (size_t s = n; s-- > 0;) {
+    const int qi = segment_joint_[s];
+    if (qi >= 0) coriolis_[qi] = KDL::dot(segment_twist_[s], rne_f_[s]);
+    if (s > 0) rne_f_[s - 1] = rne_f_[s - 1] + segment_pose_[s] * rne_f_[s];
+  }
 }
 
 void CartesianImpedanceController::filterTargets() {

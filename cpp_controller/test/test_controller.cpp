@@ -150,6 +150,31 @@ TEST(Kinematics, JacobianMatchesFiniteDifferences) {
   }
 }
 
+// update()'s one-pass FK + Jacobian and its Newton-Euler Coriolis against KDL's own solvers.
+TEST(Kinematics, UpdateJacobianMatchesKdlSolver) {
+  Ctrl c(urdf(), "arm_link0", "ee_link");
+  std::mt19937 rng(2);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Vec7 q = randomPosture(rng, c);
+    c.update(q, Vec7::Zero(), 1e-3);
+    Ctrl::Jacobian J;
+    c.jacobianAt(q, J);
+    Eigen::Vector3d p;
+    Eigen::Quaterniond o;
+    c.forwardKinematics(q, p, o);
+    EXPECT_LT((c.jacobian() - J).norm(), 1e-12);
+    Vec7 dq;
+    for (int i = 0; i < 7; ++i) dq[i] = std::uniform_real_distribution<double>(-2, 2)(rng);
+    c.update(q, dq, 1e-3);
+    Vec7 cor;
+    c.coriolisAt(q, dq, cor);  // KDL's ChainDynParam
+    EXPECT_LT((c.coriolis() - cor).norm(), 1e-10 * (1.0 + cor.norm()));
+    EXPECT_GT(cor.norm(), 1e-3);
+    EXPECT_LT((c.eePosition() - p).norm(), 1e-12);
+    EXPECT_LT(c.eeOrientation().angularDistance(o), 1e-9);
+  }
+}
+
 // Eqs. 4-9: K_t = U diag(k) U^T with U from the equilibrium's motion.
 TEST(Tuning, StiffnessEllipsoidFollowsMotion) {
   Ctrl c(urdf(), "arm_link0", "ee_link");

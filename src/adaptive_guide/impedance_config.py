@@ -24,11 +24,13 @@ class ImpedanceControllerParams:
     max_torque_rate_nm_per_s: float = param(1000.0, lo=0.0, lo_open=True)
     # initial k_x, k_y, k_z along a_x, a_y, a_z [N/m] (Sec. III-A) and rotational [Nm/rad]
     translational_stiffness_n_per_m: list[float] = param([1000.0, 0.0, 500.0], lo=0.0, hi=1e5)
-    rotational_stiffness_nm_per_rad: list[float] = param([30.0, 30.0, 30.0], lo=0.0, hi=1e4)
+    # 10 Nm/rad as franka_ros; with d = 2 zeta sqrt(k) and no rotor inertia in the model, the
+    # wrist (0.005 kg m^2 about the flange) needs d dt / I < 2 at 1 kHz: k_rot <= ~25 Nm/rad
+    rotational_stiffness_nm_per_rad: list[float] = param([10.0, 10.0, 10.0], lo=0.0, hi=1e4)
     min_translational_stiffness_n_per_m: float = param(0.0, lo=0.0)
     max_translational_stiffness_n_per_m: float = param(3000.0, lo=0.0)
     min_rotational_stiffness_nm_per_rad: float = param(0.0, lo=0.0)
-    max_rotational_stiffness_nm_per_rad: float = param(300.0, lo=0.0)
+    max_rotational_stiffness_nm_per_rad: float = param(25.0, lo=0.0)
     # below this horizontal motion of the equilibrium per cycle the ellipsoid axes are kept
     min_axis_step_m: float = param(1e-7, lo=0.0, hi=0.01)
     # bound of X_dot_d, the equilibrium's own velocity used in eq. 3

@@ -128,6 +128,7 @@ class CartesianImpedanceController {
 
  private:
   void computeKinematics(const Vector7d& q, const Vector7d& dq);
+  void computeCoriolis(const Vector7d& dq);
   void filterTargets();
   void shapeImpedance();
   void reject(Rejection why);
@@ -137,9 +138,15 @@ class CartesianImpedanceController {
   std::unique_ptr<KDL::ChainFkSolverPos_recursive> fk_;
   std::unique_ptr<KDL::ChainJntToJacSolver> jac_;
   std::unique_ptr<KDL::ChainDynParam> dyn_;
-  KDL::JntArray q_kdl_, dq_kdl_, c_kdl_;
-  KDL::Jacobian J_kdl_;
   KDL::Frame frame_kdl_;
+  // per segment, sized in the constructor: joint index (-1 fixed), pose of the last update,
+  // unit joint twist in the tip frame, and the Newton-Euler velocities/accelerations/wrenches
+  std::vector<int> segment_joint_;
+  std::vector<KDL::Frame> segment_pose_;
+  std::vector<KDL::Twist> segment_twist_, rne_v_, rne_a_;
+  std::vector<KDL::Wrench> rne_f_;
+  std::array<KDL::Vector, kDof> joint_axes_, joint_origins_;  // root frame, last update
+  std::array<bool, kDof> joint_prismatic_{};
   std::vector<std::string> joint_names_;
   Vector7d tau_max_, q_min_, q_max_;
 
