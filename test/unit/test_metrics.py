@@ -1,0 +1,81 @@
+"""Run metrics: swept footprint, lateral deviation, contact events."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from adaptive_guide.metrics import (
+    RunTrace,
+    compute_report,
+    count_events,
+    lateral_deviation,
+    normalized_py_profile,
+    outside_footprint_pct,
+)
+
+
+def straight_base(n=200, length=4.0):
+    x = np.linspace(0.0, length, n)
+    return np.c_[x, np.zeros(n), np.zeros(n)]
+
+
+def test_person_on_the_swept_footprint_is_inside():
+    base = straight_base()
+    human = np.c_[np.linspace(-0.4, 3.5, 50), np.full(50, 0.25)]  # within the 0.615 m width
+    assert outside_footprint_pct(base, human) == 0.0
+
+
+def test_person_beside_the_footprint_is_outside():
+    base = straight_base()
+    human = np.c_[np.linspace(0.0, 3.0, 40), np.r_[np.full(10, 0.5), np.full(30, 0.0)]]
+    assert outside_footprint_pct(base, human) == pytest.approx(25.0)
+
+
+def test_turning_base_sweeps_its_rotated_rectangle():
+    yaw = np.linspace(0, math.pi / 2, 100)
+    base = np.c_[np.zeros(100), np.zeros(100), yaw]
+    # (0, 0.45) is outside the unrotated rectangle's width but inside the rotated length
+    assert outside_footprint_pct(base, np.array([[0.0, 0.45]])) == 0.0
+    assert outside_footprint_pct(base, np.array([[0.6, 0.6]])) == 100.0
+
+
+def test_lateral_deviation_in_the_desired_frame():
+    # desired pose heading +y: a person at +x of it is to its right, y = -1
+    assert lateral_deviation((1.0, 0.0), (0.0, 0.0, math.pi / 2)) == pytest.approx(-1.0)
+    assert lateral_deviation((0.0, 2.0), (0.0, 0.0, 0.0)) == pytest.approx(2.0)
+
+
+def test_contacts_count_as_events():
+    assert count_events(np.array([0, 1, 1, 0, 1, 0, 0, 1], bool)) == 3
+    assert count_events(np.array([], bool)) == 0
+
+
+def test_report_keys_and_values():
+    tr = RunTrace()
+    for i in range(101):
+        x = 0.02 * i
+        tr.add(
+            0.1 * i,
+            (x, 0.0, 0.0),
+            (x - 1.2, 0.1),
+            (x - 1.2, 0.0, 0.0),
+            (x - 0.8, 0.0),
+            5.0 + i % 3,
+            0.5,
+        )
+    r = compute_report(tr, scenario="s", subject=1, condition="adaptive", reached=True)
+    for key in (
+        "scenario", "subject", "condition", "reached", "duration_s", "collisions",
+        "min_clearance_m", "outside_footprint_pct", "mean_abs_py_m", "max_abs_py_m",
+        "max_hand_force_n",
+    ):  # fmt: skip
+        assert key in r
+    assert r["mean_abs_py_m"] == pytest.approx(0.1)
+    assert r["max_hand_force_n"] == 7.0
+    assert r["duration_s"] == pytest.approx(10.0)
+    assert r["collisions"] == 0 and r["min_clearance_m"] == 0.5
+    prof = normalized_py_profile(tr, bins=10)
+    assert len(prof) == 10 and all(v == pytest.approx(0.1) for v in prof)
