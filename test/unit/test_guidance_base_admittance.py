@@ -79,3 +79,14 @@ def test_config_file():
     assert load_yaml(BaseAdmittanceParams, CONFIG) == P
     with pytest.raises(ValueError):
         BaseAdmittanceParams(virtual_mass=[1.0, 1.0])
+
+
+def test_arm_base_pose_from_the_urdf():
+    from adaptive_guide import robot_description as rd
+    from adaptive_guide.guidance.base_admittance import urdf_fixed_transform
+
+    rot, pos = urdf_fixed_transform(rd.urdf_xml(), rd.BASE_LINK, rd.ARM_BASE_LINK)
+    assert pos == pytest.approx([-0.20, 0.0, 0.581], abs=1e-9)
+    assert rot == pytest.approx(np.diag([-1.0, -1.0, 1.0]), abs=1e-9)  # yawed by pi
+    with pytest.raises(ValueError):
+        urdf_fixed_transform(rd.urdf_xml(), rd.BASE_LINK, rd.EE_LINK)  # through revolute joints

@@ -74,3 +74,19 @@ def test_ignores_nan_and_empty_history():
 def test_rejects_bad_bounds():
     with pytest.raises(ValueError):
         PoseHistory(0.1, 0.2)
+
+
+def test_stamped_buffer_interpolates_and_bounds():
+    from adaptive_guide.guidance.history import StampedPoseBuffer
+
+    b = StampedPoseBuffer(max_age_s=1.0)
+    b.add(0.0, Pose2D(0.0, 0.0, 3.0))
+    b.add(0.1, Pose2D(1.0, 2.0, -3.0))  # yaw wraps through pi
+    p = b.at(0.05)
+    assert (p.x, p.y) == pytest.approx((0.5, 1.0))
+    assert abs(p.yaw) == pytest.approx(math.pi, abs=1e-9)
+    assert b.at(0.15) == Pose2D(1.0, 2.0, -3.0)  # within tolerance of the newest
+    assert b.at(0.5) is None
+    for i in range(100):
+        b.add(0.2 + 0.1 * i, Pose2D(0.0, 0.0, 0.0))
+    assert len(b) <= 11

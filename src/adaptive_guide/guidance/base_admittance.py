@@ -138,6 +138,51 @@ class BaseAdmittance:
         return bool(np.all(self.v == 0.0))
 
 
+def _rpy_matrix(r: float, p: float, y: float) -> np.ndarray:
+    """URDF rpy [rad]: R = Rz(y) Ry(p) Rx(r)."""
+    cr, sr, cp, sp, cy, sy = (
+        math.cos(r),
+        math.sin(r),
+        math.cos(p),
+        math.sin(p),
+        math.cos(y),
+        math.sin(y),
+    )
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
+
+
+def urdf_fixed_transform(urdf_xml: str, parent: str, child: str) -> tuple[np.ndarray, np.ndarray]:
+    """(R_parent_child, child origin in parent [m]) along a chain of fixed URDF joints.
+
+    Raises ValueError if ``child`` is not below ``parent`` through fixed joints only.
+    """
+    import xml.etree.ElementTree as ET
+
+    joints = {}
+    for j in ET.fromstring(urdf_xml).iter("joint"):
+        joints[j.find("child").get("link")] = j
+    rot, pos, link = np.eye(3), np.zeros(3), child
+    while link != parent:
+        j = joints.get(link)
+        if j is None or j.get("type") != "fixed":
+            raise ValueError(f"{child} is not fixed below {parent} (at {link})")
+        o = j.find("origin")
+        xyz = [float(v) for v in (o.get("xyz", "0 0 0") if o is not None else "0 0 0").split()]
+        rpy = [float(v) for v in (o.get("rpy", "0 0 0") if o is not None else "0 0 0").split()]
+        r = _rpy_matrix(*rpy)
+        # walking up from the child: T_parent_child = T_joint @ T_so_far
+        pos = r @ pos + np.array(xyz)
+        rot = r @ rot
+        link = j.find("parent").get("link")
+    return rot, pos
+
+
 def step_response(tau: float, m: float, d: float, t_s: float, k: int) -> tuple[float, float]:
     """(discrete eq. 12, continuous eq. 10) velocity after k steps of constant τ from rest."""
     discrete = tau / d * (1.0 - (m / (m + d * t_s)) ** k)

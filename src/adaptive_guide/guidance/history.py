@@ -152,3 +152,51 @@ class PoseHistory:
             return p[i].yaw
         j = max(i, 1)
         return math.atan2(p[j].y - p[j - 1].y, p[j].x - p[j - 1].x)
+
+
+class StampedPoseBuffer:
+    """Recent (time [s], Pose2D) samples, e.g. the base pose from /odom, for looking up the pose
+    at another message's stamp. Keeps ``max_age_s`` of samples (bounded memory)."""
+
+    def __init__(self, max_age_s: float = 2.0):
+        self.max_age_s = max_age_s
+        self._items: deque[tuple[float, Pose2D]] = deque()
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+    @property
+    def newest(self) -> tuple[float, Pose2D] | None:
+        return self._items[-1] if self._items else None
+
+    def add(self, t_s: float, pose: Pose2D) -> None:
+        """Add a sample; out-of-order or non-finite samples are ignored."""
+        if not (math.isfinite(t_s) and _finite(*pose)):
+            return
+        if self._items and t_s <= self._items[-1][0]:
+            if t_s < self._items[-1][0] - self.max_age_s:  # time went back (sim restart)
+                self._items.clear()
+            else:
+                return
+        self._items.append((t_s, Pose2D(*pose)))
+        while self._items and self._items[0][0] < t_s - self.max_age_s:
+            self._items.popleft()
+
+    def at(self, t_s: float, tolerance_s: float = 0.1) -> Pose2D | None:
+        """The pose at ``t_s``, interpolated linearly (yaw on the short arc); None when t_s is
+        more than ``tolerance_s`` outside the stored span (the nearest end is used inside it)."""
+        items = self._items
+        if not items or not math.isfinite(t_s):
+            return None
+        if t_s >= items[-1][0]:
+            return items[-1][1] if t_s - items[-1][0] <= tolerance_s else None
+        if t_s <= items[0][0]:
+            return items[0][1] if items[0][0] - t_s <= tolerance_s else None
+        for i in range(len(items) - 1, 0, -1):
+            t0, p0 = items[i - 1]
+            if t0 <= t_s:
+                t1, p1 = items[i]
+                a = (t_s - t0) / (t1 - t0)
+                yaw = p0.yaw + a * wrap_angle(p1.yaw - p0.yaw)
+                return Pose2D(p0.x + a * (p1.x - p0.x), p0.y + a * (p1.y - p0.y), wrap_angle(yaw))
+        return None
