@@ -10,3 +10,4 @@ input_timeout_s: 0.3                     # /base/virtual_torques older than this
 wrench_timeout_s: 0.3                    # ee_wrench older than this: tau_ext = 0
 stale_stop_time_s: 1.0                   # stopped at most this long after the input went stale
 base_frame: base_link
+wrench_point_in_base_m: [-0.80, 0.0, 0.94]  # the handle (default posture); updated from ee_pose

@@ -45,6 +45,10 @@ class BaseAdmittanceParams:
     wrench_timeout_s: float = param(0.3, lo=0.0, lo_open=True)
     stale_stop_time_s: float = param(1.0, lo=0.0, lo_open=True)
     base_frame: str = param("base_link")
+    # where a wrench given in base_link or arm_link0 axes acts (Franka O_F_ext_hat_K style: at
+    # the handle, in the arm base's axes): ee_link in the default posture, refreshed from
+    # /cartesian_impedance_controller/ee_pose when that is published [m, base_link]
+    wrench_point_in_base_m: list[float] = param([-0.80, 0.0, 0.94], lo=-5.0, hi=5.0)
 
     def __post_init__(self) -> None:
         for name in (
@@ -53,6 +57,7 @@ class BaseAdmittanceParams:
             "max_velocity",
             "max_acceleration",
             "external_wrench_gain",
+            "wrench_point_in_base_m",
         ):
             if len(getattr(self, name)) != 3:
                 raise ValueError(f"{name} needs 3 values (x, y, yaw)")
@@ -67,10 +72,11 @@ def wrench_to_base(
     rotation: np.ndarray,
     origin: Sequence[float],
 ) -> tuple[float, float, float]:
-    """(f_x [N], f_y [N], μ_z [N m]) in base_link of a wrench given in a frame F.
+    """(f_x [N], f_y [N], μ_z [N m]) in base_link of a wrench given in the axes of a frame F.
 
-    rotation: R_base_F (3x3); origin: F's origin in base_link [m]. The moment about the base's
-    z axis adds r × f of the force applied at F's origin.
+    rotation: R_base_F (3x3); origin: the point where the force acts, in base_link [m] (F's
+    origin, or the handle for a wrench in the arm base's axes). The moment about the base's z
+    axis adds r × f.
     """
     f = rotation @ np.asarray(force, float)
     m = rotation @ np.asarray(torque, float) + np.cross(np.asarray(origin, float), f)
