@@ -8,7 +8,15 @@ from adaptive_guide.emulator.config import EmulatorParams
 from adaptive_guide.emulator.scenario import Scenario, load_scenario
 from adaptive_guide.emulator.subjects import Subject, all_subjects, subject
 
-__all__ = ["Emulator", "EmulatorParams", "Scenario", "Subject", "all_subjects", "load_scenario", "subject"]
+__all__ = [
+    "Emulator",
+    "EmulatorParams",
+    "Scenario",
+    "Subject",
+    "all_subjects",
+    "load_scenario",
+    "subject",
+]
 
 
 def __getattr__(name: str):

@@ -28,7 +28,9 @@ class BaseDrive:
     decelerates at the timeout decelerations, as real base drivers do.
     """
 
-    def __init__(self, params: BaseParams, x_m: float = 0.0, y_m: float = 0.0, yaw_rad: float = 0.0):
+    def __init__(
+        self, params: BaseParams, x_m: float = 0.0, y_m: float = 0.0, yaw_rad: float = 0.0
+    ):
         self.p = params
         self.x, self.y, self.yaw = float(x_m), float(y_m), float(yaw_rad)
         self.vx = self.vy = self.wz = 0.0  # actual velocity in base_link [m/s, rad/s]

@@ -24,7 +24,7 @@ from adaptive_guide.emulator.frames import Quat, YawFrame
 from adaptive_guide.emulator.lidar import Lidar2D, ScanData
 from adaptive_guide.emulator.pedestrian import Pedestrian
 from adaptive_guide.emulator.robot import RobotSim
-from adaptive_guide.emulator.scenario import Scenario, empty_scenario, load_scenario
+from adaptive_guide.emulator.scenario import Scenario, load_scenario
 from adaptive_guide.emulator.subjects import Subject, subject
 from adaptive_guide.emulator.walker import Walker
 from adaptive_guide.emulator.world import World
@@ -81,9 +81,9 @@ class Emulator:
         self.arm0 = self.robot.frames[rd.ARM_BASE_LINK]  # arm_link0 in base_link
         self._q, self._dq = self.robot.joint_states()
         self._tau = [0.0] * 7
-        self._ee_arm = self.controller.forward_kinematics(rd.DEFAULT_ARM_POSTURE)
-        self._ee_vel_arm = (0.0, 0.0, 0.0)
         self._f_ee_arm = (0.0, 0.0, 0.0)
+        self._gravity_comp = prm.arm.gravity_compensation
+        self._joint_damping = prm.arm.joint_damping_nms_per_rad
         # --- world, scanners
         self.world = World(client, self.scenario)
         rng = np.random.default_rng([self.seed, 17])
@@ -104,8 +104,12 @@ class Emulator:
         self.pedestrians = []
         for spec in self.scenario.pedestrians:
             ped = Pedestrian(
-                [tuple(w) for w in spec.waypoints_m], spec.speed_mps, spec.loop,
-                spec.start_delay_s, spec.leg_radius_m, spec.leg_separation_m,
+                [tuple(w) for w in spec.waypoints_m],
+                spec.speed_mps,
+                spec.loop,
+                spec.start_delay_s,
+                spec.leg_radius_m,
+                spec.leg_separation_m,
             )
             legs = (self.world.add_leg(spec.leg_radius_m), self.world.add_leg(spec.leg_radius_m))
             self.pedestrians.append((ped, legs))
@@ -117,7 +121,8 @@ class Emulator:
             subj = walker_subject or subject(sid)
             self.walker = self._place_walker(subj, prm.walker_holds_handle)
             self._walker_legs = (
-                self.world.add_leg(subj.leg_radius_m), self.world.add_leg(subj.leg_radius_m)
+                self.world.add_leg(subj.leg_radius_m),
+                self.world.add_leg(subj.leg_radius_m),
             )
         self._update_legs()
         self.cmd_log: list[str] = []
@@ -199,31 +204,43 @@ class Emulator:
         dt = self.dt
         base = self.base
         base.step(self.time, dt)
-        self.robot.set_base_pose(base.x, base.y, base.yaw)
+        # The base pose is pushed into PyBullet only before ray casts and distance queries
+        # (_sync_base): nothing collides with the robot in the physics step and the fixed base
+        # stays upright, so the arm's dynamics do not depend on where the base is.
         q, dq = self.robot.joint_states()
         ctrl = self.controller
         tau = ctrl.update(q, dq, dt)  # eq. 1-3 (gravity excluded)
-        if self.params.arm.gravity_compensation:
-            tau = tau + ctrl.gravity_at(q)
-        b = self.params.arm.joint_damping_nms_per_rad
-        if b:
-            tau = tau - b * np.asarray(dq)
+        if self._gravity_comp:
+            tau += ctrl.gravity_at(q)  # the Franka's own gravity compensation
+        dq_a = np.asarray(dq)
+        if self._joint_damping:
+            tau -= self._joint_damping * dq_a
         pos_a, _ = ctrl.ee_pose()
         Jv = ctrl.jacobian()[:3]
-        v_a = Jv @ dq
-        if self.walker is not None:
+        v_a = Jv @ dq_a
+        walker = self.walker
+        if walker is not None:
             # handle position and velocity in odom (the base moves kinematically)
-            a0 = self.arm0_frame()
-            ee = a0.to_parent(pos_a)
-            vx, vy = _rot(v_a[0], v_a[1], a0.yaw)
+            yaw = base.yaw + self.arm0.yaw
+            c, s = math.cos(base.yaw), math.sin(base.yaw)
+            ca, sa = math.cos(yaw), math.sin(yaw)
+            ox, oy = self.arm0.x, self.arm0.y
+            px, py, pz = float(pos_a[0]), float(pos_a[1]), float(pos_a[2])
+            # arm_link0 offset in odom, then the ee relative to the base centre
+            rx = c * ox - s * oy + ca * px - sa * py
+            ry = s * ox + c * oy + sa * px + ca * py
+            ee = (base.x + rx, base.y + ry, self.arm0.z + pz)
+            vax, vay = float(v_a[0]), float(v_a[1])
             bvx, bvy, bw = base.world_velocity()
-            rx, ry = ee[0] - base.x, ee[1] - base.y
-            ee_vel = (vx + bvx - bw * ry, vy + bvy + bw * rx, float(v_a[2]))
-            f = self.walker.hand_force(ee, ee_vel)
-            self.walker.step(dt, f)
-            fx, fy = _rot(f[0], f[1], -a0.yaw)
-            f_a = (fx, fy, f[2])
-            tau = tau + Jv.T @ f_a  # the hand's force acts on ee_link
+            ee_vel = (
+                ca * vax - sa * vay + bvx - bw * ry,
+                sa * vax + ca * vay + bvy + bw * rx,
+                float(v_a[2]),
+            )
+            fx, fy, fz = walker.hand_force(ee, ee_vel)
+            walker.step(dt, (fx, fy, fz))
+            f_a = (ca * fx + sa * fy, -sa * fx + ca * fy, fz)
+            tau += Jv.T @ f_a  # the hand's force acts on ee_link
         else:
             f_a = (0.0, 0.0, 0.0)
         tau_l = tau.tolist()
@@ -232,13 +249,14 @@ class Emulator:
         self.steps += 1
         self.time = self.steps * dt
         self._q, self._dq, self._tau = q, dq, tau_l
-        self._ee_arm = (pos_a, None)
-        self._ee_vel_arm = tuple(v_a)
         self._f_ee_arm = f_a
         for name, t_next in self._next_scan.items():
             if self.time + 1e-9 >= t_next:
                 self._next_scan[name] = t_next + self._scan_period
                 self._scan(name)
+
+    def _sync_base(self) -> None:
+        self.robot.set_base_pose(self.base.x, self.base.y, self.base.yaw)
 
     def _update_legs(self) -> None:
         if self.walker is not None and self._walker_legs is not None:
@@ -249,6 +267,7 @@ class Emulator:
                 self.world.move_leg(body, x, y)
 
     def _scan(self, name: str) -> None:
+        self._sync_base()
         self._update_legs()
         scan = self.lidars[name].scan(self.base_frame(), self.time)
         self.last_scans[name] = scan
@@ -302,11 +321,10 @@ class Emulator:
     def min_clearance(self, max_distance_m: float = 1.0) -> float:
         """Smallest distance [m] between the robot (base and arm) and any static obstacle,
         capped at max_distance_m (negative = penetration, i.e. a collision)."""
+        self._sync_base()
         best = max_distance_m
         for ob in self.world.obstacles:
-            pts = p.getClosestPoints(
-                self.robot.body, ob, max_distance_m, physicsClientId=self.cid
-            )
+            pts = p.getClosestPoints(self.robot.body, ob, max_distance_m, physicsClientId=self.cid)
             for pt in pts:
                 best = min(best, pt[8])
         return best

@@ -11,7 +11,7 @@ import pybullet as p
 
 from adaptive_guide.emulator.config import LidarParams
 from adaptive_guide.emulator.frames import YawFrame
-from adaptive_guide.emulator.robot import GROUP_VISIBLE
+from adaptive_guide.emulator.robot import RAY_MASK
 
 
 @dataclass
@@ -67,9 +67,7 @@ class Lidar2D:
         end = start.copy()
         end[:, 0] += R * np.cos(a)
         end[:, 1] += R * np.sin(a)
-        res = p.rayTestBatch(
-            start, end, collisionFilterMask=GROUP_VISIBLE, physicsClientId=self.cid
-        )
+        res = p.rayTestBatch(start, end, collisionFilterMask=RAY_MASK, physicsClientId=self.cid)
         ids = np.fromiter((r[0] for r in res), dtype=np.int32, count=n)
         frac = np.fromiter((r[2] for r in res), dtype=float, count=n)
         ranges = frac * R

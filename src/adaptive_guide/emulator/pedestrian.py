@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 
-from adaptive_guide.emulator.gait import leg_offsets, step_frequency_hz, step_length_m
+from adaptive_guide.emulator.gait import leg_offsets, step_length_m
 
 
 class Pedestrian:
@@ -76,4 +76,7 @@ class Pedestrian:
         ol, orr = leg_offsets(phase, L, self.hs)
         c, s = math.cos(h), math.sin(h)
         hw = 0.5 * self.sep
-        return (x + c * ol - s * hw, y + s * ol + c * hw), (x + c * orr + s * hw, y + s * orr - c * hw)
+        return (x + c * ol - s * hw, y + s * ol + c * hw), (
+            x + c * orr + s * hw,
+            y + s * orr - c * hw,
+        )

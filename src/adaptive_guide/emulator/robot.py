@@ -19,9 +19,14 @@ import pybullet as p
 from adaptive_guide import robot_description as rd
 from adaptive_guide.emulator.frames import YawFrame, quat_from_yaw, yaw_from_quat
 
-#: collision filter groups: rays see VISIBLE only; the chassis is outside the scanners' view
+#: Collision filter groups. A PyBullet ray (group 1) hits a body if body.group & RAY_MASK and
+#: body.mask & 1. Obstacles and legs: VISIBLE; the arm: ARM (seen by rays, but no contacts
+#: with obstacles: ARM & VISIBLE-mask = 0); the chassis is outside the corner scanners' view
+#: (they sit in its corners, their 270 deg fields facing outwards): never hit.
 GROUP_VISIBLE = 1
 GROUP_CHASSIS = 4
+GROUP_ARM = 8
+RAY_MASK = GROUP_VISIBLE | GROUP_ARM
 
 
 class RobotSim:
@@ -43,7 +48,8 @@ class RobotSim:
             self.link_index[info[12].decode()] = j
         missing = [n for n in rd.ARM_JOINTS if n not in self.joint_index]
         missing += [
-            n for n in (rd.ARM_BASE_LINK, rd.EE_LINK, rd.FRONT_LASER, rd.REAR_LASER)
+            n
+            for n in (rd.ARM_BASE_LINK, rd.EE_LINK, rd.FRONT_LASER, rd.REAR_LASER)
             if n not in self.link_index
         ]
         if missing:
@@ -58,11 +64,19 @@ class RobotSim:
         )
         for link in range(-1, p.getNumJoints(self.body, physicsClientId=client)):
             p.changeDynamics(
-                self.body, link, linearDamping=0.0, angularDamping=0.0, jointDamping=0.0,
+                self.body,
+                link,
+                linearDamping=0.0,
+                angularDamping=0.0,
+                jointDamping=0.0,
                 physicsClientId=client,
             )
-            group = GROUP_CHASSIS if link < self.link_index[rd.ARM_BASE_LINK] else GROUP_VISIBLE
-            p.setCollisionFilterGroupMask(self.body, link, group, 0, physicsClientId=client)
+            if link < self.link_index[rd.ARM_BASE_LINK]:
+                p.setCollisionFilterGroupMask(
+                    self.body, link, GROUP_CHASSIS, 0, physicsClientId=client
+                )
+            else:
+                p.setCollisionFilterGroupMask(self.body, link, GROUP_ARM, 1, physicsClientId=client)
         # static frames of the robot in base_link, from the URDF (base at the origin now)
         self.frames: dict[str, YawFrame] = {}
         for name in (rd.ARM_BASE_LINK, rd.FRONT_LASER, rd.REAR_LASER):

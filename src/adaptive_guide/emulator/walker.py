@@ -143,3 +143,26 @@ class Walker:
     def pose(self) -> tuple[float, float, float]:
         """(x, y, heading) of the pelvis in odom (the ground truth Σ_H)."""
         return self.x, self.y, self.theta
+
+
+def veering_statistics(subject: Subject, distance_m: float) -> tuple[float, float]:
+    """Predicted mean and standard deviation [m] of the lateral drift (+ = left) of the free
+    walker (not holding) after walking distance_m straight ahead, from the step model:
+
+    N = D / L steps of length L at the preferred speed, heading after k steps
+    theta_k = theta_0 + k b + sum_i<=k eps_i, y = L sum_k theta_k (small angles), so
+    E[y] = b L N (N - 1) / 2,
+    Var[y] = L^2 (N^2 sigma_0^2 + sigma^2 (N - 1) N (2N - 1) / 6).
+    """
+    L = step_length_m(subject.preferred_speed_mps, subject.walk_ratio_m_per_spm)
+    n = distance_m / L
+    mean = subject.step_bias_rad * L * n * (n - 1.0) / 2.0
+    var = (
+        L
+        * L
+        * (
+            n * n * subject.initial_heading_sigma_rad**2
+            + subject.step_sigma_rad**2 * (n - 1.0) * n * (2.0 * n - 1.0) / 6.0
+        )
+    )
+    return mean, math.sqrt(var)

@@ -24,8 +24,12 @@ class World:
             yaw = math.atan2(w.y1_m - w.y0_m, w.x1_m - w.x0_m)
             # walls overlap by half their thickness at joints, so corners are closed
             self._box(
-                0.5 * (w.x0_m + w.x1_m), 0.5 * (w.y0_m + w.y1_m), yaw,
-                length + w.thickness_m, w.thickness_m, w.height_m,
+                0.5 * (w.x0_m + w.x1_m),
+                0.5 * (w.y0_m + w.y1_m),
+                yaw,
+                length + w.thickness_m,
+                w.thickness_m,
+                w.height_m,
             )
         for b in scenario.boxes:
             self._box(b.x_m, b.y_m, b.yaw_rad, b.size_x_m, b.size_y_m, b.height_m)
@@ -35,10 +39,15 @@ class World:
             p.GEOM_BOX, halfExtents=[0.5 * sx, 0.5 * sy, 0.5 * h], physicsClientId=self.cid
         )
         body = p.createMultiBody(
-            0.0, shape, basePosition=[x, y, 0.5 * h], baseOrientation=quat_from_yaw(yaw),
+            0.0,
+            shape,
+            basePosition=[x, y, 0.5 * h],
+            baseOrientation=quat_from_yaw(yaw),
             physicsClientId=self.cid,
         )
-        p.setCollisionFilterGroupMask(body, -1, GROUP_VISIBLE, 0, physicsClientId=self.cid)
+        p.setCollisionFilterGroupMask(
+            body, -1, GROUP_VISIBLE, GROUP_VISIBLE, physicsClientId=self.cid
+        )
         self.obstacles.append(body)
         return body
 
@@ -47,10 +56,10 @@ class World:
         shape = p.createCollisionShape(
             p.GEOM_CYLINDER, radius=radius_m, height=LEG_HEIGHT_M, physicsClientId=self.cid
         )
-        body = p.createMultiBody(
-            0.0, shape, basePosition=[0, 0, -10.0], physicsClientId=self.cid
+        body = p.createMultiBody(0.0, shape, basePosition=[0, 0, -10.0], physicsClientId=self.cid)
+        p.setCollisionFilterGroupMask(
+            body, -1, GROUP_VISIBLE, GROUP_VISIBLE, physicsClientId=self.cid
         )
-        p.setCollisionFilterGroupMask(body, -1, GROUP_VISIBLE, 0, physicsClientId=self.cid)
         return body
 
     def move_leg(self, body: int, x: float, y: float) -> None:

@@ -1,0 +1,33 @@
+# Emulator (nodes/emulator): robot hardware + blindfolded walker in PyBullet. docs/emulator.md.
+scenario: config/scenarios/open_lab.yaml   # or a name under config/scenarios/
+subject_id: 1                  # walker 1..12 (odd male, even female); 0 = no walker
+seed: 0                        # same seed -> same trajectory
+real_time_factor: 1.0          # 1.0 = throttled to wall time; 0 = as fast as possible
+walker_holds_handle: true
+base:                          # SUMMIT-XL STEEL class omnidirectional base
+  max_linear_speed_mps: 1.0    # data sheet 1.5 m/s (3 m/s^2 class); limited for guidance
+  max_angular_speed_radps: 1.5 # data sheet class ~ 1.5-3 rad/s
+  max_linear_accel_mps2: 1.0
+  max_angular_accel_radps2: 2.0
+  timeout_decel_mps2: 1.5      # soft stop after a command timeout
+  timeout_angular_decel_radps2: 3.0
+  cmd_timeout_s: 0.2           # silence on /cmd_vel after which the driver stops the base
+lidar:                         # SICK S300 / microScan3 class safety scanners, both lasers
+  fov_deg: 270.0
+  resolution_deg: 0.5
+  range_min_m: 0.05
+  range_max_m: 30.0            # S300 distance data up to 30 m
+  rate_hz: 25.0                # 40 ms scan time (S300); 12.5 Hz for slower models
+  noise_sigma_m: 0.015         # 1-3 cm class range noise
+  dropout_prob: 0.005          # per beam, no return
+arm:
+  controller_config: config/cartesian_impedance_controller.yaml
+  gravity_compensation: true   # as a Franka adds it below the user's torques
+  joint_damping_nms_per_rad: 0.1
+rates:
+  physics_rate_hz: 1000.0      # controller and physics (Franka 1 kHz)
+  clock_rate_hz: 200.0
+  odom_rate_hz: 50.0           # /odom and odom->base_link tf
+  joint_states_rate_hz: 100.0
+  ee_rate_hz: 100.0            # ee_pose and ee_wrench
+  ground_truth_rate_hz: 50.0

@@ -1,0 +1,133 @@
+"""Message conversion for nodes/emulator (standard messages only; frames per INTERFACES.md)."""
+
+from __future__ import annotations
+
+import math
+
+import rospy
+from geometry_msgs.msg import (
+    PoseStamped,
+    TransformStamped,
+    Twist,
+    Vector3Stamped,
+    WrenchStamped,
+)
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState, LaserScan
+
+from adaptive_guide import robot_description as rd
+from adaptive_guide.emulator.frames import YawFrame, quat_from_yaw
+from adaptive_guide.emulator.lidar import ScanData
+
+ODOM = "odom"
+
+
+def stamp(t_s: float) -> rospy.Time:
+    return rospy.Time.from_sec(t_s)
+
+
+def clock_msg(t_s: float) -> Clock:
+    m = Clock()
+    m.clock = stamp(t_s)
+    return m
+
+
+def scan_msg(s: ScanData) -> LaserScan:
+    m = LaserScan()
+    m.header.stamp = stamp(s.stamp_s)
+    m.header.frame_id = s.frame_id
+    m.angle_min, m.angle_max, m.angle_increment = s.angle_min, s.angle_max, s.angle_increment
+    m.time_increment = 0.0  # all beams are cast at the scan's stamp
+    m.scan_time = s.scan_time
+    m.range_min, m.range_max = s.range_min, s.range_max
+    m.ranges = s.ranges.tolist()
+    return m
+
+
+def odom_msg(t_s: float, pose: tuple, twist: tuple) -> Odometry:
+    """Odometry of base_link in odom; twist in base_link (child frame), as REP-105 has it."""
+    m = Odometry()
+    m.header.stamp = stamp(t_s)
+    m.header.frame_id = ODOM
+    m.child_frame_id = rd.BASE_LINK
+    x, y, yaw = pose
+    m.pose.pose.position.x, m.pose.pose.position.y = x, y
+    q = quat_from_yaw(yaw)
+    o = m.pose.pose.orientation
+    o.x, o.y, o.z, o.w = q
+    m.twist.twist.linear.x, m.twist.twist.linear.y = twist[0], twist[1]
+    m.twist.twist.angular.z = twist[2]
+    return m
+
+
+def transform(t_s: float, parent: str, child: str, xyz: tuple, quat: tuple) -> TransformStamped:
+    m = TransformStamped()
+    m.header.stamp = stamp(t_s)
+    m.header.frame_id = parent
+    m.child_frame_id = child
+    tr = m.transform.translation
+    tr.x, tr.y, tr.z = xyz
+    r = m.transform.rotation
+    r.x, r.y, r.z, r.w = quat
+    return m
+
+
+def static_transforms(frames: dict[str, YawFrame]) -> list[TransformStamped]:
+    """base_link -> arm_link0, front_laser, rear_laser."""
+    return [
+        transform(0.0, rd.BASE_LINK, name, (f.x, f.y, f.z), quat_from_yaw(f.yaw))
+        for name, f in frames.items()
+    ]
+
+
+def joint_state_msg(t_s: float, names, q, dq, tau) -> JointState:
+    m = JointState()
+    m.header.stamp = stamp(t_s)
+    m.name, m.position, m.velocity, m.effort = list(names), list(q), list(dq), list(tau)
+    return m
+
+
+def pose_msg(t_s: float, frame: str, pos: tuple, quat: tuple) -> PoseStamped:
+    m = PoseStamped()
+    m.header.stamp = stamp(t_s)
+    m.header.frame_id = frame
+    m.pose.position.x, m.pose.position.y, m.pose.position.z = pos
+    o = m.pose.orientation
+    o.x, o.y, o.z, o.w = quat
+    return m
+
+
+def wrench_msg(t_s: float, force: tuple, torque: tuple) -> WrenchStamped:
+    """The hand's wrench at ee_link in the axes of arm_link0 (Franka O_F_ext_hat_K style)."""
+    m = WrenchStamped()
+    m.header.stamp = stamp(t_s)
+    m.header.frame_id = rd.ARM_BASE_LINK
+    m.wrench.force.x, m.wrench.force.y, m.wrench.force.z = force
+    m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z = torque
+    return m
+
+
+def human_pose_msg(t_s: float, pose: tuple) -> PoseStamped:
+    x, y, heading = pose
+    return pose_msg(t_s, ODOM, (x, y, 0.0), quat_from_yaw(heading))
+
+
+def twist_values(m: Twist) -> tuple[float, float, float]:
+    """(vx, vy, wz) of a cmd_vel; the emulator drops non-finite values."""
+    return m.linear.x, m.linear.y, m.angular.z
+
+
+def pose_values(m: PoseStamped) -> tuple[str, tuple, tuple]:
+    """(frame, position, quaternion xyzw); an empty frame means arm_link0."""
+    p, o = m.pose.position, m.pose.orientation
+    frame = m.header.frame_id.lstrip("/") or rd.ARM_BASE_LINK
+    return frame, (p.x, p.y, p.z), (o.x, o.y, o.z, o.w)
+
+
+def stiffness_values(m: Vector3Stamped) -> tuple[float, float, float] | None:
+    """(k_x, k_y, k_z) [N/m]; None when non-finite or negative."""
+    k = (m.vector.x, m.vector.y, m.vector.z)
+    if not all(math.isfinite(v) and v >= 0.0 for v in k):
+        return None
+    return k

@@ -1,0 +1,120 @@
+"""Walker model (pure): gait scaling, following a pull, veering statistics (Kallie et al. 2007)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from adaptive_guide.emulator.gait import leg_offsets, step_frequency_hz, step_length_m
+from adaptive_guide.emulator.subjects import N_SUBJECTS, all_subjects, subject
+from adaptive_guide.emulator.walker import Walker, veering_statistics
+
+
+def test_gait_scales_with_speed_like_human_gait():
+    wr = 0.0062
+    f1, f2 = step_frequency_hz(0.6, wr), step_frequency_hz(1.2, wr)
+    L1, L2 = step_length_m(0.6, wr), step_length_m(1.2, wr)
+    assert 1.1 < f1 < f2 < 2.2  # steps/s of adult gait
+    assert 0.4 < L1 < L2 < 0.8  # m
+    assert L2 * f2 == pytest.approx(1.2)  # v = L f
+    assert L2 / (60 * f2) == pytest.approx(wr)  # walk ratio kept
+    assert step_frequency_hz(0.0, wr) == 0.0
+
+
+def test_legs_alternate_over_a_gait_cycle():
+    L = 0.6
+    left = [leg_offsets(ph, L, 1.0)[0] for ph in np.linspace(0, 2, 41)]
+    assert max(left) == pytest.approx(L / 2) and min(left) == pytest.approx(-L / 2)
+    # antiphase: one leg ahead while the other is behind, at every phase of the stance
+    for ph in (0.1, 0.5, 0.9, 1.1, 1.5, 1.9):
+        a, b = leg_offsets(ph, L, 1.0)
+        assert a * b <= 1e-12
+    assert leg_offsets(0.5, L, 0.5)[0] == pytest.approx(0.5 * leg_offsets(0.5, L, 1.0)[0])
+
+
+def test_twelve_distinct_subjects_within_documented_ranges():
+    subs = all_subjects()
+    assert len(subs) == N_SUBJECTS == 12
+    assert sum(s.sex == "female" for s in subs) == 6
+    assert len({s.preferred_speed_mps for s in subs}) == 12
+    for s in subs:
+        assert 100.0 <= s.arm_stiffness_n_per_m <= 600.0  # human arm range
+        assert 0.04 <= s.leg_radius_m <= 0.08
+        assert 0.5 <= s.preferred_speed_mps <= 1.1
+        assert math.radians(1.0) <= s.step_sigma_rad <= math.radians(4.0)
+    assert subject(3) == subject(3)
+    assert subject(3, preferred_speed_mps=0.5).preferred_speed_mps == 0.5
+    with pytest.raises(ValueError, match="subject_id 13"):
+        subject(13)
+
+
+def test_free_walker_reaches_preferred_speed_and_steps_at_its_cadence():
+    s = subject(5)
+    w = Walker(s, 0.0, 0.0, 0.0, seed=1, holding=False)
+    for _ in range(5000):  # 5 s at 1 ms
+        w.step(0.001)
+    assert w.forward_speed() == pytest.approx(s.preferred_speed_mps, rel=0.02)
+    f = step_frequency_hz(s.preferred_speed_mps, s.walk_ratio_m_per_spm)
+    steps0 = w.steps
+    for _ in range(2000):
+        w.step(0.001)
+    assert w.steps - steps0 == pytest.approx(2.0 * f, abs=1.0)
+
+
+def test_guided_walker_stands_still_without_pull_and_follows_a_forward_pull():
+    s = subject(2)
+    w = Walker(s, 0.0, 0.0, 0.0, seed=0, holding=True)
+    for _ in range(2000):
+        w.step(0.001, (0.0, 0.0, 0.0))
+    assert abs(w.x) < 1e-9 and w.steps == 0
+    # the robot pulls the hand forward (+x) with 30 N: the force on ee_link is -30 N
+    for _ in range(4000):
+        w.step(0.001, (-30.0, 0.0, 0.0))
+    v_ss = s.guided_speed_ratio * s.preferred_speed_mps + 30.0 / s.longitudinal_damping_ns_per_m
+    assert w.forward_speed() == pytest.approx(v_ss, rel=0.05)
+    assert abs(w.y) < 0.2
+
+
+def test_lateral_pull_turns_the_walker_toward_it():
+    w = Walker(subject(4), 0.0, 0.0, 0.0, seed=0, holding=True)
+    w.theta = 0.0
+    for _ in range(3000):  # pulled forward and to the left (+y)
+        w.step(0.001, (-25.0, -15.0, 0.0))
+    assert w.y > 0.05
+    assert w.theta > 0.1
+
+
+def test_hand_spring_force_is_in_the_human_arm_range():
+    s = subject(7)
+    w = Walker(s, 0.0, 0.0, 0.0, seed=0, holding=True)
+    (hx, hy, hz), _ = w.hand_rest()
+    f = w.hand_force((hx + 0.1, hy, hz), (0.0, 0.0, 0.0))
+    assert f[0] == pytest.approx(-0.1 * s.arm_stiffness_n_per_m)
+    assert Walker(s, 0, 0, 0, holding=False).hand_force((1, 1, 1), (0, 0, 0)) == (0, 0, 0)
+
+
+def _free_drift(s, seed: int, distance_m: float = 10.0, dt: float = 0.01) -> float:
+    w = Walker(s, 0.0, 0.0, 0.0, seed=seed, holding=False)
+    while w.x < distance_m:
+        w.step(dt)
+    return w.y
+
+
+@pytest.mark.parametrize("sid", [3, 8])
+def test_drift_over_10_m_matches_the_documented_statistics(sid):
+    """Kallie et al. (2007) veering: the lateral drift at 10 m has the mean and spread that
+    veering_statistics() documents (Monte Carlo over 300 seeded walks)."""
+    s = subject(sid)
+    y = np.array([_free_drift(s, seed) for seed in range(300)])
+    mean, std = veering_statistics(s, 10.0)
+    assert 0.3 < std < 2.0  # metres of veer over 10 m: blind walkers leave a 2 m lane
+    assert abs(y.mean() - mean) < 3.0 * std / math.sqrt(y.size) + 0.05
+    assert y.std() == pytest.approx(std, rel=0.15)
+
+
+def test_same_seed_same_walk_other_seed_other_walk():
+    s = subject(1)
+    assert _free_drift(s, 4) == _free_drift(s, 4)
+    assert _free_drift(s, 4) != _free_drift(s, 5)
