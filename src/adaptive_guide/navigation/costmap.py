@@ -1,0 +1,305 @@
+"""A layered 2D costmap (costmap_2d semantics): static layer, obstacle layer, inflation.
+
+Cell costs are costmap_2d's: 0 free, 1..252 inflated, 253 inscribed (the footprint's inscribed
+circle touches an obstacle), 254 lethal, 255 unknown. ``data[row, col]``: row = y index,
+col = x index, cell (0, 0)'s lower-left corner at (origin_x_m, origin_y_m); no rotation.
+
+- Static layer: from an :class:`~adaptive_guide.navigation.map_io.OccupancyMap` (/map).
+- Obstacle layer: laser end points mark cells lethal; every ray clears the cells it passes
+  through (ray tracing, also for no-return rays up to ``raytrace_range_m``), so an obstacle that
+  moved away (a pedestrian who walked on: ros-planning/navigation issue 808) is cleared by the
+  next rays through its old cells. Marks not re-observed within ``obstacle_persistence_s`` expire
+  (cells no ray reaches any more, e.g. behind the robot).
+- Inflation: cost 253 within the inscribed radius of an obstacle cell centre, then
+  ``252 exp(-cost_scaling_factor (d - r_inscribed))`` up to ``inflation_radius_m`` (costmap_2d's
+  InflationLayer formula), from an exact Euclidean distance transform.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+from scipy.spatial import cKDTree
+
+from adaptive_guide.navigation.map_io import OccupancyMap
+from adaptive_guide.params import param
+
+FREE = 0
+INSCRIBED = 253
+LETHAL = 254
+UNKNOWN = 255
+
+
+@dataclass(frozen=True)
+class CostmapParams:
+    """Costmap layers (costmap_2d names, SI units)."""
+
+    resolution_m: float = param(0.05, lo=0.005, hi=1.0)  # used when no /map is given
+    size_x_m: float = param(20.0, lo=1.0, hi=500.0)  # window without a map, centred on start
+    size_y_m: float = param(20.0, lo=1.0, hi=500.0)
+    lethal_threshold: int = param(65, lo=1, hi=100)  # /map value >= this is an obstacle
+    track_unknown_space: bool = True  # unknown map cells stay unknown until a ray clears them
+    obstacle_range_m: float = param(6.0, lo=0.1, hi=100.0)  # mark hits up to this range
+    raytrace_range_m: float = param(8.0, lo=0.1, hi=100.0)  # clear along rays up to this range
+    obstacle_persistence_s: float = param(5.0, lo=0.0, hi=1e6)  # 0 = marks never expire
+    inflation_radius_m: float = param(1.0, lo=0.0, hi=10.0)
+    cost_scaling_factor: float = param(3.0, lo=0.0, hi=100.0)  # [1/m]
+
+
+class Costmap:
+    """The layered grid; call :meth:`update` (or read :attr:`cost`) after changing layers."""
+
+    def __init__(
+        self,
+        params: CostmapParams,
+        inscribed_radius_m: float,
+        width: int,
+        height: int,
+        resolution_m: float,
+        origin_x_m: float,
+        origin_y_m: float,
+        frame_id: str = "map",
+    ):
+        self.p = params
+        self.inscribed_radius_m = float(inscribed_radius_m)
+        self.width, self.height = int(width), int(height)
+        self.resolution_m = float(resolution_m)
+        self.origin_x_m, self.origin_y_m = float(origin_x_m), float(origin_y_m)
+        self.frame_id = frame_id
+        shape = (self.height, self.width)
+        init = UNKNOWN if params.track_unknown_space else FREE
+        self.static = np.full(shape, init, dtype=np.uint8)
+        self.marks = np.zeros(shape, dtype=bool)  # obstacle layer
+        self.mark_time = np.zeros(shape, dtype=np.float64)
+        self.observed = np.zeros(shape, dtype=bool)  # cleared by a ray at least once
+        self._dirty = True
+        self._cost = np.zeros(shape, dtype=np.uint8)
+        self._dist = np.zeros(shape, dtype=np.float64)
+        self._tree: cKDTree | None = None
+        self.version = 0  # bumped whenever the master grid changes
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def from_map(cls, params: CostmapParams, inscribed_radius_m: float, m: OccupancyMap):
+        cm = cls(
+            params,
+            inscribed_radius_m,
+            m.width,
+            m.height,
+            m.resolution_m,
+            m.origin_x_m,
+            m.origin_y_m,
+            m.frame_id,
+        )
+        cm.set_static(m)
+        return cm
+
+    @classmethod
+    def window(cls, params: CostmapParams, inscribed_radius_m: float, cx: float, cy: float, frame):
+        """A map-less costmap of size_x_m x size_y_m centred on (cx, cy) [m]."""
+        r = params.resolution_m
+        w = int(round(params.size_x_m / r))
+        h = int(round(params.size_y_m / r))
+        return cls(params, inscribed_radius_m, w, h, r, cx - w * r / 2, cy - h * r / 2, frame)
+
+    def set_static(self, m: OccupancyMap) -> None:
+        """Static layer from a map of the same geometry."""
+        if m.data.shape != self.static.shape:
+            raise ValueError("map geometry differs from the costmap's")
+        d = m.data.astype(np.int16)
+        st = np.full(d.shape, FREE, dtype=np.uint8)
+        st[d >= self.p.lethal_threshold] = LETHAL
+        st[d < 0] = UNKNOWN if self.p.track_unknown_space else FREE
+        self.static = st
+        self._dirty = True
+
+    # ------------------------------------------------------------------ geometry
+    def world_to_cell(self, xy: np.ndarray) -> np.ndarray:
+        """(N, 2) [m] -> (N, 2) integer (col, row); may lie outside the grid."""
+        xy = np.asarray(xy, dtype=float)
+        return np.floor((xy - [self.origin_x_m, self.origin_y_m]) / self.resolution_m).astype(
+            np.int64
+        )
+
+    def cell_to_world(self, cr: np.ndarray) -> np.ndarray:
+        """(N, 2) (col, row) -> cell centres (N, 2) [m]."""
+        cr = np.asarray(cr, dtype=float)
+        return (cr + 0.5) * self.resolution_m + [self.origin_x_m, self.origin_y_m]
+
+    def in_bounds(self, cr: np.ndarray) -> np.ndarray:
+        cr = np.atleast_2d(cr)
+        c, r = cr[:, 0], cr[:, 1]
+        return (c >= 0) & (c < self.width) & (r >= 0) & (r < self.height)
+
+    # ------------------------------------------------------------------ obstacle layer
+    def update_scan(
+        self,
+        sensor_xy: tuple[float, float],
+        end_xy: np.ndarray,
+        is_hit: np.ndarray,
+        stamp_s: float,
+        mark: np.ndarray | None = None,
+    ) -> None:
+        """One laser scan in the costmap frame.
+
+        sensor_xy: the laser's position [m]; end_xy (N, 2): each ray's end point [m] (for a
+        no-return ray a point along it at >= raytrace_range_m); is_hit (N,): the ray hit
+        something at end_xy; mark (N,): which hits may be marked (default all hits; the
+        planner leaves out the guided person and tracked moving obstacles). Rays clear first,
+        then hits mark, so a cell hit in this scan stays an obstacle.
+        """
+        end_xy = np.asarray(end_xy, dtype=float).reshape(-1, 2)
+        is_hit = np.asarray(is_hit, dtype=bool).reshape(-1)
+        if end_xy.shape[0] == 0:
+            return
+        o = np.asarray(sensor_xy, dtype=float)
+        d = end_xy - o
+        rng = np.linalg.norm(d, axis=1)
+        ok = np.isfinite(rng) & (rng > 1e-6)
+        d, rng, hit, ends = d[ok], rng[ok], is_hit[ok], end_xy[ok]
+        mk = (np.ones_like(hit) if mark is None else np.asarray(mark, bool).reshape(-1)[ok]) & hit
+        res = self.resolution_m
+        # clearing: sample every ray at half a cell up to (range - one cell) or raytrace range
+        length = np.minimum(np.where(hit, rng - res, rng), self.p.raytrace_range_m)
+        length = np.maximum(length, 0.0)
+        step = 0.5 * res
+        m = int(math.ceil(length.max() / step)) + 1 if length.size else 0
+        if m > 0:
+            t = np.arange(m) * step
+            u = d / rng[:, None]
+            valid = t[None, :] <= length[:, None]
+            px = o[0] + u[:, 0:1] * t[None, :]
+            py = o[1] + u[:, 1:2] * t[None, :]
+            cx = np.floor((px[valid] - self.origin_x_m) / res).astype(np.int64)
+            cy = np.floor((py[valid] - self.origin_y_m) / res).astype(np.int64)
+            inb = (cx >= 0) & (cx < self.width) & (cy >= 0) & (cy < self.height)
+            cx, cy = cx[inb], cy[inb]
+            if cx.size:
+                self.marks[cy, cx] = False
+                self.observed[cy, cx] = True
+        # marking: hits within obstacle range
+        sel = mk & (rng <= self.p.obstacle_range_m)
+        if sel.any():
+            cr = self.world_to_cell(ends[sel])
+            inb = self.in_bounds(cr)
+            cr = cr[inb]
+            self.marks[cr[:, 1], cr[:, 0]] = True
+            self.mark_time[cr[:, 1], cr[:, 0]] = stamp_s
+            self.observed[cr[:, 1], cr[:, 0]] = True
+        self._dirty = True
+
+    def expire(self, now_s: float) -> None:
+        """Drop marks older than obstacle_persistence_s (0 disables)."""
+        if self.p.obstacle_persistence_s <= 0.0:
+            return
+        old = self.marks & (self.mark_time < now_s - self.p.obstacle_persistence_s)
+        if old.any():
+            self.marks[old] = False
+            self._dirty = True
+
+    def clear_obstacles(self) -> None:
+        self.marks[:] = False
+        self._dirty = True
+
+    # ------------------------------------------------------------------ master grid
+    def update(self) -> None:
+        """Recompute the master grid, the distance field and the obstacle KD-tree if dirty."""
+        if not self._dirty:
+            return
+        lethal = (self.static == LETHAL) | self.marks
+        unknown = (self.static == UNKNOWN) & ~self.observed & ~lethal
+        if lethal.any():
+            dist = ndimage.distance_transform_edt(~lethal) * self.resolution_m
+        else:
+            dist = np.full(lethal.shape, np.inf)
+        self._dist = dist
+        self._cost = inflate(
+            dist, self.inscribed_radius_m, self.p.inflation_radius_m, self.p.cost_scaling_factor
+        )
+        # unknown space keeps 255 unless the inflation makes it inscribed or lethal
+        self._cost[unknown & (self._cost < INSCRIBED)] = UNKNOWN
+        rows, cols = np.nonzero(lethal)
+        pts = self.cell_to_world(np.column_stack([cols, rows])) if rows.size else np.zeros((0, 2))
+        self._tree = cKDTree(pts) if rows.size else None
+        self._lethal = lethal
+        self._dirty = False
+        self.version += 1
+
+    @property
+    def cost(self) -> np.ndarray:
+        """The master grid (uint8, costmap_2d values)."""
+        self.update()
+        return self._cost
+
+    @property
+    def distance_m(self) -> np.ndarray:
+        """Distance [m] from each cell centre to the nearest lethal cell centre (inf if none)."""
+        self.update()
+        return self._dist
+
+    @property
+    def obstacle_tree(self) -> cKDTree | None:
+        """KD-tree of lethal cell centres [m] (None when there are none)."""
+        self.update()
+        return self._tree
+
+    def distance_at(self, xy: np.ndarray) -> np.ndarray:
+        """Bilinear interpolation of :attr:`distance_m` at points (N, 2) [m]; outside the grid
+        the distance is 0 (the grid's edge is treated as unknown territory)."""
+        self.update()
+        return bilinear(self._dist, xy, self.origin_x_m, self.origin_y_m, self.resolution_m)
+
+    def cost_at(self, xy: np.ndarray) -> np.ndarray:
+        """Master cost of the cells containing points (N, 2); off-grid points are UNKNOWN."""
+        cr = self.world_to_cell(np.atleast_2d(xy))
+        inb = self.in_bounds(cr)
+        out = np.full(len(cr), UNKNOWN, dtype=np.uint8)
+        out[inb] = self.cost[cr[inb, 1], cr[inb, 0]]
+        return out
+
+    def to_occupancy_values(self) -> np.ndarray:
+        """int8 nav_msgs/OccupancyGrid values (costmap_2d's translation: 254 -> 100,
+        253 -> 99, 1..252 -> 1..98, 255 -> -1)."""
+        c = self.cost.astype(np.int16)
+        out = np.rint(1.0 + 97.0 * (c - 1) / 251.0).astype(np.int16)
+        out[c == 0] = 0
+        out[c == INSCRIBED] = 99
+        out[c == LETHAL] = 100
+        out[c == UNKNOWN] = -1
+        return out.astype(np.int8)
+
+
+def inflate(dist_m: np.ndarray, inscribed_m: float, radius_m: float, scaling: float) -> np.ndarray:
+    """costmap_2d InflationLayer costs from a distance field [m] (0 on lethal cells)."""
+    cost = np.zeros(dist_m.shape, dtype=np.uint8)
+    band = (dist_m > inscribed_m) & (dist_m <= max(radius_m, inscribed_m))
+    cost[band] = np.clip(
+        np.floor((INSCRIBED - 1) * np.exp(-scaling * (dist_m[band] - inscribed_m))), 1, 252
+    ).astype(np.uint8)
+    cost[dist_m <= inscribed_m] = INSCRIBED
+    cost[dist_m <= 0.0] = LETHAL
+    return cost
+
+
+def bilinear(grid: np.ndarray, xy: np.ndarray, ox: float, oy: float, res: float) -> np.ndarray:
+    """Bilinear interpolation of cell-centred ``grid`` at points (N, 2) [m]; 0 outside."""
+    xy = np.atleast_2d(np.asarray(xy, dtype=float))
+    h, w = grid.shape
+    fx = (xy[:, 0] - ox) / res - 0.5
+    fy = (xy[:, 1] - oy) / res - 0.5
+    inside = (fx >= 0) & (fx <= w - 1) & (fy >= 0) & (fy <= h - 1)
+    fx = np.clip(fx, 0, w - 1.000001)
+    fy = np.clip(fy, 0, h - 1.000001)
+    x0 = np.floor(fx).astype(np.int64)
+    y0 = np.floor(fy).astype(np.int64)
+    ax, ay = fx - x0, fy - y0
+    big = 1e3  # inf (no obstacle at all) as a large finite distance
+    v00 = np.minimum(grid[y0, x0], big)
+    v10 = np.minimum(grid[y0, x0 + 1], big)
+    v01 = np.minimum(grid[y0 + 1, x0], big)
+    v11 = np.minimum(grid[y0 + 1, x0 + 1], big)
+    out = (v00 * (1 - ax) + v10 * ax) * (1 - ay) + (v01 * (1 - ax) + v11 * ax) * ay
+    return np.where(inside, out, 0.0)

@@ -1,0 +1,204 @@
+"""Global planner: shortest 8-connected grid path on the costmap (ROS global_planner style).
+
+The grid is a graph whose nodes are cells; an edge joins 8-neighbours and weighs
+
+    w(u, v) = step(u, v) [m] * (c(u) + c(v)) / 2,  c = neutral_cost + cost_factor * cost / 252,
+
+with step = resolution or resolution * sqrt(2); cells at or above the inscribed cost (253) are
+not traversable, unknown cells (255) cost ``unknown_cost`` (or are blocked). The search is A*
+run by scipy.sparse.csgraph.dijkstra on reduced weights w'(u, v) = w(u, v) + h(v) - h(u) with
+the consistent octile heuristic h (distance to the goal times neutral_cost); the ``limit``
+argument stops the search once the goal is settled (limits tried in doubling steps), so the path
+found is the exact optimum of the same graph that a plain Dijkstra solves. The graph's
+structure (CSR index arrays) is built once per grid size and reused; only weights change.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.sparse import coo_matrix, csr_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from adaptive_guide.navigation.costmap import INSCRIBED, UNKNOWN
+from adaptive_guide.params import param
+
+SQRT2 = math.sqrt(2.0)
+
+
+@dataclass(frozen=True)
+class GlobalPlannerParams:
+    neutral_cost: float = param(1.0, lo=0.01, hi=100.0)  # per metre of free space
+    cost_factor: float = param(3.0, lo=0.0, hi=100.0)  # extra per metre at cost 252
+    allow_unknown: bool = True
+    unknown_cost: float = param(2.0, lo=0.0, hi=100.0)  # per metre, added like cost_factor
+    astar: bool = True  # A* (reduced-weight Dijkstra with a limit) instead of plain Dijkstra
+
+
+class NoPathError(RuntimeError):
+    """No path exists; ``reason`` says why."""
+
+    def __init__(self, reason: str):
+        super().__init__(reason)
+        self.reason = reason
+
+
+@dataclass
+class GridPath:
+    cells: np.ndarray  # (K, 2) (col, row) from start to goal
+    cost: float  # sum of edge weights [weighted m]
+
+
+def cell_weights(cost: np.ndarray, p: GlobalPlannerParams) -> np.ndarray:
+    """Per-cell traversal weight c (inf where not traversable), flattened row-major."""
+    c = cost.astype(np.float64).ravel()
+    w = p.neutral_cost + p.cost_factor * c / 252.0
+    unk = c == UNKNOWN
+    w[unk] = (p.neutral_cost + p.unknown_cost) if p.allow_unknown else np.inf
+    w[(c >= INSCRIBED) & ~unk] = np.inf
+    return w
+
+
+class _Structure:
+    """CSR index arrays of the 8-connected grid graph of a (height, width) grid."""
+
+    def __init__(self, height: int, width: int):
+        self.h, self.w = height, width
+        n = height * width
+        rr, cc = np.divmod(np.arange(n), width)
+        # neighbour offsets in ascending flat-index order: CSR rows come out sorted
+        offs = [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)]
+        valid = np.zeros((n, 8), dtype=bool)
+        dst = np.zeros((n, 8), dtype=np.int64)
+        step = np.zeros(8)
+        for k, (dr, dc) in enumerate(offs):
+            r2, c2 = rr + dr, cc + dc
+            valid[:, k] = (r2 >= 0) & (r2 < height) & (c2 >= 0) & (c2 < width)
+            dst[:, k] = r2 * width + c2
+            step[k] = SQRT2 if dr and dc else 1.0
+        self.src = np.repeat(np.arange(n), 8).reshape(n, 8)[valid].astype(np.int32)
+        self.dst = dst[valid].astype(np.int32)
+        self.step = np.broadcast_to(step, (n, 8))[valid].copy()
+        self.indptr = np.concatenate([[0], np.cumsum(valid.sum(axis=1))]).astype(np.int32)
+        self.rows = rr
+        self.cols = cc
+
+
+class GridPlanner:
+    """A*/Dijkstra on a costmap grid (see the module doc)."""
+
+    def __init__(self, params: GlobalPlannerParams | None = None):
+        self.p = params or GlobalPlannerParams()
+        self._struct: _Structure | None = None
+        self.last_settled_limit: float | None = None
+
+    def _structure(self, h: int, w: int) -> _Structure:
+        if self._struct is None or (self._struct.h, self._struct.w) != (h, w):
+            self._struct = _Structure(h, w)
+        return self._struct
+
+    def plan(
+        self, cost: np.ndarray, start: tuple[int, int], goal: tuple[int, int], resolution_m: float
+    ) -> GridPath:
+        """Cheapest path between cells ``start``, ``goal`` ((col, row)); NoPathError if none."""
+        h, w = cost.shape
+        for name, (c, r) in (("start", start), ("goal", goal)):
+            if not (0 <= c < w and 0 <= r < h):
+                raise NoPathError(f"{name} is off the map")
+        cw = cell_weights(cost, self.p)
+        s = int(start[1]) * w + int(start[0])
+        g = int(goal[1]) * w + int(goal[0])
+        if not np.isfinite(cw[s]):
+            raise NoPathError("start is inside an obstacle (or its inscribed radius)")
+        if not np.isfinite(cw[g]):
+            raise NoPathError("goal is inside an obstacle (or its inscribed radius)")
+        st = self._structure(h, w)
+        weight = st.step * resolution_m * 0.5 * (cw[st.src] + cw[st.dst])
+        if s == g:
+            return GridPath(np.array([[start[0], start[1]]]), 0.0)
+        if self.p.astar:
+            # octile heuristic [m] * neutral cost: consistent, so reduced weights are >= 0
+            dc = np.abs(st.cols - goal[0]).astype(np.float64)
+            dr = np.abs(st.rows - goal[1]).astype(np.float64)
+            hgt = np.maximum(dc, dr) + (SQRT2 - 1.0) * np.minimum(dc, dr)
+            hgt *= resolution_m * self.p.neutral_cost
+            red = weight + hgt[st.dst] - hgt[st.src]
+            np.maximum(red, 0.0, out=red, where=np.isfinite(red))
+            graph = csr_matrix((red, st.dst, st.indptr), shape=(h * w, h * w))
+            limit = max(4.0 * resolution_m, 0.5 * hgt[s])
+            while True:
+                dist, pred = dijkstra(graph, indices=s, return_predecessors=True, limit=limit)
+                if np.isfinite(dist[g]):
+                    break
+                if not np.isfinite(dist).any() or np.isinf(limit):
+                    raise NoPathError("goal unreachable: no collision-free path")
+                reached = np.isfinite(dist).sum()
+                if limit > 1e6 or reached >= h * w:
+                    limit = np.inf
+                else:
+                    limit *= 2.0
+                if np.isinf(limit):
+                    dist, pred = dijkstra(graph, indices=s, return_predecessors=True)
+                    if not np.isfinite(dist[g]):
+                        raise NoPathError("goal unreachable: no collision-free path")
+                    break
+            self.last_settled_limit = limit
+        else:
+            graph = csr_matrix((weight, st.dst, st.indptr), shape=(h * w, h * w))
+            dist, pred = dijkstra(graph, indices=s, return_predecessors=True)
+            if not np.isfinite(dist[g]):
+                raise NoPathError("goal unreachable: no collision-free path")
+        nodes = [g]
+        while nodes[-1] != s:
+            nodes.append(int(pred[nodes[-1]]))
+            if nodes[-1] < 0:  # pragma: no cover - guarded by the finite distance above
+                raise NoPathError("internal: broken predecessor chain")
+        nodes = np.array(nodes[::-1])
+        cells = np.column_stack([nodes % w, nodes // w])
+        return GridPath(cells, path_cost(cost, cells, resolution_m, self.p))
+
+
+def path_cost(
+    cost: np.ndarray, cells: np.ndarray, resolution_m: float, p: GlobalPlannerParams
+) -> float:
+    """The planner's edge-weight sum along a cell path (inf if it crosses a blocked cell)."""
+    if len(cells) < 2:
+        return 0.0
+    cw = cell_weights(cost, p).reshape(cost.shape)
+    c = cw[cells[:, 1], cells[:, 0]]
+    step = np.linalg.norm(np.diff(cells, axis=0), axis=1) * resolution_m
+    return float(np.sum(step * 0.5 * (c[:-1] + c[1:])))
+
+
+def oracle_cost(
+    cost: np.ndarray,
+    start: tuple[int, int],
+    goal: tuple[int, int],
+    resolution_m: float,
+    p: GlobalPlannerParams,
+) -> float:
+    """Reference: exact Dijkstra cost on the same graph, built from scratch (COO -> CSR) and
+    solved by scipy.sparse.csgraph.dijkstra without heuristic or limit (tests, benchmark)."""
+    h, w = cost.shape
+    cw = cell_weights(cost, p).reshape(h, w)
+    rows, cols, data = [], [], []
+    for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):
+        r0, r1 = max(0, -dr), h - max(0, dr)
+        c0, c1 = max(0, -dc), w - max(0, dc)
+        rr, cc = np.mgrid[r0:r1, c0:c1]
+        a = cw[rr, cc]
+        b = cw[rr + dr, cc + dc]
+        wt = math.hypot(dr, dc) * resolution_m * 0.5 * (a + b)
+        ok = np.isfinite(wt)
+        u = (rr * w + cc)[ok]
+        v = ((rr + dr) * w + cc + dc)[ok]
+        rows += [u, v]
+        cols += [v, u]
+        data += [wt[ok], wt[ok]]
+    g = coo_matrix(
+        (np.concatenate(data), (np.concatenate(rows), np.concatenate(cols))), shape=(h * w, h * w)
+    ).tocsr()
+    d = dijkstra(g, indices=start[1] * w + start[0])
+    return float(d[goal[1] * w + goal[0]])

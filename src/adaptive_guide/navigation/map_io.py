@@ -1,0 +1,218 @@
+"""map_server-format maps: a YAML file naming a PGM (or PNG) image, read and written without ROS.
+
+The YAML keys are map_server's: ``image``, ``resolution`` [m/cell], ``origin`` [x, y, yaw]
+(the lower-left pixel's pose in the map frame), ``negate``, ``occupied_thresh``,
+``free_thresh`` and optionally ``mode`` (trinary, scale, raw). The result is an
+:class:`OccupancyMap` with nav_msgs/OccupancyGrid values: -1 unknown, 0 free .. 100 occupied,
+row 0 at the bottom (the image's last row), as map_server publishes it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+
+class MapError(ValueError):
+    """A map file that cannot be read or is inconsistent; the message names the file."""
+
+
+@dataclass
+class OccupancyMap:
+    """An occupancy grid: ``data[row, col]`` in -1 (unknown), 0..100, row 0 at ``origin_y_m``."""
+
+    data: np.ndarray  # int8, shape (height, width)
+    resolution_m: float
+    origin_x_m: float
+    origin_y_m: float
+    frame_id: str = "map"
+
+    @property
+    def height(self) -> int:
+        return int(self.data.shape[0])
+
+    @property
+    def width(self) -> int:
+        return int(self.data.shape[1])
+
+
+def _read_pnm(path: Path) -> np.ndarray:
+    """An 8/16-bit P5 (binary) or P2 (ASCII) PGM image as an array, row 0 = top."""
+    raw = path.read_bytes()
+    magic = raw[:2]
+    if magic not in (b"P5", b"P2"):
+        raise MapError(f"{path}: not a PGM image (magic {magic!r})")
+    # header: magic, width, height, maxval, separated by whitespace, '#' comments
+    fields: list[bytes] = []
+    i = 2
+    while len(fields) < 3:
+        while i < len(raw) and raw[i : i + 1].isspace():
+            i += 1
+        if i >= len(raw):
+            raise MapError(f"{path}: truncated PGM header")
+        if raw[i : i + 1] == b"#":
+            while i < len(raw) and raw[i : i + 1] not in (b"\n", b"\r"):
+                i += 1
+            continue
+        j = i
+        while j < len(raw) and not raw[j : j + 1].isspace():
+            j += 1
+        fields.append(raw[i:j])
+        i = j
+    try:
+        width, height, maxval = (int(f) for f in fields)
+    except ValueError as e:
+        raise MapError(f"{path}: bad PGM header {fields!r}") from e
+    if width <= 0 or height <= 0 or not 0 < maxval < 65536:
+        raise MapError(f"{path}: bad PGM size {width}x{height} maxval {maxval}")
+    if magic == b"P2":
+        values = np.array(raw[i:].split(), dtype=np.int64)
+        if values.size < width * height:
+            raise MapError(f"{path}: PGM has {values.size} of {width * height} pixels")
+        img = values[: width * height].reshape(height, width)
+    else:
+        i += 1  # the single whitespace after maxval
+        dtype = np.dtype(">u2") if maxval > 255 else np.dtype(np.uint8)
+        n = width * height * dtype.itemsize
+        if len(raw) - i < n:
+            raise MapError(f"{path}: PGM has {len(raw) - i} of {n} pixel bytes")
+        img = np.frombuffer(raw, dtype=dtype, count=width * height, offset=i).reshape(height, width)
+    return img.astype(np.float64) / float(maxval)
+
+
+def _read_image(path: Path) -> np.ndarray:
+    """Pixel brightness in [0, 1] (row 0 = top): PGM natively, other formats with Pillow."""
+    if not path.is_file():
+        raise MapError(f"{path}: map image not found")
+    if path.suffix.lower() in (".pgm", ".pnm"):
+        return _read_pnm(path)
+    try:
+        from PIL import Image
+    except ImportError as e:  # pragma: no cover - pillow ships with matplotlib
+        raise MapError(f"{path}: only PGM images are supported without Pillow") from e
+    try:
+        img = Image.open(path)
+        img = img.convert("LA") if img.mode not in ("L", "LA") else img
+        arr = np.asarray(img, dtype=np.float64) / 255.0
+    except Exception as e:
+        raise MapError(f"{path}: cannot read image: {e}") from e
+    return arr[..., 0] if arr.ndim == 3 else arr
+
+
+def load_map(yaml_path: str | Path, frame_id: str = "map") -> OccupancyMap:
+    """Read a map_server YAML+image map; :class:`MapError` (naming the file) on any problem."""
+    path = Path(yaml_path)
+    try:
+        meta = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError, UnicodeDecodeError) as e:
+        raise MapError(f"{path}: cannot read map YAML: {e}") from e
+    if not isinstance(meta, dict):
+        raise MapError(f"{path}: map YAML must be a mapping")
+    for key in ("image", "resolution", "origin"):
+        if key not in meta:
+            raise MapError(f"{path}: missing key '{key}'")
+    try:
+        res = float(meta["resolution"])
+        origin = [float(v) for v in meta["origin"]]
+        negate = bool(int(meta.get("negate", 0)))
+        occ_th = float(meta.get("occupied_thresh", 0.65))
+        free_th = float(meta.get("free_thresh", 0.196))
+    except (TypeError, ValueError) as e:
+        raise MapError(f"{path}: bad value: {e}") from e
+    mode = str(meta.get("mode", "trinary"))
+    if not (math.isfinite(res) and res > 0.0):
+        raise MapError(f"{path}: resolution must be > 0, got {res}")
+    if len(origin) != 3 or not all(math.isfinite(v) for v in origin):
+        raise MapError(f"{path}: origin must be [x, y, yaw], got {meta['origin']!r}")
+    if abs(origin[2]) > 1e-9:
+        raise MapError(f"{path}: a rotated origin (yaw {origin[2]}) is not supported")
+    if not 0.0 <= free_th < occ_th <= 1.0:
+        raise MapError(f"{path}: need 0 <= free_thresh < occupied_thresh <= 1")
+    if mode not in ("trinary", "scale", "raw"):
+        raise MapError(f"{path}: unknown mode '{mode}'")
+    image = Path(str(meta["image"]))
+    if not image.is_absolute():
+        image = path.parent / image
+    bright = _read_image(image)
+    # map_server: occupancy p = (255 - pixel)/255 unless negate
+    p = bright if negate else 1.0 - bright
+    data = np.full(p.shape, -1, dtype=np.int8)
+    if mode == "raw":
+        data = np.clip(np.rint(bright * 255.0), -1, 100).astype(np.int8)
+    else:
+        data[p > occ_th] = 100
+        data[p < free_th] = 0
+        if mode == "scale":
+            mid = (p >= free_th) & (p <= occ_th)
+            data[mid] = np.rint(99.0 * (p[mid] - free_th) / (occ_th - free_th)).astype(np.int8)
+    return OccupancyMap(np.flipud(data).copy(), res, origin[0], origin[1], frame_id)
+
+
+def save_map(m: OccupancyMap, yaml_path: str | Path) -> Path:
+    """Write ``m`` as map_server YAML + binary PGM (trinary: 0 black, 254 white, 205 unknown)."""
+    path = Path(yaml_path)
+    pgm = path.with_suffix(".pgm")
+    img = np.full(m.data.shape, 205, dtype=np.uint8)
+    img[m.data == 0] = 254
+    img[m.data >= 65] = 0
+    img = np.flipud(img)
+    header = f"P5\n# adaptive_guide map\n{m.width} {m.height}\n255\n".encode()
+    pgm.write_bytes(header + img.tobytes())
+    meta = {
+        "image": pgm.name,
+        "resolution": float(m.resolution_m),
+        "origin": [float(m.origin_x_m), float(m.origin_y_m), 0.0],
+        "negate": 0,
+        "occupied_thresh": 0.65,
+        "free_thresh": 0.196,
+    }
+    path.write_text(yaml.safe_dump(meta, default_flow_style=None, sort_keys=False))
+    return path
+
+
+def map_from_boxes(
+    size_x_m: float,
+    size_y_m: float,
+    resolution_m: float,
+    boxes: list[tuple[float, float, float, float]],
+    origin: tuple[float, float] = (0.0, 0.0),
+    free: list[tuple[float, float, float, float]] | None = None,
+    frame_id: str = "map",
+) -> OccupancyMap:
+    """A map from geometry: ``boxes`` (x0, y0, x1, y1) [m] occupied; everything else free,
+    except that when ``free`` is given the map starts occupied and only ``free`` boxes are
+    carved out (then ``boxes`` are added back as obstacles)."""
+    w = int(round(size_x_m / resolution_m))
+    h = int(round(size_y_m / resolution_m))
+    xs = origin[0] + (np.arange(w) + 0.5) * resolution_m
+    ys = origin[1] + (np.arange(h) + 0.5) * resolution_m
+    X, Y = np.meshgrid(xs, ys)
+    data = np.zeros((h, w), dtype=np.int8)
+    if free is not None:
+        data[:] = 100
+        for x0, y0, x1, y1 in free:
+            data[(X >= x0) & (X <= x1) & (Y >= y0) & (Y <= y1)] = 0
+    for x0, y0, x1, y1 in boxes:
+        data[(X >= x0) & (X <= x1) & (Y >= y0) & (Y <= y1)] = 100
+    return OccupancyMap(data, resolution_m, origin[0], origin[1], frame_id)
+
+
+def corridor_two_turns_map(resolution_m: float = 0.05, width_m: float = 2.0) -> OccupancyMap:
+    """The demo corridor with two 90° turns (a Z): east along y = 2, north along x = 9, east
+    along y = 8.
+
+    Free space is the union of three ``width_m``-wide legs; walls everywhere else. Start
+    (3.0, 2.0) facing east (room behind it for the arm and the person), goal (17.5, 8.0)
+    facing east. Size 20 m x 10 m, origin (0, 0).
+    """
+    half = width_m / 2.0
+    free = [
+        (0.2, 2.0 - half, 9.0 + half, 2.0 + half),  # leg 1 along y = 2
+        (9.0 - half, 2.0 - half, 9.0 + half, 8.0 + half),  # leg 2 along x = 9
+        (9.0 - half, 8.0 - half, 19.0, 8.0 + half),  # leg 3 along y = 8
+    ]
+    return map_from_boxes(20.0, 10.0, resolution_m, [], free=free)

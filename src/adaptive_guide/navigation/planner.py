@@ -1,0 +1,407 @@
+"""The move_base-like navigation core (paper Sec. II-E): goal in, X_B_targets out.
+
+State machine (actionlib_msgs/GoalStatus codes): no goal -> ACTIVE on a valid goal; ACTIVE ->
+SUCCEEDED within the goal tolerance, -> ABORTED (with the reason as text) when the goal is
+unusable (bad numbers, unknown frame, off the map, inside an obstacle) or no path is found for
+``planner_patience_s`` (a blocked corridor). A new goal pre-empts the current one.
+
+Each control cycle (:meth:`NavigationPlanner.step`):
+1. the scans received since the last cycle clear (ray tracing) and mark the obstacle layer;
+   points on the guided person behind the handle and on the robot itself are not obstacles,
+   points of tracked moving obstacles are not marked (the local planner predicts them);
+2. the global path is (re)planned when there is none, at ``planner_frequency_hz`` and at once
+   when the footprint check finds it blocked ahead; every path is verified with the whole
+   guided system's footprint (base, arm, trailing person: footprint.py) and repaired by
+   replanning around colliding poses;
+3. the timed elastic band optimises the next ``horizon_m`` of the path (warm-started) and its
+   poses are X_B_targets, which the human guidance (Algorithm 1, lines 1-6) walks through.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from adaptive_guide.navigation.costmap import INSCRIBED, LETHAL, Costmap, CostmapParams
+from adaptive_guide.navigation.footprint import (
+    FootprintParams,
+    GuidedFootprint,
+    path_headings,
+    resample_path,
+)
+from adaptive_guide.navigation.global_planner import GlobalPlannerParams, GridPlanner, NoPathError
+from adaptive_guide.navigation.map_io import OccupancyMap
+from adaptive_guide.navigation.obstacles import MovingObstacleTracker, TrackerParams
+from adaptive_guide.navigation.teb import Band, TebParams, TebPlanner, wrap
+from adaptive_guide.params import param
+
+log = logging.getLogger("adaptive_guide.navigation")
+
+PENDING, ACTIVE, PREEMPTED, SUCCEEDED, ABORTED = 0, 1, 2, 3, 4
+
+
+@dataclass(frozen=True)
+class NavigationParams:
+    """config/obstacle_avoidance.yaml (all SI units)."""
+
+    global_frame: str = "map"  # frame of the costmap and plans when a /map is given
+    odom_frame: str = "odom"  # ... and without a map (a rolling-free window around the start)
+    base_frame: str = "base_link"
+    use_map: bool = True  # wait for /map; false: plan in odom_frame on the lasers alone
+    controller_frequency_hz: float = param(10.0, lo=0.5, hi=100.0)
+    planner_frequency_hz: float = param(1.0, lo=0.0, hi=50.0)  # 0: only on goal / blocked
+    planner_patience_s: float = param(3.0, lo=0.0, hi=120.0)  # replan this long, then abort
+    costmap_publish_frequency_hz: float = param(1.0, lo=0.0, hi=50.0)
+    xy_goal_tolerance_m: float = param(0.20, lo=0.01, hi=5.0)
+    yaw_goal_tolerance_rad: float = param(math.pi, lo=0.0, hi=math.pi)  # pi: ignore yaw
+    path_spacing_m: float = param(0.05, lo=0.01, hi=1.0)  # footprint check spacing
+    heading_lookahead_m: float = param(0.30, lo=0.0, hi=5.0)  # path tangent smoothing
+    blocked_check_distance_m: float = param(4.0, lo=0.0, hi=100.0)
+    max_repairs: int = param(4, lo=0, hi=50)
+    repair_radius_m: float = param(0.10, lo=0.0, hi=2.0)
+    # laser points within this radius of the handle (behind the base) are the guided person
+    person_filter_radius_m: float = param(1.0, lo=0.0, hi=5.0)
+    scan_timeout_s: float = param(0.5, lo=0.0, hi=10.0)  # older scans are ignored
+    footprint: FootprintParams = field(default_factory=FootprintParams)
+    costmap: CostmapParams = field(default_factory=CostmapParams)
+    global_planner: GlobalPlannerParams = field(default_factory=GlobalPlannerParams)
+    local_planner: TebParams = field(default_factory=TebParams)
+    tracker: TrackerParams = field(default_factory=TrackerParams)
+
+
+@dataclass
+class Scan:
+    """One laser scan already placed in the global frame."""
+
+    stamp_s: float
+    sensor_xy: np.ndarray
+    end_xy: np.ndarray
+    is_hit: np.ndarray
+
+
+@dataclass
+class StepResult:
+    status: int | None  # None: no goal yet
+    text: str
+    targets: np.ndarray  # (K, 3) X_B_targets in the global frame (empty: hold position)
+    target_times_s: np.ndarray
+    global_plan: np.ndarray | None  # (M, 3) when newly planned, else None
+    band: Band | None = None
+
+
+def scan_points(
+    sensor_pose: tuple[float, float, float],
+    ranges: np.ndarray,
+    angle_min: float,
+    angle_increment: float,
+    range_min: float,
+    range_max: float,
+    far_m: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """A LaserScan in the global frame: (end points (N, 2), is_hit (N,)). No-return rays
+    (inf or >= range_max) end at ``far_m`` and only clear; NaN and < range_min rays are dropped."""
+    r = np.asarray(ranges, dtype=float)
+    ang = angle_min + angle_increment * np.arange(len(r)) + sensor_pose[2]
+    hit = np.isfinite(r) & (r >= range_min) & (r < range_max)
+    free = np.isposinf(r) | (np.isfinite(r) & (r >= range_max))
+    keep = hit | free
+    rr = np.where(hit, r, max(far_m, 0.0))[keep]
+    a = ang[keep]
+    ends = np.column_stack([sensor_pose[0] + rr * np.cos(a), sensor_pose[1] + rr * np.sin(a)])
+    return ends, hit[keep]
+
+
+class NavigationPlanner:
+    """ROS-free core behind nodes/obstacle_avoidance (see the module doc)."""
+
+    def __init__(self, params: NavigationParams | None = None):
+        self.p = params or NavigationParams()
+        self.fp = GuidedFootprint(self.p.footprint)
+        self.grid = GridPlanner(self.p.global_planner)
+        cx, cr = self.fp.base_circles(self.p.local_planner.n_base_circles)
+        fpp = self.p.footprint
+        self.teb = TebPlanner(
+            self.p.local_planner,
+            cx,
+            cr,
+            self.fp.person_radius_m,
+            fpp.handle_distance_m + fpp.person_distance_m,
+        )
+        self.tracker = MovingObstacleTracker(self.p.tracker)
+        self.costmap: Costmap | None = None
+        self.scans: list[Scan] = []
+        self.goal: np.ndarray | None = None
+        self.goal_id = 0
+        self.status: int | None = None
+        self.text = ""
+        self.path: np.ndarray | None = None  # (M, 3) global path
+        self.last_plan_s = -math.inf
+        self.last_valid_plan_s = -math.inf
+        self.goal_since_s = 0.0
+
+    # ------------------------------------------------------------------ inputs
+    def set_map(self, m: OccupancyMap) -> None:
+        """(Re)build the costmap on a new static map (obstacle marks are dropped)."""
+        self.costmap = Costmap.from_map(self.p.costmap, self.fp.inscribed_radius_m, m)
+        self.path = None
+
+    def ensure_window(self, x: float, y: float, frame: str) -> None:
+        """Without a map: a costmap window centred on (x, y) in ``frame`` (created once)."""
+        if self.costmap is None:
+            self.costmap = Costmap.window(self.p.costmap, self.fp.inscribed_radius_m, x, y, frame)
+
+    def add_scan(
+        self, stamp_s: float, sensor_pose, ranges, angle_min, angle_increment, range_min, range_max
+    ) -> None:
+        far = self.p.costmap.raytrace_range_m + self.p.path_spacing_m
+        ends, hit = scan_points(
+            sensor_pose, ranges, angle_min, angle_increment, range_min, range_max, far
+        )
+        self.scans.append(Scan(stamp_s, np.asarray(sensor_pose[:2], float), ends, hit))
+
+    def set_goal(
+        self, now_s: float, x: float, y: float, yaw: float, frame_error: str | None = None
+    ) -> tuple[int, str]:
+        """A new goal (pre-empts the old one). Returns (status, text)."""
+        self.goal_id += 1
+        self.goal = None
+        self.path = None
+        self.teb.reset()
+        self.goal_since_s = now_s
+        self.last_valid_plan_s = now_s
+        if frame_error:
+            return self._abort(f"goal rejected: {frame_error}")
+        if not all(math.isfinite(v) for v in (x, y, yaw)):
+            return self._abort("goal rejected: non-finite pose")
+        if self.costmap is None:
+            return self._abort("goal rejected: no map/costmap yet")
+        cm = self.costmap
+        cell = cm.world_to_cell(np.array([[x, y]]))
+        if not cm.in_bounds(cell)[0]:
+            return self._abort(f"goal rejected: ({x:.2f}, {y:.2f}) is off the map")
+        c = int(cm.cost[cell[0, 1], cell[0, 0]])
+        if c == LETHAL:
+            return self._abort(f"goal rejected: ({x:.2f}, {y:.2f}) is inside an obstacle")
+        if c == INSCRIBED:
+            return self._abort(
+                f"goal rejected: ({x:.2f}, {y:.2f}) is closer to an obstacle than the "
+                f"footprint's inscribed radius {self.fp.inscribed_radius_m:.2f} m"
+            )
+        self.goal = np.array([x, y, wrap(yaw)])
+        self.status, self.text = ACTIVE, f"goal {self.goal_id} active"
+        log.info("goal %d accepted: (%.2f, %.2f, %.2f)", self.goal_id, x, y, yaw)
+        return self.status, self.text
+
+    def cancel(self) -> None:
+        if self.status == ACTIVE:
+            self.status, self.text = PREEMPTED, "goal cancelled"
+        self.goal = None
+        self.path = None
+
+    def _abort(self, reason: str) -> tuple[int, str]:
+        self.status, self.text = ABORTED, reason
+        self.goal = None
+        self.path = None
+        self.teb.reset()
+        log.warning("goal %d aborted: %s", self.goal_id, reason)
+        return self.status, self.text
+
+    # ------------------------------------------------------------------ perception
+    def _person_mask(self, pts: np.ndarray, robot: np.ndarray) -> np.ndarray:
+        """Points on the robot body or the guided person (near the handle, behind the base)."""
+        c, s = math.cos(robot[2]), math.sin(robot[2])
+        d = pts - robot[:2]
+        bx = c * d[:, 0] + s * d[:, 1]
+        by = -s * d[:, 0] + c * d[:, 1]
+        fp = self.fp
+        body = (np.abs(bx) <= fp.half_length_m) & (np.abs(by) <= fp.half_width_m)
+        hx = -self.p.footprint.handle_distance_m
+        behind = bx < -fp.half_length_m + 0.1
+        person = (np.hypot(bx - hx, by) <= self.p.person_filter_radius_m) & behind
+        return body | person
+
+    def _process_scans(self, now_s: float, robot: np.ndarray) -> None:
+        cm = self.costmap
+        scans = [s for s in self.scans if now_s - s.stamp_s <= self.p.scan_timeout_s]
+        self.scans = []
+        if cm is None:
+            return
+        cm.expire(now_s)
+        if not scans:
+            return
+        hits = [s.end_xy[s.is_hit] for s in scans]
+        pts = np.vstack(hits) if hits else np.zeros((0, 2))
+        own = self._person_mask(pts, robot) if len(pts) else np.zeros(0, bool)
+        # candidates for moving obstacles: not on the static map (2 cells around it)
+        cells = cm.world_to_cell(pts)
+        inb = cm.in_bounds(cells) if len(pts) else np.zeros(0, bool)
+        near_static = np.zeros(len(pts), dtype=bool)
+        if len(pts):
+            static = cm.static == LETHAL
+            grown = _dilate(static, 2)
+            near_static[inb] = grown[cells[inb, 1], cells[inb, 0]]
+        cand = ~own & ~near_static
+        moving = np.zeros(len(pts), dtype=bool)
+        moving[cand] = self.tracker.update(pts[cand], now_s)
+        mark_all = ~own & ~moving
+        k = 0
+        for s in scans:
+            nh = int(s.is_hit.sum())
+            mark = np.zeros(len(s.end_xy), dtype=bool)
+            mark[s.is_hit] = mark_all[k : k + nh]
+            k += nh
+            cm.update_scan(s.sensor_xy, s.end_xy, s.is_hit, s.stamp_s, mark)
+
+    # ------------------------------------------------------------------ planning
+    def _plan_global(self, robot: np.ndarray) -> np.ndarray:
+        """A verified global path (M, 3) from the robot to the goal, or :class:`NoPathError`."""
+        cm = self.costmap
+        cost = cm.cost.copy()
+        res = cm.resolution_m
+        start = tuple(int(v) for v in cm.world_to_cell(robot[None, :2])[0])
+        goal = tuple(int(v) for v in cm.world_to_cell(self.goal[None, :2])[0])
+        if not cm.in_bounds(np.array([start]))[0]:
+            raise NoPathError("the robot is off the costmap")
+        # the robot may stand closer to a wall than its inscribed radius: free its own disc
+        rr = int(math.ceil(self.fp.inscribed_radius_m / res))
+        r0, r1 = max(0, start[1] - rr), min(cm.height, start[1] + rr + 1)
+        c0, c1 = max(0, start[0] - rr), min(cm.width, start[0] + rr + 1)
+        sub = cost[r0:r1, c0:c1]
+        sub[sub == INSCRIBED] = 252
+        tree = cm.obstacle_tree
+        for _attempt in range(self.p.max_repairs + 1):
+            gp = self.grid.plan(cost, start, goal, res)
+            xy = cm.cell_to_world(gp.cells)
+            xy[0] = robot[:2]
+            xy[-1] = self.goal[:2]
+            xy = resample_path(xy, self.p.path_spacing_m)
+            yaw = path_headings(xy, self.p.heading_lookahead_m, self.p.path_spacing_m)
+            if len(yaw):
+                yaw[-1] = self.goal[2] if self.p.yaw_goal_tolerance_rad < math.pi else yaw[-1]
+            poses = np.column_stack([xy, yaw])
+            clear = self.fp.clearance(
+                poses, tree, self.p.path_spacing_m, trailing_yaw0=robot[2], check_tail=False
+            )
+            # the first poses: the robot is where it is; judge the path from half a cell on
+            bad = np.nonzero(clear[1:] < 0.0)[0] + 1
+            if bad.size == 0:
+                return poses
+            rep = cm.world_to_cell(xy[bad])
+            rc = int(math.ceil(self.p.repair_radius_m / res))
+            for dc in range(-rc, rc + 1):
+                for dr in range(-rc, rc + 1):
+                    cc = np.clip(rep[:, 0] + dc, 0, cm.width - 1)
+                    rw = np.clip(rep[:, 1] + dr, 0, cm.height - 1)
+                    cost[rw, cc] = np.maximum(cost[rw, cc], INSCRIBED)
+            cost[start[1], start[0]] = min(int(cost[start[1], start[0]]), 252)
+        raise NoPathError("no path keeps the whole guided system (base, arm, person) clear")
+
+    def _path_blocked(self, robot: np.ndarray) -> bool:
+        if self.path is None:
+            return True
+        i0 = self._nearest(robot)
+        seg = self.path[i0:]
+        s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(seg[:, :2], axis=0), axis=1))])
+        seg = seg[s <= self.p.blocked_check_distance_m]
+        if len(seg) < 2:
+            return False
+        clear = self.fp.clearance(
+            seg,
+            self.costmap.obstacle_tree,
+            self.p.path_spacing_m,
+            trailing_yaw0=robot[2],
+            check_tail=False,
+        )
+        return bool((clear[1:] < 0.0).any())
+
+    def _nearest(self, robot: np.ndarray) -> int:
+        d = np.linalg.norm(self.path[:, :2] - robot[:2], axis=1)
+        return int(np.argmin(d))
+
+    def step(self, now_s: float, robot: np.ndarray, robot_vel: np.ndarray) -> StepResult:
+        """One control cycle: robot pose (x, y, yaw) and world velocity (vx, vy, wz) in the
+        global frame."""
+        robot = np.asarray(robot, dtype=float)
+        empty = np.zeros((0, 3))
+        if self.costmap is not None:
+            self._process_scans(now_s, robot)
+        if self.goal is None or self.status != ACTIVE:
+            return StepResult(self.status, self.text, empty, np.zeros(0), None)
+        if not np.all(np.isfinite(robot)):
+            return StepResult(
+                self.status, "robot pose not finite: holding", empty, np.zeros(0), None
+            )
+        # goal reached? (move_base's goal tolerance)
+        dxy = float(np.linalg.norm(robot[:2] - self.goal[:2]))
+        dyaw = abs(float(wrap(robot[2] - self.goal[2])))
+        if dxy <= self.p.xy_goal_tolerance_m and dyaw <= self.p.yaw_goal_tolerance_rad:
+            self.status, self.text = SUCCEEDED, f"goal {self.goal_id} reached ({dxy:.2f} m)"
+            log.info(self.text)
+            self.goal = None
+            self.path = None
+            self.teb.reset()
+            return StepResult(self.status, self.text, empty, np.zeros(0), None)
+        new_plan = None
+        due = (
+            self.p.planner_frequency_hz > 0.0
+            and now_s - self.last_plan_s >= 1.0 / self.p.planner_frequency_hz
+        )
+        blocked = self._path_blocked(robot)
+        if self.path is None or due or blocked:
+            try:
+                self.path = self._plan_global(robot)
+                new_plan = self.path
+                self.last_valid_plan_s = now_s
+                self.last_plan_s = now_s
+            except NoPathError as e:
+                self.last_plan_s = now_s
+                if blocked:
+                    self.path = None
+                if now_s - self.last_valid_plan_s >= self.p.planner_patience_s:
+                    self._abort(
+                        f"no path to the goal for {self.p.planner_patience_s:.1f} s: {e.reason}"
+                    )
+                    return StepResult(self.status, self.text, empty, np.zeros(0), None)
+                if self.path is None:
+                    self.text = f"replanning: {e.reason}"
+                    return StepResult(self.status, self.text, empty, np.zeros(0), None)
+        self.text = f"goal {self.goal_id} active"
+        # local plan over the next horizon_m of the global path
+        i0 = self._nearest(robot)
+        seg = self.path[i0:]
+        s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(seg[:, :2], axis=0), axis=1))])
+        k = int(np.searchsorted(s, self.p.local_planner.horizon_m))
+        local = seg[1 : k + 1] if k + 1 <= len(seg) else seg[1:]
+        if len(local) == 0:
+            local = seg[-1:]
+        at_goal = i0 + len(local) >= len(self.path)
+        dyn = self.tracker.moving_obstacles(now_s)
+        band = self.teb.plan(
+            robot,
+            np.asarray(robot_vel, float),
+            local,
+            self.costmap.distance_at,
+            dyn,
+            stop_at_goal=at_goal,
+        )
+        if band.info.get("min_static_clearance_m", 1.0) < -0.05:
+            self.teb.reset()
+            log.warning(
+                "local plan in collision (%.2f m): holding", band.info["min_static_clearance_m"]
+            )
+            self.text = "local plan in collision: holding"
+            return StepResult(
+                self.status, self.text, robot[None, :].copy(), np.zeros(1), new_plan, band
+            )
+        return StepResult(self.status, self.text, band.poses.copy(), band.times, new_plan, band)
+
+
+def _dilate(mask: np.ndarray, cells: int) -> np.ndarray:
+    from scipy import ndimage
+
+    if cells <= 0:
+        return mask
+    return ndimage.binary_dilation(mask, iterations=cells)

@@ -1,0 +1,579 @@
+"""Timed elastic band (TEB) local planner for the omnidirectional base (Rösmann et al. 2015).
+
+The band is a sequence of poses s_i = (x_i, y_i, theta_i), i = 0..n-1, with time intervals
+dT_i between consecutive poses. s_0 is the robot's current pose and s_{n-1} the local goal (the
+global path at ``horizon_m``); both stay fixed. The free poses and all dT_i are optimised as a
+sparse nonlinear least-squares problem (scipy.optimize.least_squares, TRF with a sparse
+Jacobian), minimising
+
+- time: sum dT_i^2 (TEB's time-optimal term);
+- velocity and acceleration limits: penalty(|v| - v_max), in the frame of the pose, per axis
+  (x forward/backward, y lateral, yaw); accelerations include the robot's current velocity
+  (start) and, at the final goal, the stop;
+- smoothness: lateral motion in the pose's frame (the person is behind the handle, so the base
+  should move along its x) and the segment lengths (shortest path);
+- clearance: the base as circles (GuidedFootprint.base_circles) keeps ``min_obstacle_dist_m``
+  from the costmap's obstacles (a distance field) and ``dynamic_obstacle_dist_m`` from moving
+  obstacles predicted at constant velocity to the time of each pose, t_i = sum_{k<i} dT_k
+  (TEB's include_dynamic_obstacles, on here); the guided person, who reaches the band's poses
+  (D2 + D3) of arc later, is checked against them at the same predicted times.
+
+Each penalty term is one block of residuals over a few neighbouring variables; its Jacobian is
+evaluated blockwise by vectorised finite differences and assembled as a sparse matrix. As in
+TEB, the times t_i used for the moving obstacles are frozen during one inner solve and updated
+in the outer iterations, where the band is also resized (dT near ``dt_ref_s``). The solution is
+kept and warm-starts the next cycle (pruned to the robot's new pose, new local goal).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import least_squares
+from scipy.sparse import csr_matrix
+
+from adaptive_guide.params import param
+
+
+@dataclass(frozen=True)
+class TebParams:
+    """Local planner parameters (TEB's names where they exist; SI units)."""
+
+    horizon_m: float = param(3.0, lo=0.3, hi=20.0)  # local goal distance along the global path
+    dt_ref_s: float = param(0.3, lo=0.02, hi=2.0)
+    dt_hysteresis_s: float = param(0.1, lo=0.0, hi=1.0)
+    min_samples: int = param(3, lo=3, hi=100)
+    max_samples: int = param(40, lo=3, hi=500)
+    max_vel_x_mps: float = param(0.5, lo=0.01, hi=5.0)
+    max_vel_x_backwards_mps: float = param(0.1, lo=0.0, hi=5.0)
+    max_vel_y_mps: float = param(0.3, lo=0.0, hi=5.0)
+    max_vel_theta_rps: float = param(0.8, lo=0.01, hi=10.0)
+    acc_lim_x_mps2: float = param(0.5, lo=0.01, hi=20.0)
+    acc_lim_y_mps2: float = param(0.5, lo=0.01, hi=20.0)
+    acc_lim_theta_rps2: float = param(1.0, lo=0.01, hi=50.0)
+    min_obstacle_dist_m: float = param(0.10, lo=0.0, hi=5.0)  # from the base circles
+    dynamic_obstacle_dist_m: float = param(0.30, lo=0.0, hi=5.0)
+    dynamic_obstacle_range_m: float = param(5.0, lo=0.0, hi=50.0)
+    max_dynamic_obstacles: int = param(4, lo=0, hi=50)
+    include_dynamic_obstacles: bool = True
+    penalty_epsilon: float = param(0.05, lo=0.0, hi=1.0)
+    weight_max_vel: float = param(10.0, lo=0.0)
+    weight_acc_lim: float = param(1.0, lo=0.0)
+    weight_optimaltime: float = param(1.0, lo=0.0)
+    weight_lateral: float = param(5.0, lo=0.0)
+    weight_shortest_path: float = param(0.1, lo=0.0)
+    weight_obstacle: float = param(1000.0, lo=0.0)
+    weight_dynamic_obstacle: float = param(1000.0, lo=0.0)
+    no_outer_iterations: int = param(2, lo=1, hi=20)
+    no_inner_iterations: int = param(4, lo=1, hi=100)  # LM iterations (trf: max_nfev)
+    n_base_circles: int = param(3, lo=1, hi=10)
+    # "lm": sparse Levenberg-Marquardt (g2o's method in TEB, sparse LU of J^T J + lambda D);
+    # "trf": scipy.optimize.least_squares (TRF, lsmr on the sparse Jacobian), slower here
+    solver: str = "lm"
+
+    def __post_init__(self) -> None:
+        if self.solver not in ("lm", "trf"):
+            raise ValueError(f"solver must be 'lm' or 'trf', got {self.solver!r}")
+        if self.max_samples < self.min_samples:
+            raise ValueError("max_samples < min_samples")
+
+
+@dataclass
+class DynamicObstacle:
+    """A moving obstacle: position [m], velocity [m/s] (constant) and radius [m]."""
+
+    x: float
+    y: float
+    vx: float
+    vy: float
+    radius: float
+
+
+@dataclass
+class Band:
+    poses: np.ndarray  # (n, 3) x, y, yaw
+    dts: np.ndarray  # (n - 1,) [s]
+    info: dict = field(default_factory=dict)
+
+    @property
+    def times(self) -> np.ndarray:
+        """Time of each pose from the start [s]."""
+        return np.concatenate([[0.0], np.cumsum(self.dts)])
+
+
+def wrap(a):
+    return np.arctan2(np.sin(a), np.cos(a))
+
+
+def _pen_sym(v, lim, eps):
+    return np.maximum(np.abs(v) - (lim - eps), 0.0)
+
+
+def _pen_asym(v, hi, lo, eps):
+    return np.maximum(v - (hi - eps), 0.0) + np.maximum(-v - (lo - eps), 0.0)
+
+
+class _Term:
+    """A block of residuals f(L) over local variables L = F[idx] (m rows x k locals)."""
+
+    def __init__(self, idx: np.ndarray, q: int, fn: Callable[..., np.ndarray], aux=()):
+        self.idx = idx
+        self.q = q
+        self.fn = fn
+        self.aux = tuple(aux)  # per-row data (first axis = rows), passed to fn after L
+
+
+def _levenberg_marquardt(fun, jac, z0, lb, ub, max_iter: int):
+    """Minimise 0.5 |fun(z)|^2 with bounds by projection: Levenberg-Marquardt steps
+    (J^T J + lam I) dz = -J^T r (J sparse, the small normal matrix solved densely), lam
+    adapted as in g2o (Nielsen's rule). Returns (z, cost, nfev)."""
+    z = z0.copy()
+    r = fun(z)
+    cost = 0.5 * float(r @ r)
+    nfev = 1
+    lam = None
+    nu = 2.0
+    n = len(z)
+    eye = np.eye(n)
+    for _ in range(max_iter):
+        J = jac(z)
+        g = J.T @ r
+        if float(np.abs(g).max(initial=0.0)) < 1e-9:
+            break
+        H = (J.T @ J).toarray()  # n ~ 100: a dense solve beats sparse LU's overhead
+        if lam is None:
+            lam = 1e-5 * max(float(H.diagonal().max()), 1e-9)
+        for _try in range(8):
+            try:
+                step = np.linalg.solve(H + lam * eye, -g)
+            except np.linalg.LinAlgError:  # pragma: no cover - damped H is positive definite
+                lam *= nu
+                continue
+            z2 = np.clip(z + step, lb, ub)
+            r2 = fun(z2)
+            nfev += 1
+            c2 = 0.5 * float(r2 @ r2)
+            dz = z2 - z
+            pred = -(g @ dz) - 0.5 * float(dz @ (H @ dz))  # predicted decrease
+            if np.isfinite(c2) and c2 < cost:
+                rho = (cost - c2) / max(pred, 1e-12)
+                z, r, cost = z2, r2, c2
+                lam *= max(1.0 / 3.0, 1.0 - (2.0 * min(rho, 1.0) - 1.0) ** 3)
+                nu = 2.0
+                break
+            lam *= nu
+            nu *= 2.0
+        else:
+            break
+    return z, cost, nfev
+
+
+class TebPlanner:
+    """Warm-started timed elastic band (see the module doc)."""
+
+    def __init__(
+        self,
+        params: TebParams,
+        circle_offsets_m: np.ndarray,
+        circle_radius_m: float,
+        person_radius_m: float = 0.0,
+        person_lag_m: float = 0.0,
+    ):
+        self.p = params
+        self.cx = np.asarray(circle_offsets_m, dtype=float)
+        self.cr = float(circle_radius_m)
+        self.person_radius_m = float(person_radius_m)
+        self.person_lag_m = float(person_lag_m)  # D2 + D3: the person follows this far behind
+        self.band: Band | None = None
+
+    def reset(self) -> None:
+        self.band = None
+
+    # ------------------------------------------------------------------ band management
+    def _init_band(self, start: np.ndarray, path: np.ndarray) -> Band:
+        """A band along ``path`` (M x 3) from the start pose at spacing v_max * dt_ref."""
+        p = self.p
+        pts = np.vstack([start[None, :2], path[:, :2]])
+        seg = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+        s = np.concatenate([[0.0], np.cumsum(seg)])
+        spacing = max(p.max_vel_x_mps * p.dt_ref_s, 1e-3)
+        n = int(np.clip(math.ceil(s[-1] / spacing) + 1, p.min_samples, p.max_samples))
+        t = np.linspace(0.0, s[-1], n)
+        x = np.interp(t, s, pts[:, 0])
+        y = np.interp(t, s, pts[:, 1])
+        yaw = np.unwrap(np.concatenate([[start[2]], path[:, 2]]))
+        th = wrap(np.interp(t, s, yaw))
+        th[0] = start[2]
+        th[-1] = path[-1, 2]
+        poses = np.column_stack([x, y, th])
+        d = np.linalg.norm(np.diff(poses[:, :2], axis=0), axis=1)
+        dts = np.maximum(d / p.max_vel_x_mps, 0.5 * p.dt_ref_s)
+        return Band(poses, dts)
+
+    def _warm(self, start: np.ndarray, path: np.ndarray) -> Band:
+        """Prune the last band to the robot's pose, set the new goal (or start over)."""
+        b = self.band
+        goal = path[-1]
+        if b is None or not np.all(np.isfinite(b.poses)):
+            return self._init_band(start, path)
+        if (
+            np.linalg.norm(b.poses[-1, :2] - goal[:2]) > 0.5
+            or np.linalg.norm(b.poses[0, :2] - start[:2]) > 1.0
+        ):
+            return self._init_band(start, path)
+        # drop the poses the robot has passed (TEB's updateAndPruneTEB)
+        dist = np.linalg.norm(b.poses[:, :2] - start[:2], axis=1)
+        k = int(np.argmin(dist[:-1]))
+        poses = b.poses[k:].copy()
+        dts = b.dts[k:].copy()
+        poses[0] = start
+        poses[-1] = goal
+        if len(poses) < 3:
+            return self._init_band(start, path)
+        return Band(poses, dts)
+
+    def _resize(self, b: Band) -> Band:
+        """Insert/remove poses so that dT stays near dt_ref (TEB's autoResize)."""
+        p = self.p
+        poses, dts = list(b.poses), list(b.dts)
+        i = 0
+        while i < len(dts):
+            if dts[i] > p.dt_ref_s + p.dt_hysteresis_s and len(poses) < p.max_samples:
+                a, c = poses[i], poses[i + 1]
+                mid = np.array(
+                    [(a[0] + c[0]) / 2, (a[1] + c[1]) / 2, a[2] + 0.5 * wrap(c[2] - a[2])]
+                )
+                poses.insert(i + 1, mid)
+                dts[i : i + 1] = [dts[i] / 2, dts[i] / 2]
+                i += 2
+            elif (
+                dts[i] < p.dt_ref_s - p.dt_hysteresis_s
+                and len(poses) > p.min_samples
+                and i < len(dts) - 1
+            ):
+                dts[i + 1] += dts[i]
+                del poses[i + 1]
+                del dts[i]
+            else:
+                i += 1
+        return Band(np.array(poses), np.array(dts))
+
+    # ------------------------------------------------------------------ optimisation
+    def plan(
+        self,
+        start: np.ndarray,
+        start_vel: np.ndarray,
+        path: np.ndarray,
+        distance_fn: Callable[[np.ndarray], np.ndarray],
+        dynamic: list[DynamicObstacle] | None = None,
+        stop_at_goal: bool = True,
+    ) -> Band:
+        """Optimise the band from ``start`` (x, y, yaw) with world velocity ``start_vel``
+        (vx, vy, wz) along ``path`` ((M, 3) poses ahead, ending at the local goal).
+
+        distance_fn(points (N, 2)) -> distance [m] to the nearest static obstacle.
+        """
+        p = self.p
+        start = np.asarray(start, dtype=float)
+        path = np.asarray(path, dtype=float).reshape(-1, 3)
+        b = self._warm(start, path)
+        dyn = []
+        if p.include_dynamic_obstacles and dynamic:
+            near = sorted(dynamic, key=lambda o: math.hypot(o.x - start[0], o.y - start[1]))
+            dyn = [
+                o
+                for o in near
+                if math.hypot(o.x - start[0], o.y - start[1]) <= p.dynamic_obstacle_range_m
+            ][: p.max_dynamic_obstacles]
+        nfev = 0
+        for _ in range(p.no_outer_iterations):
+            b = self._resize(b)
+            b, ev = self._solve(b, np.asarray(start_vel, float), distance_fn, dyn, stop_at_goal)
+            nfev += ev
+        b.info.update(self.evaluate(b, distance_fn, dyn))
+        b.info["nfev"] = nfev
+        self.band = b
+        return b
+
+    def _solve(self, b: Band, v0: np.ndarray, distance_fn, dyn, stop_at_goal):
+        p = self.p
+        n = len(b.poses)
+        F0 = np.concatenate([b.poses.ravel(), b.dts])
+        nP = 3 * n
+        free = np.ones(F0.size, dtype=bool)
+        free[0:3] = False
+        free[nP - 3 : nP] = False
+        zmap = np.full(F0.size, -1, dtype=np.int64)
+        zmap[free] = np.arange(free.sum())
+        times = b.times
+        self._poses_xy = b.poses[:, :2]
+        terms = self._terms(n, times, v0, distance_fn, dyn, stop_at_goal)
+        rows_per = [len(t.idx) * t.q for t in terms]
+        offsets = np.concatenate([[0], np.cumsum(rows_per)])
+
+        # sparse pattern of every term (fixed within this solve)
+        # sparse pattern of every term's block (m rows x q residuals x k locals), fixed within
+        # this solve; the CSR order of the entries is computed once
+        Rs, Cs, masks = [], [], []
+        for ti, t in enumerate(terms):
+            m, k = t.idx.shape
+            rows = offsets[ti] + np.arange(m)[:, None, None] * t.q + np.arange(t.q)[None, :, None]
+            cols = np.broadcast_to(zmap[t.idx][:, None, :], (m, t.q, k))
+            rows = np.broadcast_to(rows, (m, t.q, k))
+            mk = cols >= 0
+            Rs.append(rows[mk])
+            Cs.append(cols[mk])
+            masks.append(mk)
+        R = np.concatenate(Rs)
+        C = np.concatenate(Cs)
+        nz = int(free.sum())
+        nres = int(offsets[-1])
+        order = csr_matrix((np.arange(1, len(R) + 1, dtype=np.float64), (R, C)), shape=(nres, nz))
+        perm = order.data.astype(np.int64) - 1
+        indices, indptr = order.indices.copy(), order.indptr.copy()
+
+        def full(z):
+            F = F0.copy()
+            F[free] = z
+            return F
+
+        def fun(z):
+            F = full(z)
+            return np.concatenate([t.fn(F[t.idx], *t.aux).ravel() for t in terms])
+
+        h = 1e-6
+
+        def jac(z):
+            # forward differences of each block, all locals perturbed in one batched call
+            F = full(z)
+            vals = []
+            for t, mk in zip(terms, masks, strict=True):
+                L = F[t.idx]
+                m, k = L.shape
+                St = np.tile(L, (k + 1, 1)).reshape(k + 1, m, k)
+                St[np.arange(1, k + 1), :, np.arange(k)] += h
+                aux = [np.tile(a, (k + 1,) + (1,) * (a.ndim - 1)) for a in t.aux]
+                f = t.fn(St.reshape(-1, k), *aux).reshape(k + 1, m, t.q)
+                D = ((f[1:] - f[0]) / h).transpose(1, 2, 0)  # (m, q, k)
+                vals.append(D[mk])
+            data = np.concatenate(vals)[perm]
+            return csr_matrix((data, indices, indptr), shape=(nres, nz))
+
+        z0 = F0[free]
+        lb = np.full(nz, -np.inf)
+        ub = np.full(nz, np.inf)
+        tz = zmap[nP:][zmap[nP:] >= 0]
+        lb[tz] = 0.02 * p.dt_ref_s
+        ub[tz] = 20.0 * p.dt_ref_s
+        z0 = np.clip(z0, lb + 1e-9, ub - 1e-9)
+        if p.solver == "trf":
+            sol = least_squares(
+                fun,
+                z0,
+                jac=jac,
+                bounds=(lb, ub),
+                method="trf",
+                tr_solver="lsmr",
+                max_nfev=p.no_inner_iterations,
+            )
+            z, cost, nfev = sol.x, float(sol.cost), int(sol.nfev)
+        else:
+            z, cost, nfev = _levenberg_marquardt(fun, jac, z0, lb, ub, p.no_inner_iterations)
+        F = full(z)
+        poses = F[:nP].reshape(n, 3)
+        poses[:, 2] = wrap(poses[:, 2])
+        return Band(poses, F[nP:].copy(), {"cost": cost}), nfev
+
+    def _terms(self, n, times, v0, distance_fn, dyn, stop_at_goal) -> list[_Term]:
+        p = self.p
+        eps = p.penalty_epsilon
+        nP = 3 * n
+        seg = np.arange(n - 1)
+        Pi = lambda i: np.stack([3 * i, 3 * i + 1, 3 * i + 2], axis=1)  # noqa: E731
+        Ti = lambda i: (nP + i)[:, None]  # noqa: E731
+        sw = {
+            k: math.sqrt(getattr(p, k))
+            for k in (
+                "weight_max_vel",
+                "weight_acc_lim",
+                "weight_optimaltime",
+                "weight_lateral",
+                "weight_shortest_path",
+                "weight_obstacle",
+                "weight_dynamic_obstacle",
+            )
+        }
+        terms: list[_Term] = []
+
+        def local_vel(L):
+            # L: x0 y0 th0 x1 y1 th1 T
+            dx, dy = L[:, 3] - L[:, 0], L[:, 4] - L[:, 1]
+            c, s = np.cos(L[:, 2]), np.sin(L[:, 2])
+            T = L[:, 6]
+            return (c * dx + s * dy) / T, (-s * dx + c * dy) / T, wrap(L[:, 5] - L[:, 2]) / T
+
+        def vel_fn(L):
+            vx, vy, w = local_vel(L)
+            return sw["weight_max_vel"] * np.column_stack(
+                [
+                    _pen_asym(vx, p.max_vel_x_mps, p.max_vel_x_backwards_mps, eps),
+                    _pen_sym(vy, p.max_vel_y_mps, eps),
+                    _pen_sym(w, p.max_vel_theta_rps, eps),
+                ]
+            )
+
+        seg_idx = np.hstack([Pi(seg), Pi(seg + 1), Ti(seg)])
+        terms.append(_Term(seg_idx, 3, vel_fn))
+
+        def acc_fn(L):
+            # L: P_i, P_i+1, P_i+2, T_i, T_i+1 ; accelerations in the frame of pose i+1
+            Ta, Tb = L[:, 9], L[:, 10]
+            va = (L[:, 3:5] - L[:, 0:2]) / Ta[:, None]
+            vb = (L[:, 6:8] - L[:, 3:5]) / Tb[:, None]
+            dt = 0.5 * (Ta + Tb)
+            a = (vb - va) / dt[:, None]
+            c, s = np.cos(L[:, 5]), np.sin(L[:, 5])
+            ax, ay = c * a[:, 0] + s * a[:, 1], -s * a[:, 0] + c * a[:, 1]
+            wa = wrap(L[:, 5] - L[:, 2]) / Ta
+            wb = wrap(L[:, 8] - L[:, 5]) / Tb
+            al = (wb - wa) / dt
+            return sw["weight_acc_lim"] * np.column_stack(
+                [
+                    _pen_sym(ax, p.acc_lim_x_mps2, eps),
+                    _pen_sym(ay, p.acc_lim_y_mps2, eps),
+                    _pen_sym(al, p.acc_lim_theta_rps2, eps),
+                ]
+            )
+
+        if n >= 3:
+            i = np.arange(n - 2)
+            terms.append(
+                _Term(np.hstack([Pi(i), Pi(i + 1), Pi(i + 2), Ti(i), Ti(i + 1)]), 3, acc_fn)
+            )
+
+        v0w = np.asarray(v0, dtype=float)
+
+        def acc_start_fn(L):
+            T = L[:, 6]
+            v = (L[:, 3:5] - L[:, 0:2]) / T[:, None]
+            a = (v - v0w[:2]) / T[:, None]
+            c, s = np.cos(L[:, 2]), np.sin(L[:, 2])
+            ax, ay = c * a[:, 0] + s * a[:, 1], -s * a[:, 0] + c * a[:, 1]
+            al = (wrap(L[:, 5] - L[:, 2]) / T - v0w[2]) / T
+            return sw["weight_acc_lim"] * np.column_stack(
+                [
+                    _pen_sym(ax, p.acc_lim_x_mps2, eps),
+                    _pen_sym(ay, p.acc_lim_y_mps2, eps),
+                    _pen_sym(al, p.acc_lim_theta_rps2, eps),
+                ]
+            )
+
+        terms.append(_Term(seg_idx[:1], 3, acc_start_fn))
+        if stop_at_goal:
+
+            def acc_goal_fn(L):
+                T = L[:, 6]
+                v = (L[:, 3:5] - L[:, 0:2]) / T[:, None]
+                a = -v / T[:, None]
+                c, s = np.cos(L[:, 5]), np.sin(L[:, 5])
+                ax, ay = c * a[:, 0] + s * a[:, 1], -s * a[:, 0] + c * a[:, 1]
+                al = -(wrap(L[:, 5] - L[:, 2]) / T) / T
+                return sw["weight_acc_lim"] * np.column_stack(
+                    [
+                        _pen_sym(ax, p.acc_lim_x_mps2, eps),
+                        _pen_sym(ay, p.acc_lim_y_mps2, eps),
+                        _pen_sym(al, p.acc_lim_theta_rps2, eps),
+                    ]
+                )
+
+            terms.append(_Term(seg_idx[-1:], 3, acc_goal_fn))
+
+        terms.append(_Term(Ti(seg), 1, lambda L: sw["weight_optimaltime"] * L))
+
+        def smooth_fn(L):
+            dx, dy = L[:, 3] - L[:, 0], L[:, 4] - L[:, 1]
+            c, s = np.cos(L[:, 2]), np.sin(L[:, 2])
+            return np.column_stack(
+                [
+                    sw["weight_lateral"] * (-s * dx + c * dy),
+                    sw["weight_shortest_path"] * np.hypot(dx, dy),
+                ]
+            )
+
+        terms.append(_Term(seg_idx[:, :6], 2, smooth_fn))
+
+        inner = np.arange(1, n - 1)
+        cx, cr = self.cx, self.cr
+        nc = len(cx)
+
+        def centres(L):
+            c, s = np.cos(L[:, 2]), np.sin(L[:, 2])
+            return (L[:, 0:1] + c[:, None] * cx[None, :]), (L[:, 1:2] + s[:, None] * cx[None, :])
+
+        if len(inner):
+            dmin = p.min_obstacle_dist_m + eps
+
+            def obst_fn(L):
+                X, Y = centres(L)
+                d = distance_fn(np.column_stack([X.ravel(), Y.ravel()])).reshape(-1, nc) - cr
+                return sw["weight_obstacle"] * np.maximum(dmin - d, 0.0)
+
+            terms.append(_Term(Pi(inner), nc, obst_fn))
+
+        if dyn and len(inner):
+            obs = np.array([[o.x, o.y, o.vx, o.vy, o.radius] for o in dyn])
+            t_in = times[inner]
+            ox = obs[None, :, 0] + obs[None, :, 2] * t_in[:, None]  # (m, M) predicted positions
+            oy = obs[None, :, 1] + obs[None, :, 3] * t_in[:, None]
+            ddmin = p.dynamic_obstacle_dist_m + eps
+
+            def dyn_fn(L, ox, oy):
+                X, Y = centres(L)  # (m, nc)
+                dx = X[:, :, None] - ox[:, None, :]
+                dy = Y[:, :, None] - oy[:, None, :]
+                d = np.hypot(dx, dy) - cr - obs[None, None, :, 4]
+                pen = np.maximum(ddmin - d, 0.0).reshape(len(L), -1)
+                return sw["weight_dynamic_obstacle"] * pen
+
+            terms.append(_Term(Pi(inner), nc * len(obs), dyn_fn, (ox, oy)))
+            # the person reaches band pose j when the base is person_lag_m of arc further on,
+            # at pose i: check the person's disc at P_j against the obstacles predicted at t_i
+            if self.person_radius_m > 0.0 and self.person_lag_m > 0.0:
+                arc = np.concatenate(
+                    [[0.0], np.cumsum(np.linalg.norm(np.diff(self._poses_xy, axis=0), axis=1))]
+                )
+                j = np.searchsorted(arc, arc[inner] - self.person_lag_m)
+                ok = (j >= 1) & (j <= n - 2)
+                if ok.any():
+                    pox, poy = ox[ok], oy[ok]
+                    pr = self.person_radius_m
+
+                    def person_fn(L, pox, poy):
+                        d = np.hypot(L[:, 0:1] - pox, L[:, 1:2] - poy) - pr - obs[None, :, 4]
+                        return sw["weight_dynamic_obstacle"] * np.maximum(ddmin - d, 0.0)
+
+                    terms.append(_Term(Pi(j[ok]), len(obs), person_fn, (pox, poy)))
+        return terms
+
+    # ------------------------------------------------------------------ diagnostics
+    def evaluate(self, b: Band, distance_fn, dyn) -> dict:
+        """Clearances of the band [m]: static (circles to the distance field) and dynamic."""
+        c, s = np.cos(b.poses[:, 2]), np.sin(b.poses[:, 2])
+        X = b.poses[:, 0:1] + c[:, None] * self.cx[None, :]
+        Y = b.poses[:, 1:2] + s[:, None] * self.cx[None, :]
+        d = distance_fn(np.column_stack([X.ravel(), Y.ravel()])).reshape(X.shape) - self.cr
+        out = {"min_static_clearance_m": float(d[1:].min()) if len(d) > 1 else float("inf")}
+        t = b.times
+        dmin = float("inf")
+        for o in dyn or []:
+            ox, oy = o.x + o.vx * t, o.y + o.vy * t
+            dd = np.hypot(X - ox[:, None], Y - oy[:, None]) - self.cr - o.radius
+            dmin = min(dmin, float(dd[1:].min()))
+        out["min_dynamic_clearance_m"] = dmin
+        v = np.linalg.norm(np.diff(b.poses[:, :2], axis=0), axis=1) / b.dts
+        out["max_speed_mps"] = float(v.max()) if len(v) else 0.0
+        out["duration_s"] = float(b.dts.sum())
+        return out
