@@ -1,0 +1,204 @@
+"""Benchmark of the emulator: real-time factor of the physics alone (goal >= 20x), of the full
+in-process emulator with scans, and of nodes/emulator publishing everything under a roscore
+with real_time_factor 0 (goal >= 5x); and where the time per physics step goes.
+
+Prints JSON lines (INTERFACES.md). Usage: python bench/bench_emulator.py [--no-ros]
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import pybullet as p
+import yaml
+
+from adaptive_guide.emulator import Emulator, EmulatorParams
+from adaptive_guide.robot_description import PACKAGE_ROOT
+
+BENCH = "emulator"
+
+
+def emit(metric: str, value: float, unit: str) -> None:
+    print(json.dumps({"bench": BENCH, "metric": metric, "value": round(value, 3), "unit": unit}))
+    sys.stdout.flush()
+
+
+def make(scans: bool) -> tuple[int, Emulator]:
+    cid = p.connect(p.DIRECT)
+    emu = Emulator(cid, EmulatorParams(), "corridor_two_turns", subject_id=3, seed=0)
+    if not scans:
+        for k in emu._next_scan:
+            emu._next_scan[k] = math.inf
+    return cid, emu
+
+
+def run_rtf(scans: bool, sim_s: float = 6.0) -> float:
+    cid, emu = make(scans)
+    emu.step(0.2, cmd_vel=(0.4, 0.0, 0.0))
+    t0 = time.perf_counter()
+    t_sim0 = emu.time
+    while emu.time - t_sim0 < sim_s:
+        emu.step(0.02, cmd_vel=(0.4, 0.0, 0.05))
+    rtf = (emu.time - t_sim0) / (time.perf_counter() - t0)
+    p.disconnect(cid)
+    return rtf
+
+
+def breakdown() -> None:
+    """Mean cost [us] of each part of a physics step and of a scan."""
+    cid, emu = make(False)
+    emu.step(0.2, cmd_vel=(0.4, 0.0, 0.0))
+    n = 3000
+    q, dq = emu.robot.joint_states()
+    c = emu.controller
+    w = emu.walker
+
+    def timed(f, reps=n) -> float:
+        t0 = time.perf_counter()
+        for _ in range(reps):
+            f()
+        return (time.perf_counter() - t0) / reps * 1e6
+
+    total = timed(lambda: emu.step())
+    parts = {
+        "step_us_stepSimulation": timed(lambda: p.stepSimulation(physicsClientId=cid)),
+        "step_us_getJointStates": timed(emu.robot.joint_states),
+        "step_us_controller_update": timed(lambda: c.update(q, dq, 0.001)),
+        "step_us_gravity_at": timed(lambda: c.gravity_at(q)),
+        "step_us_setJointMotorControlArray": timed(lambda: emu.robot.apply_torques(emu._tau)),
+        "step_us_walker": timed(lambda: w.step(0.001, w.hand_force((0, 0, 1), (0, 0, 0)))),
+        "step_us_base_drive": timed(lambda: emu.base.step(emu.time, 0.001)),
+    }
+    emit("step_us_total", total, "us")
+    for k, v in parts.items():
+        emit(k, v, "us")
+    emit("step_us_python_glue", total - sum(parts.values()), "us")
+    emit("scan_us_per_scanner", timed(lambda: emu.get_scan("front", fresh=True), 200), "us")
+    p.disconnect(cid)
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _stop(proc: subprocess.Popen) -> None:
+    if proc.poll() is None:
+        os.killpg(proc.pid, signal.SIGINT)
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+
+
+def node_rtf(wall_s: float = 8.0) -> float | None:
+    """nodes/emulator with real_time_factor 0 under its own roscore; this process subscribes
+    to every topic it publishes (so each is serialized and sent)."""
+    port = _free_port()
+    tmp = Path(tempfile.mkdtemp(prefix="bench_emulator_"))
+    env = dict(os.environ)
+    env.update(
+        ROS_MASTER_URI=f"http://127.0.0.1:{port}",
+        ROS_IP="127.0.0.1",
+        ROS_HOSTNAME="127.0.0.1",
+        ROS_PACKAGE_PATH=str(PACKAGE_ROOT),
+        ROS_LOG_DIR=str(tmp),
+        ROS_HOME=str(tmp),
+        PATH=f"{Path(sys.executable).parent}:{os.environ.get('PATH', '')}",
+    )
+    cfg = yaml.safe_load((PACKAGE_ROOT / "config" / "emulator.yaml").read_text())
+    cfg.update(real_time_factor=0.0, scenario="config/scenarios/corridor_two_turns.yaml")
+    (tmp / "emulator.yaml").write_text(yaml.safe_dump(cfg))
+    core = subprocess.Popen(
+        ["roscore", "-p", str(port)],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
+    node = None
+    try:
+        os.environ.update({k: env[k] for k in ("ROS_MASTER_URI", "ROS_IP", "ROS_HOSTNAME")})
+        import rosgraph
+        import rospy
+        from geometry_msgs.msg import PoseStamped, WrenchStamped
+        from nav_msgs.msg import Odometry
+        from rosgraph_msgs.msg import Clock
+        from sensor_msgs.msg import JointState, LaserScan
+        from tf2_msgs.msg import TFMessage
+
+        master = rosgraph.Master("/bench", master_uri=env["ROS_MASTER_URI"])
+        deadline = time.monotonic() + 30
+        while True:
+            try:
+                master.getParam("/run_id")
+                break
+            except Exception:
+                if time.monotonic() > deadline:
+                    return None
+                time.sleep(0.2)
+        rospy.init_node("bench_emulator", anonymous=True, disable_signals=True)
+        clock = []
+        rospy.Subscriber(
+            "/clock", Clock, lambda m: clock.append((time.monotonic(), m.clock.to_sec()))
+        )
+        for topic, ty in (
+            ("/scan_front", LaserScan),
+            ("/scan_rear", LaserScan),
+            ("/odom", Odometry),
+            ("/tf", TFMessage),
+            ("/joint_states", JointState),
+            ("/cartesian_impedance_controller/ee_pose", PoseStamped),
+            ("/cartesian_impedance_controller/ee_wrench", WrenchStamped),
+            ("/ground_truth/human_pose", PoseStamped),
+        ):
+            rospy.Subscriber(topic, ty, lambda m: None, queue_size=10)
+        node = subprocess.Popen(
+            [
+                sys.executable,
+                str(PACKAGE_ROOT / "nodes" / "emulator"),
+                f"_config_file:={tmp / 'emulator.yaml'}",
+            ],
+            env=env,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            start_new_session=True,
+        )
+        deadline = time.monotonic() + 30
+        while not clock and time.monotonic() < deadline:
+            time.sleep(0.1)
+        time.sleep(2.0)  # connections settle
+        n0 = len(clock)
+        time.sleep(wall_s)
+        (w0, s0), (w1, s1) = clock[n0], clock[-1]
+        rospy.signal_shutdown("bench done")
+        return (s1 - s0) / (w1 - w0)
+    finally:
+        if node is not None:
+            _stop(node)
+        _stop(core)
+
+
+def main() -> None:
+    emit("physics_rtf", run_rtf(scans=False), "x")
+    emit("core_with_scans_rtf", run_rtf(scans=True), "x")
+    breakdown()
+    if "--no-ros" not in sys.argv:
+        r = node_rtf()
+        if r is not None:
+            emit("node_rtf", r, "x")
+
+
+if __name__ == "__main__":
+    main()
