@@ -41,10 +41,10 @@ class FootprintParams:
     base_width_m: float = param(rd.BASE_WIDTH_M, lo=0.1, hi=3.0)
     padding_m: float = param(0.03, lo=0.0, hi=0.5)  # added on every side of every part
     arm_mount_x_m: float = param(-0.20, lo=-2.0, hi=2.0)  # arm_link0 in base_link
-    arm_radius_m: float = param(0.08, lo=0.0, hi=0.5)
+    arm_radius_m: float = param(0.06, lo=0.0, hi=0.5)
     handle_distance_m: float = param(0.80, lo=0.0, hi=3.0)  # D2: base -> handle (Alg. 1 l. 9)
-    person_distance_m: float = param(0.45, lo=0.0, hi=3.0)  # D3: handle -> person (Alg. 1 l. 17)
-    person_radius_m: float = param(0.28, lo=0.05, hi=1.0)
+    person_distance_m: float = param(0.40, lo=0.0, hi=3.0)  # D3: handle -> person (Alg. 1 l. 17)
+    person_radius_m: float = param(0.25, lo=0.05, hi=1.0)  # half the shoulder width + margin
 
 
 class GuidedFootprint:

@@ -34,7 +34,9 @@ class GlobalPlannerParams:
     cost_factor: float = param(3.0, lo=0.0, hi=100.0)  # extra per metre at cost 252
     allow_unknown: bool = True
     unknown_cost: float = param(2.0, lo=0.0, hi=100.0)  # per metre, added like cost_factor
-    astar: bool = True  # A* (reduced-weight Dijkstra with a limit) instead of plain Dijkstra
+    # A* (reduced-weight Dijkstra with a doubling limit): exact too, but slower than the plain
+    # scipy Dijkstra on costmaps with inflation (bench/bench_obstacle_avoidance.py)
+    astar: bool = False
 
 
 class NoPathError(RuntimeError):

@@ -165,7 +165,7 @@ def save_map(m: OccupancyMap, yaml_path: str | Path) -> Path:
     meta = {
         "image": pgm.name,
         "resolution": float(m.resolution_m),
-        "origin": [float(m.origin_x_m), float(m.origin_y_m), 0.0],
+        "origin": [round(float(m.origin_x_m), 6), round(float(m.origin_y_m), 6), 0.0],
         "negate": 0,
         "occupied_thresh": 0.65,
         "free_thresh": 0.196,
@@ -201,18 +201,72 @@ def map_from_boxes(
     return OccupancyMap(data, resolution_m, origin[0], origin[1], frame_id)
 
 
-def corridor_two_turns_map(resolution_m: float = 0.05, width_m: float = 2.0) -> OccupancyMap:
-    """The demo corridor with two 90° turns (a Z): east along y = 2, north along x = 9, east
-    along y = 8.
+def map_from_geometry(
+    walls: list[tuple[float, float, float, float, float]],
+    boxes: list[tuple[float, float, float, float, float]],
+    resolution_m: float = 0.05,
+    margin_m: float = 0.5,
+    frame_id: str = "map",
+) -> OccupancyMap:
+    """A map of straight walls (x0, y0, x1, y1, thickness) and yawed boxes
+    (x, y, size_x, size_y, yaw) [m, rad], with ``margin_m`` of free space around them; a cell
+    is occupied when its centre lies inside a wall or box (the emulator's scenario geometry)."""
+    pts = [(w[0], w[1]) for w in walls] + [(w[2], w[3]) for w in walls]
+    pts += [(b[0], b[1]) for b in boxes]
+    if not pts:
+        raise MapError("map_from_geometry: no walls or boxes")
+    pts_a = np.array(pts, dtype=float)
+    reach = max([w[4] for w in walls] + [math.hypot(b[2], b[3]) for b in boxes] + [0.0])
+    lo = np.floor((pts_a.min(axis=0) - margin_m - reach) / resolution_m) * resolution_m
+    hi = np.ceil((pts_a.max(axis=0) + margin_m + reach) / resolution_m) * resolution_m
+    w = int(round((hi[0] - lo[0]) / resolution_m))
+    h = int(round((hi[1] - lo[1]) / resolution_m))
+    X, Y = np.meshgrid(
+        lo[0] + (np.arange(w) + 0.5) * resolution_m, lo[1] + (np.arange(h) + 0.5) * resolution_m
+    )
+    occ = np.zeros((h, w), dtype=bool)
+    for x0, y0, x1, y1, t in walls:
+        ax, ay = x1 - x0, y1 - y0
+        L2 = max(ax * ax + ay * ay, 1e-12)
+        u = np.clip(((X - x0) * ax + (Y - y0) * ay) / L2, 0.0, 1.0)
+        # a wall is a thick segment: square ends (the projection is clipped to the segment)
+        occ |= np.hypot(X - (x0 + u * ax), Y - (y0 + u * ay)) <= t / 2.0
+    for bx, by, sx, sy, yaw in boxes:
+        c, s_ = math.cos(yaw), math.sin(yaw)
+        lx = c * (X - bx) + s_ * (Y - by)
+        ly = -s_ * (X - bx) + c * (Y - by)
+        occ |= (np.abs(lx) <= sx / 2.0) & (np.abs(ly) <= sy / 2.0)
+    data = np.where(occ, 100, 0).astype(np.int8)
+    return OccupancyMap(data, resolution_m, float(lo[0]), float(lo[1]), frame_id)
 
-    Free space is the union of three ``width_m``-wide legs; walls everywhere else. Start
-    (3.0, 2.0) facing east (room behind it for the arm and the person), goal (17.5, 8.0)
-    facing east. Size 20 m x 10 m, origin (0, 0).
-    """
-    half = width_m / 2.0
-    free = [
-        (0.2, 2.0 - half, 9.0 + half, 2.0 + half),  # leg 1 along y = 2
-        (9.0 - half, 2.0 - half, 9.0 + half, 8.0 + half),  # leg 2 along x = 9
-        (9.0 - half, 8.0 - half, 19.0, 8.0 + half),  # leg 3 along y = 8
-    ]
-    return map_from_boxes(20.0, 10.0, resolution_m, [], free=free)
+
+def map_from_scenario(scenario, resolution_m: float = 0.05) -> OccupancyMap:
+    """The static map of an emulator Scenario (walls and boxes; pedestrians are not in it)."""
+    walls = [(w.x0_m, w.y0_m, w.x1_m, w.y1_m, w.thickness_m) for w in scenario.walls]
+    boxes = [(b.x_m, b.y_m, b.size_x_m, b.size_y_m, b.yaw_rad) for b in scenario.boxes]
+    return map_from_geometry(walls, boxes, resolution_m)
+
+
+#: The emulator's corridor with two 90° turns (config/scenarios/corridor_two_turns.yaml):
+#: 2.4 m wide legs east along y = 0, north along x = 8, east along y = 6; start (0, 0, 0),
+#: goal (14, 6, 0). Walls (x0, y0, x1, y1, thickness) and boxes (x, y, sx, sy, yaw) [m].
+CORRIDOR_WALLS = [
+    (-2.5, -1.2, 9.2, -1.2, 0.1),
+    (9.2, -1.2, 9.2, 4.8, 0.1),
+    (-2.5, 1.2, 6.8, 1.2, 0.1),
+    (6.8, 1.2, 6.8, 7.2, 0.1),
+    (6.8, 7.2, 16.0, 7.2, 0.1),
+    (9.2, 4.8, 16.0, 4.8, 0.1),
+    (-2.5, -1.2, -2.5, 1.2, 0.1),
+    (16.0, 4.8, 16.0, 7.2, 0.1),
+]
+CORRIDOR_BOXES = [
+    (4.0, 0.85, 0.6, 0.5, 0.0),
+    (8.75, 2.8, 0.6, 0.6, 0.0),
+    (12.0, 5.15, 0.8, 0.5, 0.0),
+]
+
+
+def corridor_two_turns_map(resolution_m: float = 0.05, boxes: bool = True) -> OccupancyMap:
+    """The corridor with two 90° turns (see CORRIDOR_WALLS), optionally without its boxes."""
+    return map_from_geometry(CORRIDOR_WALLS, CORRIDOR_BOXES if boxes else [], resolution_m)

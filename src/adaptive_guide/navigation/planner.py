@@ -47,10 +47,15 @@ PENDING, ACTIVE, PREEMPTED, SUCCEEDED, ABORTED = 0, 1, 2, 3, 4
 class NavigationParams:
     """config/obstacle_avoidance.yaml (all SI units)."""
 
-    global_frame: str = "map"  # frame of the costmap and plans when a /map is given
-    odom_frame: str = "odom"  # ... and without a map (a rolling-free window around the start)
+    odom_frame: str = "odom"  # global frame without a map (a window around the start)
     base_frame: str = "base_link"
-    use_map: bool = True  # wait for /map; false: plan in odom_frame on the lasers alone
+    targets_frame: str = "odom"  # X_B_targets for the human guidance (it works in odom)
+    use_map: bool = True  # use /map when one arrives (its frame is then the global frame)
+    map_wait_s: float = param(3.0, lo=0.0, hi=600.0)  # no /map by then: lasers-only window
+    # no tf map -> odom (no localisation running): treat map as odom (the emulator's case)
+    map_equals_odom_fallback: bool = True
+    tf_timeout_s: float = param(0.05, lo=0.0, hi=5.0)
+    scan_topics: list[str] = param(["/scan_front", "/scan_rear"])
     controller_frequency_hz: float = param(10.0, lo=0.5, hi=100.0)
     planner_frequency_hz: float = param(1.0, lo=0.0, hi=50.0)  # 0: only on goal / blocked
     planner_patience_s: float = param(3.0, lo=0.0, hi=120.0)  # replan this long, then abort
@@ -63,7 +68,7 @@ class NavigationParams:
     max_repairs: int = param(4, lo=0, hi=50)
     repair_radius_m: float = param(0.10, lo=0.0, hi=2.0)
     # laser points within this radius of the handle (behind the base) are the guided person
-    person_filter_radius_m: float = param(1.0, lo=0.0, hi=5.0)
+    person_filter_radius_m: float = param(0.9, lo=0.0, hi=5.0)
     scan_timeout_s: float = param(0.5, lo=0.0, hi=10.0)  # older scans are ignored
     footprint: FootprintParams = field(default_factory=FootprintParams)
     costmap: CostmapParams = field(default_factory=CostmapParams)
@@ -147,6 +152,10 @@ class NavigationPlanner:
         """(Re)build the costmap on a new static map (obstacle marks are dropped)."""
         self.costmap = Costmap.from_map(self.p.costmap, self.fp.inscribed_radius_m, m)
         self.path = None
+
+    @property
+    def global_frame(self) -> str | None:
+        return None if self.costmap is None else self.costmap.frame_id
 
     def ensure_window(self, x: float, y: float, frame: str) -> None:
         """Without a map: a costmap window centred on (x, y) in ``frame`` (created once)."""

@@ -1,0 +1,6 @@
+image: crossing_pedestrian.pgm
+resolution: 0.05
+origin: [-3.6, -4.6, 0.0]
+negate: 0
+occupied_thresh: 0.65
+free_thresh: 0.196

@@ -1,0 +1,91 @@
+# obstacle_avoidance (paper Sec. II-E): move_base-like costmap + global planner + TEB local
+# planner; its X_B_targets feed the human guidance (Algorithm 1). SI units in key names.
+# adaptive_guide.navigation.planner.NavigationParams; docs/obstacle_avoidance.md.
+odom_frame: odom
+base_frame: base_link
+targets_frame: odom              # X_B_targets frame (the human guidance works in odom)
+use_map: true                    # a /map, when one arrives, is the static layer and global frame
+map_wait_s: 3.0                  # no /map by then: a lasers-only costmap window in odom
+map_equals_odom_fallback: true   # no tf map -> odom (no localisation): map = odom (emulator)
+tf_timeout_s: 0.05
+scan_topics: [/scan_front, /scan_rear]
+controller_frequency_hz: 10.0    # local planner (TEB) and status rate
+planner_frequency_hz: 1.0        # global replanning rate (0: only on a new goal / blocked path)
+planner_patience_s: 3.0          # no valid path for this long: ABORTED
+costmap_publish_frequency_hz: 1.0
+xy_goal_tolerance_m: 0.2
+yaw_goal_tolerance_rad: 3.141592653589793   # pi: the goal's yaw is not required
+path_spacing_m: 0.05             # global path resampling / footprint check spacing
+heading_lookahead_m: 0.3         # path heading = chord over +-0.3 m
+blocked_check_distance_m: 4.0    # footprint-check this much of the path ahead every cycle
+max_repairs: 4                   # replans around colliding footprint poses
+repair_radius_m: 0.1
+person_filter_radius_m: 0.9      # laser points this close to the handle, behind the base = the
+                                 # guided person (not an obstacle)
+scan_timeout_s: 0.5
+footprint:                       # the guided system (footprint.py): base + arm + person
+  base_length_m: 0.978           # robot_description
+  base_width_m: 0.615
+  padding_m: 0.03
+  arm_mount_x_m: -0.2            # arm_link0 in base_link
+  arm_radius_m: 0.06
+  handle_distance_m: 0.8         # D2 (config/human_guidance.yaml ee_distance_d2_m)
+  person_distance_m: 0.4         # D3 (human_distance_d3_m)
+  person_radius_m: 0.25
+costmap:
+  resolution_m: 0.05             # map-less window only (a /map keeps its own)
+  size_x_m: 20.0
+  size_y_m: 20.0
+  lethal_threshold: 65
+  track_unknown_space: true
+  obstacle_range_m: 6.0
+  raytrace_range_m: 8.0
+  obstacle_persistence_s: 5.0    # marks not seen again for this long expire
+  inflation_radius_m: 1.0
+  cost_scaling_factor: 3.0
+global_planner:
+  neutral_cost: 1.0
+  cost_factor: 3.0
+  allow_unknown: true
+  unknown_cost: 2.0
+  astar: false
+local_planner:                   # teb.py (TEB parameter names)
+  horizon_m: 3.0
+  dt_ref_s: 0.3
+  dt_hysteresis_s: 0.1
+  min_samples: 3
+  max_samples: 40
+  max_vel_x_mps: 0.5             # a guided walk
+  max_vel_x_backwards_mps: 0.1
+  max_vel_y_mps: 0.3
+  max_vel_theta_rps: 0.8
+  acc_lim_x_mps2: 0.5
+  acc_lim_y_mps2: 0.5
+  acc_lim_theta_rps2: 1.0
+  min_obstacle_dist_m: 0.1       # base circles to static obstacles
+  dynamic_obstacle_dist_m: 0.3   # base circles / person to moving obstacles
+  dynamic_obstacle_range_m: 5.0
+  max_dynamic_obstacles: 4
+  include_dynamic_obstacles: true
+  penalty_epsilon: 0.05
+  weight_max_vel: 10.0
+  weight_acc_lim: 1.0
+  weight_optimaltime: 1.0
+  weight_lateral: 5.0
+  weight_shortest_path: 0.1
+  weight_obstacle: 1000.0
+  weight_dynamic_obstacle: 1000.0
+  no_outer_iterations: 2
+  no_inner_iterations: 4
+  n_base_circles: 3
+  solver: lm
+tracker:                         # obstacles.py: moving obstacles at constant velocity
+  cluster_distance_m: 0.15
+  max_cluster_size_m: 0.9
+  min_cluster_points: 3
+  gate_m: 0.6
+  velocity_filter_gain: 0.5
+  moving_speed_mps: 0.2
+  confirm_updates: 2
+  max_age_s: 0.6
+  obstacle_radius_padding_m: 0.1

@@ -1,0 +1,189 @@
+"""nodes/obstacle_avoidance + nodes/map_publisher under a real roscore: a map and a goal in,
+collision-free X_B_targets and a global plan out, and the status transitions of move_base
+(ACTIVE -> SUCCEEDED; ABORTED with the reason for goals in an unknown frame, inside an
+obstacle, off the map). A bad map file: map_publisher exits with one clear line."""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+
+import numpy as np
+import pytest
+import yaml
+
+from adaptive_guide.robot_description import PACKAGE_ROOT
+
+pytestmark = pytest.mark.ros
+
+ACTIVE, SUCCEEDED, ABORTED = 1, 3, 4
+
+
+def _wait(pred, timeout_s: float, what: str):
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        v = pred()
+        if v:
+            return v
+        time.sleep(0.05)
+    raise AssertionError(f"timed out waiting for {what}")
+
+
+def _config(tmp_path):
+    cfg = yaml.safe_load((PACKAGE_ROOT / "config" / "obstacle_avoidance.yaml").read_text())
+    cfg["planner_patience_s"] = 1.0
+    path = tmp_path / "obstacle_avoidance.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    return path
+
+
+def test_map_goal_in_targets_out_and_status(ros_client, node_procs, tmp_path):
+    rospy = ros_client
+    import tf2_ros
+    from actionlib_msgs.msg import GoalStatusArray
+    from geometry_msgs.msg import PoseStamped, TransformStamped
+    from nav_msgs.msg import OccupancyGrid, Odometry, Path
+
+    from adaptive_guide.navigation.costmap import Costmap, CostmapParams
+    from adaptive_guide.navigation.footprint import GuidedFootprint
+    from adaptive_guide.navigation.map_io import load_map
+
+    got = {"status": [], "targets": [], "plan": [], "costmap": []}
+    lock = threading.Lock()
+
+    def keep(key):
+        def cb(m):
+            with lock:
+                got[key].append(m)
+
+        return cb
+
+    subs = [
+        rospy.Subscriber("/obstacle_avoidance/status", GoalStatusArray, keep("status")),
+        rospy.Subscriber("/obstacle_avoidance/targets", Path, keep("targets")),
+        rospy.Subscriber("/obstacle_avoidance/global_plan", Path, keep("plan")),
+        rospy.Subscriber("/obstacle_avoidance/costmap", OccupancyGrid, keep("costmap")),
+    ]
+    pub_goal = rospy.Publisher("/move_base_simple/goal", PoseStamped, queue_size=1, latch=False)
+    pub_odom = rospy.Publisher("/odom", Odometry, queue_size=1)
+    tfb = tf2_ros.TransformBroadcaster()
+    robot = {"pose": (0.0, 0.0, 0.0)}
+    stop = threading.Event()
+
+    def publish_pose():
+        while not stop.is_set():
+            x, y, yaw = robot["pose"]
+            now = rospy.Time.now()
+            t = TransformStamped()
+            t.header.stamp, t.header.frame_id, t.child_frame_id = now, "odom", "base_link"
+            t.transform.translation.x, t.transform.translation.y = x, y
+            t.transform.rotation.z, t.transform.rotation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+            tfb.sendTransform(t)
+            o = Odometry()
+            o.header.stamp, o.header.frame_id, o.child_frame_id = now, "odom", "base_link"
+            o.pose.pose.position.x, o.pose.pose.position.y = x, y
+            o.pose.pose.orientation = t.transform.rotation
+            pub_odom.publish(o)
+            time.sleep(0.05)
+
+    th = threading.Thread(target=publish_pose, daemon=True)
+    th.start()
+    try:
+        node_procs("map_publisher", "_map_file:=corridor_two_turns", "_frame_id:=map")
+        node_procs("obstacle_avoidance", f"_config_file:={_config(tmp_path)}")
+        _wait(lambda: got["costmap"], 30.0, "the first costmap")
+        _wait(lambda: pub_goal.get_num_connections() > 0, 10.0, "the goal subscriber")
+
+        def goal(x, y, frame="map"):
+            m = PoseStamped()
+            m.header.frame_id = frame
+            m.header.stamp = rospy.Time.now()
+            m.pose.position.x, m.pose.position.y = x, y
+            m.pose.orientation.w = 1.0
+            with lock:
+                got["status"].clear()
+                got["targets"].clear()
+            pub_goal.publish(m)
+
+        def last_status():
+            with lock:
+                for arr in reversed(got["status"]):
+                    if arr.status_list:
+                        return arr.status_list[0]
+            return None
+
+        # a reachable goal around both turns: ACTIVE, a global plan, targets clear of walls
+        goal(14.0, 6.0)
+        _wait(lambda: (s := last_status()) is not None and s.status == ACTIVE, 10.0, "ACTIVE")
+        _wait(
+            lambda: got["plan"] and got["targets"] and got["targets"][-1].poses,
+            10.0,
+            "plan and targets",
+        )
+        plan = got["plan"][-1]
+        assert plan.header.frame_id == "map"
+        pxy = np.array([[p.pose.position.x, p.pose.position.y] for p in plan.poses])
+        assert np.linalg.norm(pxy[0]) < 0.1 and np.linalg.norm(pxy[-1] - [14.0, 6.0]) < 0.1
+        # the plan goes around both corners: up to y = 6 via x ~ 8
+        assert pxy[:, 1].max() > 5.5 and 7.0 < pxy[np.argmin(np.abs(pxy[:, 1] - 3.0)), 0] < 9.0
+        tg = got["targets"][-1]
+        assert tg.header.frame_id == "odom"
+        txy = np.array([[p.pose.position.x, p.pose.position.y] for p in tg.poses])
+        assert len(txy) >= 3 and np.linalg.norm(txy[0]) < 0.05
+        assert 2.0 < np.linalg.norm(txy[-1]) < 3.5  # the band covers the 3 m horizon
+        # collision-free: the base circles at the targets keep the local planner's clearance
+        fp = GuidedFootprint()
+        cm = Costmap.from_map(
+            CostmapParams(),
+            fp.inscribed_radius_m,
+            load_map(PACKAGE_ROOT / "config/maps/corridor_two_turns.yaml"),
+        )
+        yaw = np.array(
+            [2 * math.atan2(p.pose.orientation.z, p.pose.orientation.w) for p in tg.poses]
+        )
+        cx, cr = fp.base_circles()
+        centres = (
+            txy[:, None, :]
+            + cx[None, :, None] * np.stack([np.cos(yaw), np.sin(yaw)], axis=1)[:, None, :]
+        ).reshape(-1, 2)
+        assert (cm.distance_at(centres) - cr).min() > 0.05
+        # pose stamps carry the band's times (increasing)
+        ts = np.array([p.header.stamp.to_sec() for p in tg.poses])
+        assert np.all(np.diff(ts) > 0)
+
+        # reaching the goal: SUCCEEDED, then empty targets (hold)
+        robot["pose"] = (13.9, 6.0, 0.0)
+        _wait(lambda: (s := last_status()) is not None and s.status == SUCCEEDED, 10.0, "SUCCEEDED")
+        assert "reached" in last_status().text
+        _wait(lambda: got["targets"] and not got["targets"][-1].poses, 5.0, "empty targets")
+
+        # bad goals: ABORTED with the reason, and the node keeps running
+        for args, words in (
+            ((3.0, 0.0, "no_such_frame"), "unknown frame"),
+            ((4.0, 0.85), "inside an obstacle"),
+            ((40.0, 3.0), "off the map"),
+        ):
+            goal(*args)
+            s = _wait(
+                lambda: (s := last_status()) is not None and s.status == ABORTED and s,
+                10.0,
+                f"ABORTED for {args}",
+            )
+            assert words in s.text, s.text
+    finally:
+        stop.set()
+        th.join(timeout=2.0)
+        for s in subs:
+            s.unregister()
+
+
+def test_map_publisher_bad_file_exits_with_a_clear_line(ros_graph, node_procs, tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("image: missing.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n")
+    proc = node_procs(
+        "map_publisher", f"_map_file:={bad}", "_frame_id:=map", log_name="map_publisher_bad"
+    )
+    assert proc.wait(timeout=30.0) == 1
+    log = (ros_graph.log_dir / "map_publisher_bad.log").read_text()
+    assert "map image not found" in log
