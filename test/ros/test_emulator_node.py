@@ -73,6 +73,7 @@ def test_emulator_node_publishes_everything_at_its_rate(ros_client, node_procs, 
         )
     )
     cmd = rospy.Publisher("/cmd_vel", Twist, queue_size=1)
+    rospy.set_param("/use_sim_time", True)  # as the bringup sets it (this process started before)
     proc = node_procs("emulator", f"_config_file:={path}")
     try:
         deadline = time.monotonic() + 30.0
@@ -92,6 +93,7 @@ def test_emulator_node_publishes_everything_at_its_rate(ros_client, node_procs, 
         time.sleep(0.3)
         assert proc.poll() is None
     finally:
+        rospy.delete_param("/use_sim_time")
         for s in subs:
             s.unregister()
     with lock:

@@ -45,6 +45,7 @@ def test_walker_legs_are_two_leg_width_clusters_that_move_with_the_gait(bullet):
     emu = Emulator(cid, EmulatorParams(), Scenario(), subject_id=sid, seed=0)
     emu.walker.holding = False  # walks away behind the robot... turned around to face it
     emu.walker.theta = math.pi
+    assert 0.3 < emu.walker_clearance() < 1.0  # legs about 0.7 m behind the chassis
     emu.step(0.5)
     sep_along = []
     for _ in range(12):
@@ -61,7 +62,8 @@ def test_walker_legs_are_two_leg_width_clusters_that_move_with_the_gait(bullet):
         sep_along.append(float((legs[0] - legs[1]) @ (math.cos(h), math.sin(h))))
     # the legs swing past each other: the along-track separation changes sign
     assert min(sep_along) < -0.1 and max(sep_along) > 0.1
-    # the walker walked away, behind the robot (-x), at its speed
+    # the walker walked away, behind the robot (-x); its legs were clear of everything
+    assert emu.walker_clearance(0.5) == 0.5
     assert emu.human_pose()[0] < -2.0
 
 
@@ -160,3 +162,4 @@ def test_min_clearance_sees_a_contact(bullet):
     while emu.base_pose()[1] < 0.95:
         emu.step(0.01, cmd_vel=(0.0, 0.5, 0.0))
     assert emu.min_clearance() < 0.0
+    assert emu.walker_clearance() == 1.0  # no walker

@@ -329,6 +329,21 @@ class Emulator:
                 best = min(best, pt[8])
         return best
 
+    def walker_clearance(self, max_distance_m: float = 1.0) -> float:
+        """Smallest distance [m] between the walker's legs (at scan height, now) and any static
+        obstacle or the robot, capped at max_distance_m (negative = contact); the walker's
+        body is not simulated physically, so this is how its collisions are counted."""
+        if self._walker_legs is None:
+            return max_distance_m
+        self._sync_base()
+        self._update_legs()
+        best = max_distance_m
+        for leg in self._walker_legs:
+            for ob in (*self.world.obstacles, self.robot.body):
+                for pt in p.getClosestPoints(leg, ob, max_distance_m, physicsClientId=self.cid):
+                    best = min(best, pt[8])
+        return best
+
 
 def _rot(x: float, y: float, yaw: float) -> tuple[float, float]:
     c, s = math.cos(yaw), math.sin(yaw)
