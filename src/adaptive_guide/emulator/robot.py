@@ -19,11 +19,13 @@ import pybullet as p
 from adaptive_guide import robot_description as rd
 from adaptive_guide.emulator.frames import YawFrame, quat_from_yaw, yaw_from_quat
 
-#: Collision filter groups. A PyBullet ray (group 1) hits a body if body.group & RAY_MASK and
-#: body.mask & 1. Obstacles and legs: VISIBLE; the arm: ARM (seen by rays, but no contacts
-#: with obstacles: ARM & VISIBLE-mask = 0); the chassis is outside the corner scanners' view
-#: (they sit in its corners, their 270 deg fields facing outwards): never hit.
-GROUP_VISIBLE = 1
+#: Collision filter groups. A PyBullet ray has group 1 and mask RAY_MASK: it hits a body if
+#: body.group & RAY_MASK and body.mask & 1. Obstacles and legs: group VISIBLE, mask RAY_ONLY
+#: (no contact pairs among themselves, which would cost time every step); the arm: ARM, mask
+#: RAY_ONLY (seen by rays, no contacts with obstacles); the chassis is outside the corner
+#: scanners' view (they sit in its corners, their 270 deg fields facing outwards): never hit.
+RAY_ONLY = 1
+GROUP_VISIBLE = 2
 GROUP_CHASSIS = 4
 GROUP_ARM = 8
 RAY_MASK = GROUP_VISIBLE | GROUP_ARM
@@ -76,7 +78,9 @@ class RobotSim:
                     self.body, link, GROUP_CHASSIS, 0, physicsClientId=client
                 )
             else:
-                p.setCollisionFilterGroupMask(self.body, link, GROUP_ARM, 1, physicsClientId=client)
+                p.setCollisionFilterGroupMask(
+                    self.body, link, GROUP_ARM, RAY_ONLY, physicsClientId=client
+                )
         # static frames of the robot in base_link, from the URDF (base at the origin now)
         self.frames: dict[str, YawFrame] = {}
         for name in (rd.ARM_BASE_LINK, rd.FRONT_LASER, rd.REAR_LASER):

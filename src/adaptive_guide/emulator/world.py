@@ -7,7 +7,7 @@ import math
 import pybullet as p
 
 from adaptive_guide.emulator.frames import quat_from_yaw
-from adaptive_guide.emulator.robot import GROUP_VISIBLE
+from adaptive_guide.emulator.robot import GROUP_VISIBLE, RAY_ONLY
 from adaptive_guide.emulator.scenario import Scenario
 
 LEG_HEIGHT_M = 0.8  # leg cylinders stand from the floor to above the scan plane
@@ -45,9 +45,7 @@ class World:
             baseOrientation=quat_from_yaw(yaw),
             physicsClientId=self.cid,
         )
-        p.setCollisionFilterGroupMask(
-            body, -1, GROUP_VISIBLE, GROUP_VISIBLE, physicsClientId=self.cid
-        )
+        p.setCollisionFilterGroupMask(body, -1, GROUP_VISIBLE, RAY_ONLY, physicsClientId=self.cid)
         self.obstacles.append(body)
         return body
 
@@ -57,9 +55,7 @@ class World:
             p.GEOM_CYLINDER, radius=radius_m, height=LEG_HEIGHT_M, physicsClientId=self.cid
         )
         body = p.createMultiBody(0.0, shape, basePosition=[0, 0, -10.0], physicsClientId=self.cid)
-        p.setCollisionFilterGroupMask(
-            body, -1, GROUP_VISIBLE, GROUP_VISIBLE, physicsClientId=self.cid
-        )
+        p.setCollisionFilterGroupMask(body, -1, GROUP_VISIBLE, RAY_ONLY, physicsClientId=self.cid)
         return body
 
     def move_leg(self, body: int, x: float, y: float) -> None:
