@@ -1,0 +1,48 @@
+# scripts/bringup (docs/bringup.md): the headless roscore bringup of the whole graph.
+# Every key can be overridden on the command line (scripts/bringup --help). Units in names.
+scenario: corridor_two_turns   # a name under config/scenarios/ or a path to a scenario YAML
+subject_id: 1                  # emulated walker 1..12
+seed: 0                        # emulator seed (same seed, same walker noise)
+condition: adaptive            # adaptive | baseline (adaptive_pulling ~mode, paper Sec. III-A)
+planner: obstacle_avoidance    # obstacle_avoidance | reference (the scenario's reference_path_m
+                               # as a predefined trajectory) | a CSV/YAML targets file
+human_pose_source: legs_tracker  # legs_tracker | ground_truth (relay /ground_truth/human_pose)
+real_time_factor: 1.0          # emulator: 1.0 = wall time, 0 = as fast as possible
+timeout_s: 180.0               # sim time after the goal is sent: outcome "timeout"
+wall_timeout_s: 900.0          # wall-clock guard (a stalled /clock cannot hang the bringup)
+startup_timeout_s: 60.0        # wall time for roscore and every node to come up
+record_bag: true               # rosbag record of bag_topics into runs/<id>/run.bag
+bag_topics:
+  - /odom
+  - /cmd_vel
+  - /ground_truth/human_pose
+  - /human_pose
+  - /legs
+  - /move_base_simple/goal
+  - /obstacle_avoidance/targets
+  - /obstacle_avoidance/global_plan
+  - /obstacle_avoidance/status
+  - /human_guidance/base_target
+  - /human_guidance/human_desired_pose
+  - /cartesian_impedance_controller/equilibrium_pose
+  - /cartesian_impedance_controller/stiffness
+  - /cartesian_impedance_controller/ee_pose
+  - /cartesian_impedance_controller/ee_wrench
+  - /adaptive_pulling/pulling_vector
+  - /adaptive_pulling/alpha_base
+  - /adaptive_pulling/y_adaptive
+  - /base/virtual_torques
+  - /tf_static
+# goal region (outcome "reached"): both the base and the person inside it
+goal_radius_base_m: 0.35       # base_link within this of X_B_goal
+goal_radius_person_m: 1.6      # Σ_H within this of X_B_goal (it walks D2 + D3 = 1.2 m behind)
+sample_rate_hz: 20.0           # RunTrace samples per sim second
+# clearance from the scenario geometry (base rectangle, arm segment, person disk)
+person_radius_m: 0.22          # half the shoulder width of the walker
+arm_radius_m: 0.05             # the arm as a capsule from arm_link0 to ee_link (plan view)
+contact_m: 0.0                 # clearance at or below this counts as a contact
+# a node that dies: the base is watched this long (sim time), then the run is aborted
+death_watch_s: 3.0
+stopped_speed_mps: 0.02        # |v| of the base below this counts as stopped
+resource_period_s: 5.0         # wall period of CPU / resident memory samples per node
+stop_timeout_s: 5.0            # SIGINT -> SIGKILL grace per process group at shutdown

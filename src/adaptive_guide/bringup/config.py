@@ -1,0 +1,58 @@
+"""Parameters of scripts/bringup (config/bringup.yaml), ROS-free."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from adaptive_guide.params import param
+from adaptive_guide.robot_description import PACKAGE_ROOT
+
+CONFIG_PATH = PACKAGE_ROOT / "config" / "bringup.yaml"
+CONDITIONS = ("adaptive", "baseline")
+HUMAN_POSE_SOURCES = ("legs_tracker", "ground_truth")
+PLANNER_NODE = "obstacle_avoidance"
+PLANNER_REFERENCE = "reference"
+
+
+@dataclass(frozen=True)
+class BringupParams:
+    """config/bringup.yaml; every key is a scripts/bringup option too."""
+
+    scenario: str = "corridor_two_turns"
+    subject_id: int = param(1, lo=0, hi=12)
+    seed: int = param(0, lo=0)
+    condition: str = "adaptive"
+    # obstacle_avoidance | reference | path of a CSV/YAML targets file
+    planner: str = PLANNER_NODE
+    human_pose_source: str = "legs_tracker"
+    real_time_factor: float = param(1.0, lo=0.0, hi=100.0)
+    timeout_s: float = param(180.0, lo=0.0, lo_open=True)  # sim time after the goal
+    wall_timeout_s: float = param(900.0, lo=0.0, lo_open=True)
+    startup_timeout_s: float = param(60.0, lo=0.0, lo_open=True)
+    record_bag: bool = True
+    bag_topics: list[str] = param(["/odom"])
+    goal_radius_base_m: float = param(0.35, lo=0.0, lo_open=True)
+    goal_radius_person_m: float = param(1.6, lo=0.0, lo_open=True)
+    sample_rate_hz: float = param(20.0, lo=1.0, hi=1000.0)
+    person_radius_m: float = param(0.22, lo=0.0, hi=1.0)
+    arm_radius_m: float = param(0.05, lo=0.0, hi=0.5)
+    contact_m: float = param(0.0, lo=-1.0, hi=1.0)
+    death_watch_s: float = param(3.0, lo=0.0, hi=60.0)
+    stopped_speed_mps: float = param(0.02, lo=0.0, lo_open=True)
+    resource_period_s: float = param(5.0, lo=0.1, hi=600.0)
+    stop_timeout_s: float = param(5.0, lo=0.1, hi=60.0)
+
+    def __post_init__(self) -> None:
+        if self.condition not in CONDITIONS:
+            raise ValueError(f"condition must be one of {CONDITIONS}, got {self.condition!r}")
+        if self.human_pose_source not in HUMAN_POSE_SOURCES:
+            raise ValueError(
+                f"human_pose_source must be one of {HUMAN_POSE_SOURCES}, "
+                f"got {self.human_pose_source!r}"
+            )
+        if not self.planner:
+            raise ValueError("planner must be obstacle_avoidance, reference or a targets file")
+
+    @property
+    def uses_planner_node(self) -> bool:
+        return self.planner == PLANNER_NODE

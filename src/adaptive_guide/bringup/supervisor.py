@@ -1,0 +1,238 @@
+"""Process supervisor of the bringup: roscore on a free loopback port, the nodes, rosbag.
+
+Every child is started in its own session (process group), so that stopping it reaches its
+children too (roscore's rosmaster and rosout, rosbag's recorder). Only processes started here
+are ever signalled, by process group id, never by name. On Linux each child also gets
+PR_SET_PDEATHSIG = SIGKILL, so a SIGKILLed bringup does not leave its direct children behind.
+ROS-free (rosgraph, the master's XML-RPC client, is used to wait for the master and set params).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import IO, Any
+
+from adaptive_guide.robot_description import PACKAGE_ROOT
+
+DEFAULT_ROS_PORT = 11311  # never used: a bringup must not meet somebody else's roscore
+PR_SET_PDEATHSIG = 1
+
+
+def free_port(host: str = "127.0.0.1") -> int:
+    """A free TCP port on ``host`` (asked from the kernel), never 11311."""
+    while True:
+        with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+            s.bind((host, 0))
+            port = s.getsockname()[1]
+        if port != DEFAULT_ROS_PORT:
+            return port
+
+
+def ros_env(port: int, ros_log_dir: Path, base: Mapping[str, str] | None = None) -> dict[str, str]:
+    """Environment of every child: loopback master on ``port``, logs under ``ros_log_dir``,
+    the venv's python first on PATH, the checkout as ROS package path."""
+    env = dict(os.environ if base is None else base)
+    venv_bin = str(Path(sys.executable).parent)
+    env.update(
+        ROS_MASTER_URI=f"http://127.0.0.1:{port}",
+        ROS_IP="127.0.0.1",
+        ROS_HOSTNAME="127.0.0.1",
+        ROS_PACKAGE_PATH=str(PACKAGE_ROOT),
+        ROS_LOG_DIR=str(ros_log_dir),
+        ROS_HOME=str(ros_log_dir),
+        PATH=f"{venv_bin}:{env.get('PATH', '')}",
+        PYTHONUNBUFFERED="1",
+    )
+    return env
+
+
+def _child_setup() -> None:  # pragma: no cover - runs in the child between fork and exec
+    try:
+        libc = ctypes.CDLL("libc.so.6", use_errno=True)
+        libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+    except OSError:
+        pass
+
+
+def group_alive(pgid: int) -> bool:
+    """True while any process of the process group ``pgid`` exists."""
+    try:
+        os.killpg(pgid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+@dataclass
+class Managed:
+    """One started process (the leader of its own process group)."""
+
+    name: str
+    proc: subprocess.Popen
+    log_path: Path
+    log: IO[str]
+    started_wall_s: float
+    stopping: bool = False
+    exit_code: int | None = None
+
+    @property
+    def pid(self) -> int:
+        return self.proc.pid
+
+    def poll(self) -> int | None:
+        rc = self.proc.poll()
+        if rc is not None:
+            self.exit_code = rc
+        return rc
+
+
+@dataclass
+class Supervisor:
+    """Starts processes, reports the ones that died, stops them all (and only them)."""
+
+    env: dict[str, str]
+    log_dir: Path
+    stop_timeout_s: float = 5.0
+    procs: dict[str, Managed] = field(default_factory=dict)
+
+    def start(
+        self, name: str, argv: Sequence[str], env: Mapping[str, str] | None = None
+    ) -> Managed:
+        """Start ``argv`` as ``name`` (log: ``log_dir/<name>.log``, stdout and stderr)."""
+        if name in self.procs and self.procs[name].poll() is None:
+            raise RuntimeError(f"{name} is already running (pid {self.procs[name].pid})")
+        self.log_dir.mkdir(parents=True, exist_ok=True)
+        log_path = self.log_dir / f"{name}.log"
+        log = open(log_path, "w")  # closed in stop()
+        proc = subprocess.Popen(
+            list(argv),
+            env=dict(self.env if env is None else env),
+            stdin=subprocess.DEVNULL,
+            stdout=log,
+            stderr=subprocess.STDOUT,
+            start_new_session=True,
+            preexec_fn=_child_setup if sys.platform.startswith("linux") else None,
+            cwd=str(PACKAGE_ROOT),
+        )
+        m = Managed(name, proc, log_path, log, time.monotonic())
+        self.procs[name] = m
+        return m
+
+    def start_node(self, name: str, *ros_args: str) -> Managed:
+        """nodes/<name> with the venv's python and ROS args (``_param:=v``, remaps)."""
+        script = PACKAGE_ROOT / "nodes" / name
+        if not script.exists():
+            raise FileNotFoundError(f"no node {script}")
+        return self.start(name, [sys.executable, str(script), *ros_args])
+
+    def dead(self) -> list[Managed]:
+        """Processes that exited without being asked to."""
+        return [m for m in self.procs.values() if not m.stopping and m.poll() is not None]
+
+    def pids(self) -> dict[str, int]:
+        return {n: m.pid for n, m in self.procs.items()}
+
+    def write_pids(self, path: Path) -> None:
+        path.write_text(json.dumps(self.pids(), indent=1) + "\n")
+
+    def kill(self, name: str, sig: int = signal.SIGKILL) -> None:
+        """Send ``sig`` to the process group of ``name`` (fault injection and tests)."""
+        m = self.procs[name]
+        if m.poll() is None:
+            os.killpg(m.pid, sig)
+
+    def stop(self, names: Sequence[str] | None = None) -> dict[str, int | None]:
+        """Stop ``names`` (default: all) together: SIGINT to each group, then SIGKILL to the
+        groups that are still alive after ``stop_timeout_s``. Returns the exit codes."""
+        todo = [self.procs[n] for n in (names if names is not None else list(self.procs))]
+        for m in todo:
+            m.stopping = True
+            if m.poll() is None:
+                try:
+                    os.killpg(m.pid, signal.SIGINT)
+                except ProcessLookupError:
+                    pass
+        deadline = time.monotonic() + self.stop_timeout_s
+        for m in todo:
+            try:
+                m.proc.wait(timeout=max(0.0, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                pass
+        for m in todo:
+            # the leader may be gone while members of its group (e.g. rosmaster) are not
+            if m.poll() is None or group_alive(m.pid):
+                try:
+                    os.killpg(m.pid, signal.SIGKILL)
+                except ProcessLookupError:
+                    pass
+            m.proc.wait()
+            m.poll()
+            if not m.log.closed:
+                m.log.close()
+        return {m.name: m.exit_code for m in todo}
+
+    def stop_all(self, last: Sequence[str] = ("roscore",)) -> dict[str, int | None]:
+        """Everything but ``last`` together, then ``last`` (the master goes last)."""
+        first = [n for n in self.procs if n not in last]
+        codes = self.stop(first)
+        codes.update(self.stop([n for n in last if n in self.procs]))
+        return codes
+
+    def all_stopped(self) -> bool:
+        return all(m.poll() is not None and not group_alive(m.pid) for m in self.procs.values())
+
+
+def wait_for_master(master_uri: str, timeout_s: float, proc: Managed | None = None) -> None:
+    """Block until the master answers and roscore has set /run_id (rosout is then up)."""
+    import rosgraph
+
+    master = rosgraph.Master("/bringup_wait", master_uri=master_uri)
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if proc is not None and proc.poll() is not None:
+            raise RuntimeError(f"roscore exited with {proc.exit_code} (see {proc.log_path})")
+        try:
+            master.getParam("/run_id")
+            return
+        except Exception:  # connection refused / not yet set: both mean "not ready"
+            time.sleep(0.2)
+    raise RuntimeError(f"no ROS master at {master_uri} after {timeout_s:.0f} s")
+
+
+def set_params(master_uri: str, values: Mapping[str, Any]) -> None:
+    """Set each ``{name: value}`` on the master (a dict value fills a namespace)."""
+    import rosgraph
+
+    master = rosgraph.Master("/bringup", master_uri=master_uri)
+    for name, value in values.items():
+        master.setParam(name, value)
+
+
+def start_roscore(sup: Supervisor, port: int, timeout_s: float) -> Managed:
+    """``roscore -p port`` under ``sup``; returns once the master is ready."""
+    core = sup.start("roscore", ["roscore", "-p", str(port)])
+    wait_for_master(f"http://127.0.0.1:{port}", timeout_s, core)
+    return core
+
+
+def install_signal_handlers() -> None:
+    """SIGTERM and SIGHUP raise KeyboardInterrupt in the main thread, as Ctrl-C does, so the
+    bringup's ``finally`` stops every child."""
+
+    def handler(signum, _frame):
+        raise KeyboardInterrupt(f"signal {signum}")
+
+    for s in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(s, handler)

@@ -1,0 +1,333 @@
+"""The bringup's ROS client: watches a run, fills the RunTrace, sends the goal, judges the end.
+
+Runs inside the bringup process (scripts/bringup) as the node ``/bringup_monitor`` with sim time.
+Samples are taken on /odom messages (sim-time stamps), decimated to ``sample_rate_hz``, so the
+trace does not depend on how fast the graph runs. Ground truth for the metrics: /odom (perfect
+odometry in the emulator, odom = map), /ground_truth/human_pose, the handle from
+/cartesian_impedance_controller/ee_pose and ee_wrench; clearance from the scenario geometry
+(:mod:`adaptive_guide.bringup.clearance`), since the emulator publishes none.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from collections import deque
+from collections.abc import Sequence
+
+import rosgraph
+import rospy
+from geometry_msgs.msg import PoseStamped, Twist, Vector3Stamped, WrenchStamped
+from nav_msgs.msg import OccupancyGrid, Odometry, Path
+from std_msgs.msg import Float64
+
+from adaptive_guide.bringup.clearance import ClearanceModel, ee_in_odom
+from adaptive_guide.bringup.config import BringupParams
+from adaptive_guide.bringup.judge import ABORTED, REACHED, in_goal_region
+from adaptive_guide.emulator.scenario import Scenario
+from adaptive_guide.metrics import RunTrace
+from adaptive_guide.ros.guidance_io import make_pose_stamped, yaw_from_quaternion
+
+CTRL = "/cartesian_impedance_controller"
+STATUS_TOPIC = "/obstacle_avoidance/status"
+# actionlib_msgs/GoalStatus codes
+ACTIVE, SUCCEEDED, ABORTED_CODE, REJECTED = 1, 3, 4, 5
+FRESH_S = 0.5  # an input older than this (sim time) is missing in a sample
+
+
+class _Latest:
+    __slots__ = ("t", "v")
+
+    def __init__(self) -> None:
+        self.v = None
+        self.t = -math.inf
+
+    def set(self, v, t: float) -> None:
+        self.v, self.t = v, t
+
+    def get(self, now: float, max_age_s: float = FRESH_S):
+        return self.v if self.v is not None and abs(now - self.t) <= max_age_s else None
+
+
+def _pose3(msg: PoseStamped) -> tuple[float, float, float] | None:
+    p, q = msg.pose.position, msg.pose.orientation
+    vals = (p.x, p.y, q.x, q.y, q.z, q.w)
+    if not all(math.isfinite(v) for v in vals):
+        return None
+    return (p.x, p.y, yaw_from_quaternion(q))
+
+
+class RunMonitor:
+    """One per bringup process (rospy allows one node per process)."""
+
+    def __init__(
+        self,
+        params: BringupParams,
+        scenario: Scenario,
+        goal: tuple[float, float, float],
+        static_targets: Sequence[tuple[float, float, float]] | None = None,
+        relay_ground_truth: bool = False,
+        goal_frame: str = "odom",
+    ):
+        self.p = params
+        self.goal = goal
+        self.goal_frame = goal_frame
+        self.uses_planner = params.uses_planner_node
+        self.model = ClearanceModel(scenario, params.person_radius_m, params.arm_radius_m)
+        self.trace = RunTrace()
+        if static_targets:
+            self.trace.targets = [(t[0], t[1]) for t in static_targets]
+        self.all_targets: dict[tuple[int, int], tuple[float, float]] = {}
+        self.tracked_human: list[tuple[float, float, float]] = []  # (t, x, y) of /human_pose
+        self.part_min = {"base": math.inf, "arm": math.inf, "person": math.inf}
+        self.lock = threading.Lock()
+        self.map_msg: OccupancyGrid | None = None
+        self.counts: dict[str, int] = {}
+        self.last = {
+            k: _Latest()
+            for k in ("human", "hdes", "eedes", "ee", "force", "psat", "k", "alpha", "odom")
+        }
+        self.speed_mps = 0.0
+        self.speed_log: deque[tuple[float, float]] = deque(maxlen=20000)  # (t [s], |v| [m/s])
+        self.sim_now_s = 0.0
+        self.goal_sent_s: float | None = None
+        self.base_arrived_s: float | None = None
+        self.outcome: str | None = None
+        self.reason = ""
+        self.planner_status: int | None = None
+        self.planner_text = ""
+        self._next_sample_s = -math.inf
+        self._status_sub = None
+        self._pub_human = None
+
+        rospy.init_node("bringup_monitor", disable_signals=True)
+        self.pub_goal = rospy.Publisher(
+            "/move_base_simple/goal", PoseStamped, queue_size=1, latch=True
+        )
+        if relay_ground_truth:
+            self._pub_human = rospy.Publisher("/human_pose", PoseStamped, queue_size=5)
+        sub = rospy.Subscriber
+        sub("/odom", Odometry, self._on_odom, queue_size=50)
+        sub("/ground_truth/human_pose", PoseStamped, self._on_truth, queue_size=10)
+        sub("/human_guidance/human_desired_pose", PoseStamped, self._pose_cb("hdes"), queue_size=5)
+        sub(CTRL + "/equilibrium_pose", PoseStamped, self._pose_cb("eedes"), queue_size=5)
+        sub(CTRL + "/ee_pose", PoseStamped, self._on_ee, queue_size=5)
+        sub(CTRL + "/ee_wrench", WrenchStamped, self._on_wrench, queue_size=5)
+        sub(CTRL + "/stiffness", Vector3Stamped, self._on_stiffness, queue_size=5)
+        sub("/adaptive_pulling/pulling_vector", Vector3Stamped, self._on_psat, queue_size=5)
+        sub("/adaptive_pulling/alpha_base", Float64, self._on_alpha, queue_size=5)
+        sub("/human_pose", PoseStamped, self._on_tracked, queue_size=5)
+        sub("/cmd_vel", Twist, self._count("/cmd_vel"), queue_size=5)
+        sub("/obstacle_avoidance/targets", Path, self._on_targets, queue_size=2)
+        sub("/obstacle_avoidance/costmap", OccupancyGrid, self._count("costmap"), queue_size=1)
+        sub("/map", OccupancyGrid, self._on_map, queue_size=1)
+
+    # ------------------------------------------------------------------ callbacks
+    def _now(self) -> float:
+        return rospy.get_time()
+
+    def _count(self, key: str):
+        def cb(_msg) -> None:
+            self.counts[key] = self.counts.get(key, 0) + 1
+
+        return cb
+
+    def _pose_cb(self, key: str):
+        def cb(msg: PoseStamped) -> None:
+            self.counts[key] = self.counts.get(key, 0) + 1
+            if msg.header.frame_id.lstrip("/") not in ("odom", "map", ""):
+                rospy.logwarn_throttle(5.0, "monitor: %s in %r ignored", key, msg.header.frame_id)
+                return
+            self.last[key].set(_pose3(msg), self._now())
+
+        return cb
+
+    def _on_truth(self, msg: PoseStamped) -> None:
+        self.counts["truth"] = self.counts.get("truth", 0) + 1
+        pose = _pose3(msg)
+        self.last["human"].set(None if pose is None else pose[:2], self._now())
+        if self._pub_human is not None:
+            self._pub_human.publish(msg)
+
+    def _on_tracked(self, msg: PoseStamped) -> None:
+        self.counts["human_pose"] = self.counts.get("human_pose", 0) + 1
+        if self._pub_human is not None:
+            return
+        pose = _pose3(msg)
+        base = self.last["odom"].v
+        if pose is None or base is None:
+            return
+        if msg.header.frame_id.lstrip("/") in ("base_link", ""):
+            x, y, yaw = base
+            c, s = math.cos(yaw), math.sin(yaw)
+            pose = (x + c * pose[0] - s * pose[1], y + s * pose[0] + c * pose[1], 0.0)
+        with self.lock:
+            if len(self.tracked_human) < 200000:
+                self.tracked_human.append((self._now(), pose[0], pose[1]))
+
+    def _on_ee(self, msg: PoseStamped) -> None:
+        p = msg.pose.position
+        if all(math.isfinite(v) for v in (p.x, p.y)):
+            self.last["ee"].set((p.x, p.y), self._now())
+
+    def _on_wrench(self, msg: WrenchStamped) -> None:
+        f = msg.wrench.force
+        n = math.sqrt(f.x * f.x + f.y * f.y + f.z * f.z)
+        if math.isfinite(n):
+            self.last["force"].set(n, self._now())
+
+    def _on_stiffness(self, msg: Vector3Stamped) -> None:
+        self.last["k"].set(msg.vector.y, self._now())  # k_ŷ [N/m]
+
+    def _on_psat(self, msg: Vector3Stamped) -> None:
+        self.last["psat"].set((msg.vector.x, msg.vector.y), self._now())
+
+    def _on_alpha(self, msg: Float64) -> None:
+        self.last["alpha"].set(msg.data, self._now())
+
+    def _on_map(self, msg: OccupancyGrid) -> None:
+        self.map_msg = msg
+
+    def _on_targets(self, msg: Path) -> None:
+        self.counts["targets"] = self.counts.get("targets", 0) + 1
+        pts = [
+            (ps.pose.position.x, ps.pose.position.y)
+            for ps in msg.poses
+            if math.isfinite(ps.pose.position.x) and math.isfinite(ps.pose.position.y)
+        ]
+        with self.lock:
+            self.trace.targets = pts
+            for x, y in pts:  # every target ever planned, on a 5 cm grid (bounded by area)
+                self.all_targets.setdefault((round(x / 0.05), round(y / 0.05)), (x, y))
+
+    def _on_status(self, msg) -> None:
+        self.counts["status"] = self.counts.get("status", 0) + 1
+        code, text = None, ""
+        if hasattr(msg, "status_list"):  # actionlib_msgs/GoalStatusArray
+            if msg.status_list:
+                code, text = msg.status_list[-1].status, msg.status_list[-1].text
+        elif hasattr(msg, "status"):  # actionlib_msgs/GoalStatus
+            code, text = msg.status, getattr(msg, "text", "")
+        if code is None or self.goal_sent_s is None:
+            return
+        if self._now() < self.goal_sent_s:
+            return
+        self.planner_status, self.planner_text = int(code), text
+
+    def _on_odom(self, msg: Odometry) -> None:
+        t = msg.header.stamp.to_sec() or self._now()
+        p, q = msg.pose.pose.position, msg.pose.pose.orientation
+        if not all(math.isfinite(v) for v in (p.x, p.y, q.z, q.w)):
+            return
+        base = (p.x, p.y, yaw_from_quaternion(q))
+        v = msg.twist.twist.linear
+        self.speed_mps = math.hypot(v.x, v.y)
+        self.sim_now_s = t
+        self.speed_log.append((t, self.speed_mps))
+        self.last["odom"].set(base, t)
+        # the trace runs from the goal to the outcome (duration_s is the guided walk's)
+        if self.goal_sent_s is None or self.outcome is not None or t < self._next_sample_s:
+            return
+        self._next_sample_s = t + 1.0 / self.p.sample_rate_hz
+        self._sample(t, base)
+
+    # ------------------------------------------------------------------ sampling
+    def _sample(self, t: float, base: tuple[float, float, float]) -> None:
+        L = self.last
+        human = L["human"].get(t)
+        ee = L["ee"].get(t)
+        ee_xy = None if ee is None else ee_in_odom(base, ee)
+        c = self.model.evaluate(t, base, ee_xy, human)
+        eedes = L["eedes"].get(t)
+        force = L["force"].get(t)
+        with self.lock:
+            for k, v in (("base", c.base_m), ("arm", c.arm_m), ("person", c.person_m)):
+                self.part_min[k] = min(self.part_min[k], v)
+            self.trace.add(
+                t,
+                base,
+                human,
+                L["hdes"].get(t),
+                None if eedes is None else eedes[:2],
+                0.0 if force is None else force,
+                c.min_m,
+                L["psat"].get(t),
+                L["k"].get(t),
+                L["alpha"].get(t),
+            )
+        self._judge(t, base, human)
+
+    def _judge(self, t: float, base, human) -> None:
+        if self.outcome is not None or self.goal_sent_s is None:
+            return
+        gx, gy, _ = self.goal
+        if self.uses_planner:
+            if self.planner_status in (ABORTED_CODE, REJECTED):
+                self.outcome = ABORTED
+                self.reason = f"obstacle_avoidance aborted: {self.planner_text}"
+                return
+            base_ok = self.planner_status == SUCCEEDED
+        else:
+            base_ok = math.hypot(base[0] - gx, base[1] - gy) <= self.p.goal_radius_base_m
+        if base_ok and self.base_arrived_s is None:
+            self.base_arrived_s = t
+        # the planner's success is the base's; the person must be in the goal region too
+        radius_base = math.inf if self.uses_planner else self.p.goal_radius_base_m
+        if base_ok and in_goal_region(
+            base[:2], human, (gx, gy), radius_base, self.p.goal_radius_person_m
+        ):
+            self.outcome = REACHED
+            self.reason = "base and person in the goal region"
+
+    # ------------------------------------------------------------------ API
+    def topic_types(self) -> dict[str, str]:
+        master = rosgraph.Master(rospy.get_name())
+        return dict(master.getTopicTypes())
+
+    def subscribe_status(self) -> bool:
+        """Subscribe /obstacle_avoidance/status once its type is known (published)."""
+        if self._status_sub is not None:
+            return True
+        typ = self.topic_types().get(STATUS_TOPIC)
+        if typ is None:
+            return False
+        import roslib.message
+
+        cls = roslib.message.get_message_class(typ)
+        if cls is None:
+            rospy.logwarn("monitor: unknown type %s of %s", typ, STATUS_TOPIC)
+            return False
+        self._status_sub = rospy.Subscriber(STATUS_TOPIC, cls, self._on_status, queue_size=5)
+        return True
+
+    def published(self, topics: Sequence[str]) -> list[str]:
+        """Those of ``topics`` that have a publisher now."""
+        have = self.topic_types()
+        return [t for t in topics if t in have]
+
+    def send_goal(self) -> None:
+        """X_B_goal on /move_base_simple/goal (latched, so a late planner gets it too)."""
+        gx, gy, gyaw = self.goal
+        msg = make_pose_stamped(self.goal_frame, rospy.Time.now(), gx, gy, 0.0, yaw=gyaw)
+        self.goal_sent_s = self._now()
+        self.pub_goal.publish(msg)
+
+    def elapsed_since_goal_s(self) -> float:
+        return 0.0 if self.goal_sent_s is None else self.sim_now_s - self.goal_sent_s
+
+    def snapshot(self) -> dict:
+        """Extras for the report and the plots (copied under the lock)."""
+        with self.lock:
+            return {
+                "all_targets": list(self.all_targets.values()),
+                "tracked_human": list(self.tracked_human),
+                "part_min_clearance_m": dict(self.part_min),
+                "message_counts": dict(self.counts),
+                "planner_status": self.planner_status,
+                "planner_text": self.planner_text,
+                "base_arrived_s": self.base_arrived_s,
+                "goal_sent_s": self.goal_sent_s,
+            }
+
+    def shutdown(self) -> None:
+        rospy.signal_shutdown("bringup done")
