@@ -61,7 +61,7 @@ class Pedestrian:
                 x, y, h = self._at(r)
             else:
                 x, y, h = self._at(self.length - r)
-                h += math.pi
+                h = math.remainder(h + math.pi, math.tau)
             return x, y, h, self.speed if t_s > self.delay else 0.0
         moving = self.delay < t_s and walked < self.length
         x, y, h = self._at(walked)
