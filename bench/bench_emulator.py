@@ -41,14 +41,17 @@ def make(scans: bool) -> tuple[int, Emulator]:
     return cid, emu
 
 
-def run_rtf(scans: bool, sim_s: float = 6.0) -> float:
+def run_rtf(scans: bool, sim_s: float = 6.0) -> tuple[float, float]:
+    """(sim time / wall time, sim time / this process' CPU time): on a shared machine the
+    second is what the emulator would reach with a core to itself."""
     cid, emu = make(scans)
     emu.step(0.2, cmd_vel=(0.4, 0.0, 0.0))
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     t_sim0 = emu.time
     while emu.time - t_sim0 < sim_s:
         emu.step(0.02, cmd_vel=(0.4, 0.0, 0.05))
-    rtf = (emu.time - t_sim0) / (time.perf_counter() - t0)
+    sim = emu.time - t_sim0
+    rtf = sim / (time.perf_counter() - t0), sim / (time.process_time() - c0)
     p.disconnect(cid)
     return rtf
 
@@ -86,6 +89,50 @@ def breakdown() -> None:
     p.disconnect(cid)
 
 
+def publish_costs() -> None:
+    """Cost [ms per sim second] of building and serializing each topic's messages at its rate
+    (the node's ROS publishing path without the sockets)."""
+    from io import BytesIO
+
+    from adaptive_guide.ros import emulator_io as io
+
+    cid, emu = make(True)
+    emu.step(0.2, cmd_vel=(0.4, 0.0, 0.0))
+    r, lid = emu.params.rates, emu.params.lidar
+    scan = emu.get_scan("front")
+    builders = {
+        "clock": (r.clock_rate_hz, lambda: io.clock_msg(emu.time)),
+        "scans": (2 * lid.rate_hz, lambda: io.scan_msg(scan)),
+        "odom_and_tf": (
+            2 * r.odom_rate_hz,
+            lambda: io.odom_msg(emu.time, emu.base_pose(), emu.base_velocity()),
+        ),
+        "joint_states": (
+            r.joint_states_rate_hz,
+            lambda: io.joint_state_msg(emu.time, *emu.joint_states()),
+        ),
+        "ee_pose_wrench_tf": (
+            3 * r.ee_rate_hz,
+            lambda: io.pose_msg(emu.time, "arm_link0", *emu.ee_pose()),
+        ),
+        "ground_truth": (
+            r.ground_truth_rate_hz,
+            lambda: io.human_pose_msg(emu.time, emu.human_pose()),
+        ),
+    }
+    total = 0.0
+    for name, (rate, build) in builders.items():
+        reps = 300
+        t0 = time.perf_counter()
+        for _ in range(reps):
+            build().serialize(BytesIO())
+        ms_per_sim_s = (time.perf_counter() - t0) / reps * rate * 1e3
+        total += ms_per_sim_s
+        emit(f"publish_ms_per_sim_s_{name}", ms_per_sim_s, "ms")
+    emit("publish_ms_per_sim_s_total", total, "ms")
+    p.disconnect(cid)
+
+
 def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -102,7 +149,12 @@ def _stop(proc: subprocess.Popen) -> None:
             proc.wait()
 
 
-def node_rtf(wall_s: float = 8.0) -> float | None:
+def _cpu_s(pid: int) -> float:
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def node_rtf(wall_s: float = 8.0) -> tuple[float, float] | None:
     """nodes/emulator with real_time_factor 0 under its own roscore; this process subscribes
     to every topic it publishes (so each is serialized and sent)."""
     port = _free_port()
@@ -180,10 +232,12 @@ def node_rtf(wall_s: float = 8.0) -> float | None:
             time.sleep(0.1)
         time.sleep(2.0)  # connections settle
         n0 = len(clock)
+        cpu0 = _cpu_s(node.pid)
         time.sleep(wall_s)
+        cpu1 = _cpu_s(node.pid)
         (w0, s0), (w1, s1) = clock[n0], clock[-1]
         rospy.signal_shutdown("bench done")
-        return (s1 - s0) / (w1 - w0)
+        return (s1 - s0) / (w1 - w0), (s1 - s0) / (cpu1 - cpu0)
     finally:
         if node is not None:
             _stop(node)
@@ -191,13 +245,18 @@ def node_rtf(wall_s: float = 8.0) -> float | None:
 
 
 def main() -> None:
-    emit("physics_rtf", run_rtf(scans=False), "x")
-    emit("core_with_scans_rtf", run_rtf(scans=True), "x")
+    emit("load_average_1min", os.getloadavg()[0], "processes")
+    for name, scans in (("physics", False), ("core_with_scans", True)):
+        wall, cpu = run_rtf(scans)
+        emit(f"{name}_rtf", wall, "x")
+        emit(f"{name}_rtf_per_cpu_time", cpu, "x")
     breakdown()
+    publish_costs()
     if "--no-ros" not in sys.argv:
         r = node_rtf()
         if r is not None:
-            emit("node_rtf", r, "x")
+            emit("node_rtf", r[0], "x")
+            emit("node_rtf_per_cpu_time", r[1], "x")
 
 
 if __name__ == "__main__":

@@ -6,48 +6,73 @@ import math
 
 import pybullet as p
 
-from adaptive_guide.emulator.frames import quat_from_yaw
 from adaptive_guide.emulator.robot import GROUP_VISIBLE, RAY_ONLY
 from adaptive_guide.emulator.scenario import Scenario
 
 LEG_HEIGHT_M = 0.8  # leg cylinders stand from the floor to above the scan plane
 
+#: the 6 faces of a box as quads of its 8 corners (bottom 0-3, top 4-7, counter-clockwise)
+_QUADS = ((0, 3, 2, 1), (4, 5, 6, 7), (0, 1, 5, 4), (1, 2, 6, 5), (2, 3, 7, 6), (3, 0, 4, 7))
+
+
+def box_mesh(boxes) -> tuple[list[list[float]], list[int]]:
+    """Vertices and triangle indices of standing boxes (x, y, yaw, size_x, size_y, height)."""
+    vertices: list[list[float]] = []
+    indices: list[int] = []
+    for x, y, yaw, sx, sy, h in boxes:
+        c, s = math.cos(yaw), math.sin(yaw)
+        base = len(vertices)
+        for z in (0.0, h):
+            for ux, uy in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
+                lx, ly = 0.5 * ux * sx, 0.5 * uy * sy
+                vertices.append([x + c * lx - s * ly, y + s * lx + c * ly, z])
+        for a, b, cc, d in _QUADS:
+            indices += [base + a, base + b, base + cc, base + a, base + cc, base + d]
+    return vertices, indices
+
 
 class World:
-    """The scenario's walls and boxes (static), and leg cylinders that the emulator moves."""
+    """The scenario's walls and boxes (one static body), and leg cylinders that the emulator
+    moves.
+
+    Walls and boxes are merged into one static concave triangle mesh: Bullet casts rays
+    against a triangle BVH several times faster than against many convex boxes (GJK), and one
+    static body costs less per physics step than many (its AABB is updated every step).
+    """
 
     def __init__(self, client: int, scenario: Scenario):
         self.cid = client
         self.obstacles: list[int] = []
+        boxes = []
         for w in scenario.walls:
             length = math.hypot(w.x1_m - w.x0_m, w.y1_m - w.y0_m)
             yaw = math.atan2(w.y1_m - w.y0_m, w.x1_m - w.x0_m)
             # walls overlap by half their thickness at joints, so corners are closed
-            self._box(
-                0.5 * (w.x0_m + w.x1_m),
-                0.5 * (w.y0_m + w.y1_m),
-                yaw,
-                length + w.thickness_m,
-                w.thickness_m,
-                w.height_m,
+            boxes.append(
+                (
+                    0.5 * (w.x0_m + w.x1_m),
+                    0.5 * (w.y0_m + w.y1_m),
+                    yaw,
+                    length + w.thickness_m,
+                    w.thickness_m,
+                    w.height_m,
+                )
             )
         for b in scenario.boxes:
-            self._box(b.x_m, b.y_m, b.yaw_rad, b.size_x_m, b.size_y_m, b.height_m)
-
-    def _box(self, x: float, y: float, yaw: float, sx: float, sy: float, h: float) -> int:
-        shape = p.createCollisionShape(
-            p.GEOM_BOX, halfExtents=[0.5 * sx, 0.5 * sy, 0.5 * h], physicsClientId=self.cid
-        )
-        body = p.createMultiBody(
-            0.0,
-            shape,
-            basePosition=[x, y, 0.5 * h],
-            baseOrientation=quat_from_yaw(yaw),
-            physicsClientId=self.cid,
-        )
-        p.setCollisionFilterGroupMask(body, -1, GROUP_VISIBLE, RAY_ONLY, physicsClientId=self.cid)
-        self.obstacles.append(body)
-        return body
+            boxes.append((b.x_m, b.y_m, b.yaw_rad, b.size_x_m, b.size_y_m, b.height_m))
+        self.boxes = boxes  # (x, y, yaw, size_x, size_y, height) in odom [m, rad]
+        if boxes:
+            vertices, indices = box_mesh(boxes)
+            shape = p.createCollisionShape(
+                p.GEOM_MESH,
+                vertices=vertices,
+                indices=indices,
+                flags=p.GEOM_FORCE_CONCAVE_TRIMESH,
+                physicsClientId=client,
+            )
+            body = p.createMultiBody(0.0, shape, physicsClientId=client)
+            p.setCollisionFilterGroupMask(body, -1, GROUP_VISIBLE, RAY_ONLY, physicsClientId=client)
+            self.obstacles.append(body)
 
     def add_leg(self, radius_m: float) -> int:
         """A leg cylinder (static; moved by move_leg before each scan)."""
