@@ -97,7 +97,7 @@ class GuidedFootprint:
         j = idx[:, None] - k[None, :]
         jc = np.clip(j, 0, None)
         d = np.linalg.norm(ext[jc] - ext[idx][:, None, :], axis=2)
-        ok = (d >= dist_m) & (j >= 0)
+        ok = (d >= dist_m - 1e-9) & (j >= 0)
         first = np.argmax(ok, axis=1)
         found = ok[np.arange(len(idx)), first]
         out = np.where(found, idx - k[first], 0)

@@ -139,14 +139,15 @@ def _levenberg_marquardt(fun, jac, z0, lb, ub, max_iter: int):
     n = len(z)
     eye = np.eye(n)
     for _ in range(max_iter):
+        converged = False
         J = jac(z)
         g = J.T @ r
         if float(np.abs(g).max(initial=0.0)) < 1e-9:
             break
         H = (J.T @ J).toarray()  # n ~ 100: a dense solve beats sparse LU's overhead
         if lam is None:
-            lam = 1e-5 * max(float(H.diagonal().max()), 1e-9)
-        for _try in range(8):
+            lam = 1e-3 * max(float(H.diagonal().max()), 1e-9)
+        for _try in range(6):
             try:
                 step = np.linalg.solve(H + lam * eye, -g)
             except np.linalg.LinAlgError:  # pragma: no cover - damped H is positive definite
@@ -160,6 +161,7 @@ def _levenberg_marquardt(fun, jac, z0, lb, ub, max_iter: int):
             pred = -(g @ dz) - 0.5 * float(dz @ (H @ dz))  # predicted decrease
             if np.isfinite(c2) and c2 < cost:
                 rho = (cost - c2) / max(pred, 1e-12)
+                converged = cost - c2 <= 1e-6 * cost
                 z, r, cost = z2, r2, c2
                 lam *= max(1.0 / 3.0, 1.0 - (2.0 * min(rho, 1.0) - 1.0) ** 3)
                 nu = 2.0
@@ -167,6 +169,8 @@ def _levenberg_marquardt(fun, jac, z0, lb, ub, max_iter: int):
             lam *= nu
             nu *= 2.0
         else:
+            break  # no decrease in 6 tries: at a (local) minimum
+        if converged:
             break
     return z, cost, nfev
 
