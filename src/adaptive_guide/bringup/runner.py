@@ -129,9 +129,7 @@ def plan_nodes(
         map_yaml = MAPS_DIR / f"{scenario.name}.yaml"
         if node_available("map_publisher") and map_yaml.exists():
             mp = node_yaml("map_publisher")
-            for key in list(mp) or ["map_file"]:
-                if key.endswith(("map_file", "map_yaml", "yaml_file", "map")):
-                    mp[key] = str(map_yaml)
+            mp["map_file"] = str(map_yaml)
             specs.append(NodeSpec("map_publisher", mp))
         specs.append(NodeSpec("obstacle_avoidance", node_yaml("obstacle_avoidance")))
         hg["targets_file"] = ""
@@ -437,9 +435,11 @@ class Bringup:
             outcome, reason, error = judge.FAILED, f"{type(e).__name__}: {e}", e
         finally:
             self._shutdown()
+        t_rep = time.monotonic()
         report = self._report(
             outcome, reason, death, wall0, goal_wall, sim_goal, wall_end, sim_end, static_targets
         )
+        self.log(f"bringup: report and plots in {time.monotonic() - t_rep:.1f} s")
         summary = format_summary(report, folder)
         folder.summary.write_text(summary + "\n")
         code = {judge.REACHED: 0, judge.INTERRUPTED: 130, judge.FAILED: 2}.get(outcome, 1)
@@ -450,11 +450,21 @@ class Bringup:
     def _shutdown(self) -> None:
         if self.sup is None:
             return
+        t0 = time.monotonic()
         names = [n for n in self.sup.procs if n != "roscore"]
-        self.sup.stop(names)
+        codes = self.sup.stop(names)
         if self.monitor is not None:
             self.monitor.shutdown()
-        self.sup.stop_all()
+        codes.update(self.sup.stop_all())
+        killed = sorted(n for n, c in codes.items() if c == -9)
+        self.log(
+            f"bringup: stopped {len(codes)} processes in {time.monotonic() - t0:.1f} s"
+            + (
+                f" (SIGKILL after {self.cfg.stop_timeout_s:.0f} s: {', '.join(killed)})"
+                if killed
+                else ""
+            )
+        )
         if not self.sup.all_stopped():  # pragma: no cover - stop() SIGKILLs what is left
             self.log("bringup: WARNING: some process groups are still alive")
 

@@ -64,15 +64,32 @@ def _child_setup() -> None:  # pragma: no cover - runs in the child between fork
         pass
 
 
+def group_members(pgid: int) -> list[int]:
+    """Live (not zombie) processes of the process group ``pgid``, from /proc."""
+    out = []
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/stat") as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+        except (OSError, IndexError):
+            continue
+        if int(fields[2]) == pgid and fields[0] != "Z":
+            out.append(int(entry))
+    return out
+
+
 def group_alive(pgid: int) -> bool:
-    """True while any process of the process group ``pgid`` exists."""
+    """True while any live process of the process group ``pgid`` exists (a zombie waiting for
+    init to reap it does not count: it runs nothing and holds no memory)."""
     try:
         os.killpg(pgid, 0)
     except ProcessLookupError:
         return False
     except PermissionError:
         return True
-    return True
+    return bool(group_members(pgid)) if os.path.isdir("/proc") else True
 
 
 @dataclass
@@ -179,6 +196,9 @@ class Supervisor:
                     pass
             m.proc.wait()
             m.poll()
+            deadline = time.monotonic() + 2.0  # SIGKILL is asynchronous for the members
+            while group_alive(m.pid) and time.monotonic() < deadline:
+                time.sleep(0.02)
             if not m.log.closed:
                 m.log.close()
         return {m.name: m.exit_code for m in todo}
