@@ -13,3 +13,4 @@ odom_timeout_s: 0.5          # no /odom for this long: publish nothing (downstre
 y_adaptive_timeout_s: 0.5    # no /adaptive_pulling/y_adaptive: shift 0
 odom_frame: odom
 targets_file: ""             # predefined trajectory (CSV/YAML, odom); "" = /obstacle_avoidance/targets
+targets_spacing_m: 0.10         # predefined trajectory resampled to targets <= 0.10 m apart

@@ -143,3 +143,22 @@ def test_targets_file_csv_and_yaml(tmp_path):
     (tmp_path / "bad.csv").write_text("1\n")
     with pytest.raises(ValueError):
         load_targets_file(tmp_path / "bad.csv")
+
+
+def test_sparse_corner_list_never_goes_back_to_the_start():
+    sel = TargetSelector(1.0, 2.0)
+    sel.set_targets([Pose2D(0.0, 0.0, 0.0), Pose2D(8.0, 0.0, 0.0), Pose2D(8.0, 6.0, 0.0)])
+    for x in (0.0, 1.0, 1.5, 4.0):  # (0, 0) is D1 away from x = 1 on: it must not come back
+        assert sel.select(Pose2D(x, 0.0, 0.0)) == Pose2D(8.0, 0.0, 0.0)
+    assert sel.select(Pose2D(8.0, 0.5, 0.0)) == Pose2D(8.0, 6.0, 0.0)
+
+
+def test_densify_keeps_corners_and_bounds_spacing():
+    from adaptive_guide.guidance.human_guidance import densify
+
+    t = densify([Pose2D(0.0, 0.0, 0.0), Pose2D(1.0, 0.0, 0.0), Pose2D(1.0, 0.25, 0.0)], 0.1)
+    assert len(t) == 11 + 3
+    assert Pose2D(1.0, 0.0, 0.0) in t and t[-1] == Pose2D(1.0, 0.25, 0.0)
+    gaps = [math.hypot(b.x - a.x, b.y - a.y) for a, b in itertools.pairwise(t)]
+    assert max(gaps) <= 0.1 + 1e-12
+    assert t[12].yaw == pytest.approx(math.pi / 2)  # inserted on the second segment

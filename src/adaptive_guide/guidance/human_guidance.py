@@ -21,6 +21,7 @@ Frames and signs (documented in docs/guidance.md):
 from __future__ import annotations
 
 import csv
+import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -62,6 +63,8 @@ class HumanGuidanceParams:
     # predefined trajectory (validation experiment): a CSV/YAML file of targets in odom;
     # empty = take X_B_targets from /obstacle_avoidance/targets
     targets_file: str = param("")
+    # the predefined trajectory is resampled to targets at most this far apart
+    targets_spacing_m: float = param(0.10, lo=0.0, hi=1.0, lo_open=True)
 
     def __post_init__(self) -> None:
         if self.history_length_m <= max(self.ee_distance_d2_m, self.human_distance_d3_m):
@@ -111,18 +114,19 @@ def yaw_quaternion(yaw: float) -> tuple[float, float, float, float]:
 class TargetSelector:
     """Alg. 1 lines 1-6 with a progress index so a full predefined trajectory works too.
 
-    A freshly set list starts its search at the target closest to X_B (for a local plan that
-    starts at the robot this is index 0, exactly the paper's loop). With the same list kept
-    (predefined trajectory), the progress index only moves forward, to the closest target among
-    those within ``window_m`` of arc length ahead, so targets already passed, which may again be
-    D1 away, are never picked.
+    The search starts after the segment of the target polyline closest to X_B (for a local plan
+    that starts at the robot this is target 1, and target 0 sits at the robot, less than D1
+    away: the paper's loop). A freshly set list looks for that segment along the whole list;
+    while the same list is kept (predefined trajectory) the segment index only moves forward,
+    over the segments within ``window_m`` of arc length ahead, so targets already passed, which
+    may again be D1 away, are never picked.
     """
 
     def __init__(self, d1_m: float, window_m: float):
         self.d1_m = d1_m
         self.window_m = window_m
         self._targets: list[Pose2D] = []
-        self._progress = 0
+        self._progress = 0  # index of the segment (targets[i], targets[i + 1]) the base is on
         self._fresh = True
 
     @property
@@ -137,31 +141,35 @@ class TargetSelector:
         self._progress = 0
         self._fresh = True
 
+    def _segment_distance(self, i: int, base: Pose2D) -> float:
+        a, b = self._targets[i], self._targets[i + 1]
+        vx, vy = b.x - a.x, b.y - a.y
+        vv = vx * vx + vy * vy
+        u = 0.0 if vv <= 0.0 else min(max(((base.x - a.x) * vx + (base.y - a.y) * vy) / vv, 0), 1)
+        return math.hypot(a.x + u * vx - base.x, a.y + u * vy - base.y)
+
     def select(self, base: Pose2D) -> Pose2D | None:
         """X_B_target for the base pose ``base``; the last target when none is D1 away
         (approaching the goal), None when there are no targets."""
         t = self._targets
         if not t:
             return None
-
-        def dist(p: Pose2D) -> float:
-            return math.hypot(p.x - base.x, p.y - base.y)
-
-        if self._fresh:
-            self._progress = min(range(len(t)), key=lambda i: dist(t[i]))
-            self._fresh = False
-        else:
-            best, best_d, arc = self._progress, dist(t[self._progress]), 0.0
-            for i in range(self._progress + 1, len(t)):
-                arc += math.hypot(t[i].x - t[i - 1].x, t[i].y - t[i - 1].y)
-                if arc > self.window_m:
-                    break
-                if dist(t[i]) < best_d:
-                    best, best_d = i, dist(t[i])
-            self._progress = best
-        for i in range(self._progress, len(t)):  # lines 1-6
-            if dist(t[i]) >= self.d1_m:
-                return t[i]
+        n_seg = len(t) - 1
+        if n_seg >= 1:
+            if self._fresh:
+                candidates = range(n_seg)
+                self._fresh = False
+            else:
+                candidates, arc = [self._progress], 0.0
+                for i in range(self._progress + 1, n_seg):
+                    arc += math.hypot(t[i].x - t[i - 1].x, t[i].y - t[i - 1].y)
+                    if arc > self.window_m and len(candidates) >= 2:
+                        break
+                    candidates.append(i)
+            self._progress = min(candidates, key=lambda i: self._segment_distance(i, base))
+        for target in t[self._progress + 1 if n_seg >= 1 else 0 :]:  # lines 1-6
+            if math.hypot(target.x - base.x, target.y - base.y) >= self.d1_m:
+                return target
         return t[-1]
 
 
@@ -217,12 +225,15 @@ class HumanGuidance:
         )
 
 
-def load_targets_file(path: str | Path) -> list[Pose2D]:
+def load_targets_file(path: str | Path, spacing_m: float = 0.0) -> list[Pose2D]:
     """A predefined trajectory: X_B_targets in odom from a file.
 
     CSV: one target a line, ``x_m, y_m[, yaw_rad]``, '#' starts a comment. YAML: a list of
     ``[x, y]``/``[x, y, yaw]`` or under the key ``targets``. A missing yaw is the direction to
-    the next target (the last one keeps the previous). Raises ValueError on a bad file.
+    the next target (the last one keeps the previous). ``spacing_m`` > 0 resamples the
+    polyline to targets at most that far apart (a sparse corner list would otherwise make the
+    first target D1 away the next corner, and the base would cut the corner). Raises
+    ValueError on a bad file.
     """
     path = Path(path)
     text = path.read_text()
@@ -249,4 +260,20 @@ def load_targets_file(path: str | Path) -> list[Pose2D]:
         out.append(Pose2D(r[0], r[1], yaw))
     if not all(math.isfinite(v) for t in out for v in t):
         raise ValueError(f"{path}: non-finite target")
+    return densify(out, spacing_m) if spacing_m > 0.0 else out
+
+
+def densify(targets: Sequence[Pose2D], spacing_m: float) -> list[Pose2D]:
+    """The polyline through ``targets`` with extra targets so that none are more than
+    ``spacing_m`` apart; inserted targets take their segment's direction as yaw."""
+    out: list[Pose2D] = []
+    for a, b in itertools.pairwise(targets):
+        d = math.hypot(b.x - a.x, b.y - a.y)
+        n = max(1, math.ceil(d / spacing_m - 1e-9))
+        yaw = math.atan2(b.y - a.y, b.x - a.x) if d > 0 else a.yaw
+        out.append(a)
+        out.extend(
+            Pose2D(a.x + (b.x - a.x) * i / n, a.y + (b.y - a.y) * i / n, yaw) for i in range(1, n)
+        )
+    out.append(targets[-1])
     return out
