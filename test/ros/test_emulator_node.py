@@ -25,7 +25,9 @@ def _config(tmp_path):
     return cfg, path
 
 
-def test_emulator_node_publishes_everything_at_its_rate(ros_client, node_procs, tmp_path):
+def test_emulator_node_publishes_everything_at_its_rate(
+    ros_graph, ros_client, node_procs, tmp_path
+):
     rospy = ros_client
     from geometry_msgs.msg import PoseStamped, Twist, WrenchStamped
     from nav_msgs.msg import Odometry
@@ -91,7 +93,16 @@ def test_emulator_node_publishes_everything_at_its_rate(ros_client, node_procs, 
             cmd.publish(tw)
             time.sleep(0.01)
         time.sleep(0.3)
+        # NaN commands are dropped with a log line, the node keeps running
+        bad = Twist()
+        bad.linear.x = float("nan")
+        for _ in range(5):
+            cmd.publish(bad)
+            time.sleep(0.02)
+        n_odom = len(got["/odom"])
+        time.sleep(0.3)
         assert proc.poll() is None
+        assert len(got["/odom"]) > n_odom
     finally:
         rospy.delete_param("/use_sim_time")
         for s in subs:
@@ -123,3 +134,5 @@ def test_emulator_node_publishes_everything_at_its_rate(ros_client, node_procs, 
     assert odom.pose.pose.position.x - x_before > 0.6
     truth = snap["/ground_truth/human_pose"]
     assert truth[-1].pose.position.x - truth[0].pose.position.x > 0.3
+    log = (ros_graph.log_dir / "emulator.log").read_text()
+    assert "NaN" in log
