@@ -256,3 +256,29 @@ def test_base_admittance_and_stop_when_its_input_dies(ros_client, node_procs, ro
     assert cmd.wait(lambda m: cmd.count > n + 20, 5.0) is not None  # still publishing
     assert cmd.msg.linear.x == 0.0  # and stays at zero
     cmd.close()
+
+
+def test_human_guidance_predefined_trajectory(ros_client, node_procs, tmp_path):
+    """targets_file: the validation study's predefined path, resampled every 0.1 m."""
+    import yaml
+
+    from adaptive_guide.robot_description import PACKAGE_ROOT
+
+    (tmp_path / "path.csv").write_text("0, 0\n8, 0\n8, 6\n")
+    cfg = yaml.safe_load((PACKAGE_ROOT / "config" / "human_guidance.yaml").read_text())
+    cfg["targets_file"] = str(tmp_path / "path.csv")
+    (tmp_path / "hg.yaml").write_text(yaml.safe_dump(cfg))
+    target = Last("/human_guidance/base_target", PoseStamped)
+    base = {"x": 1.0, "y": 0.0}
+    odom = Repeater("/odom", Odometry, lambda: odom_msg(base["x"], base["y"], 0.0))
+    try:
+        node_procs("human_guidance", f"_config_file:={tmp_path / 'hg.yaml'}")
+        m = target.wait(lambda m: near(m.pose.position.x, 2.0, 1e-6), 20.0)
+        assert m is not None, f"base target: {target.msg}"  # first >= D1 = 1 m ahead
+        assert m.pose.position.y == pytest.approx(0.0, abs=1e-9)
+        base.update(x=8.0, y=0.5)  # after the corner: never back to the passed targets
+        m = target.wait(lambda m: near(m.pose.position.y, 1.5, 1e-6), 5.0)
+        assert m is not None and m.pose.position.x == pytest.approx(8.0)
+    finally:
+        odom.stop()
+        target.close()
