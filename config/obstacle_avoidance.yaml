@@ -48,7 +48,6 @@ global_planner:
   cost_factor: 3.0
   allow_unknown: true
   unknown_cost: 2.0
-  astar: false
 local_planner:                   # teb.py (TEB parameter names)
   horizon_m: 3.0
   dt_ref_s: 0.3

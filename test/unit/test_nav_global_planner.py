@@ -40,13 +40,12 @@ def _free_cell(rng, cost):
     return int(c), int(r)
 
 
-@pytest.mark.parametrize("astar", [False, True])
-def test_path_cost_equals_the_dijkstra_oracle_on_random_maps(astar):
+def test_path_cost_equals_the_dijkstra_oracle_on_random_maps():
     rng = np.random.default_rng(7)
-    p = GlobalPlannerParams(astar=astar)
+    p = GlobalPlannerParams()
     planner = GridPlanner(p)
     checked = 0
-    for k in range(10):
+    for k in range(16):
         cost = _random_costmap(rng, unknown=k % 3 == 0)
         s, g = _free_cell(rng, cost), _free_cell(rng, cost)
         ref = oracle_cost(cost, s, g, RES, p)
@@ -62,7 +61,7 @@ def test_path_cost_equals_the_dijkstra_oracle_on_random_maps(astar):
         assert path.cost == pytest.approx(ref, rel=1e-9)
         assert path_cost(cost, path.cells, RES, p) == pytest.approx(path.cost, rel=1e-12)
         checked += 1
-    assert checked >= 6
+    assert checked >= 10
 
 
 def test_unknown_space_blocks_when_not_allowed():

@@ -3,7 +3,7 @@
 - :mod:`map_io` reads/writes map_server YAML+PGM maps;
 - :mod:`costmap` static layer, obstacle layer (marking + ray-traced clearing), inflation;
 - :mod:`footprint` the guided system's footprint: base, arm and the person behind the handle;
-- :mod:`global_planner` Dijkstra/A* on the costmap (scipy.sparse.csgraph);
+- :mod:`global_planner` Dijkstra on the costmap (scipy.sparse.csgraph);
 - :mod:`teb` a timed elastic band local planner for the omnidirectional base;
 - :mod:`obstacles` moving-obstacle tracks from laser points (constant-velocity prediction);
 - :mod:`planner` the move_base-like state machine whose output is X_B_targets (Algorithm 1 input).

@@ -5,12 +5,12 @@ The grid is a graph whose nodes are cells; an edge joins 8-neighbours and weighs
     w(u, v) = step(u, v) [m] * (c(u) + c(v)) / 2,  c = neutral_cost + cost_factor * cost / 252,
 
 with step = resolution or resolution * sqrt(2); cells at or above the inscribed cost (253) are
-not traversable, unknown cells (255) cost ``unknown_cost`` (or are blocked). The search is A*
-run by scipy.sparse.csgraph.dijkstra on reduced weights w'(u, v) = w(u, v) + h(v) - h(u) with
-the consistent octile heuristic h (distance to the goal times neutral_cost); the ``limit``
-argument stops the search once the goal is settled (limits tried in doubling steps), so the path
-found is the exact optimum of the same graph that a plain Dijkstra solves. The graph's
-structure (CSR index arrays) is built once per grid size and reused; only weights change.
+not traversable, unknown cells (255) cost ``unknown_cost`` (or are blocked). The search is
+scipy.sparse.csgraph.dijkstra (compiled) from the start cell: exact. The neighbour index table
+is built once per grid size; per plan the edge weights come from array slices (no gathers) and
+edges touching blocked cells are left out of the CSR graph, so the search never scans them.
+(An A* run through scipy -- Dijkstra on heuristic-reduced weights with a doubling ``limit`` --
+was measured slower on inflated costmaps and dropped; see docs/obstacle_avoidance.md.)
 """
 
 from __future__ import annotations
@@ -34,9 +34,6 @@ class GlobalPlannerParams:
     cost_factor: float = param(3.0, lo=0.0, hi=100.0)  # extra per metre at cost 252
     allow_unknown: bool = True
     unknown_cost: float = param(2.0, lo=0.0, hi=100.0)  # per metre, added like cost_factor
-    # A* (reduced-weight Dijkstra with a doubling limit): exact too, but slower than the plain
-    # scipy Dijkstra on costmaps with inflation (bench/bench_obstacle_avoidance.py)
-    astar: bool = False
 
 
 class NoPathError(RuntimeError):
@@ -63,38 +60,44 @@ def cell_weights(cost: np.ndarray, p: GlobalPlannerParams) -> np.ndarray:
     return w
 
 
+_OFFSETS = ((-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1))
+_STEPS = np.array([SQRT2 if dr and dc else 1.0 for dr, dc in _OFFSETS])
+
+
 class _Structure:
-    """CSR index arrays of the 8-connected grid graph of a (height, width) grid."""
+    """Neighbour indices (n, 8) of the 8-connected grid graph of a (height, width) grid; the
+    offsets are in ascending flat-index order, so each node's CSR row comes out sorted."""
 
     def __init__(self, height: int, width: int):
         self.h, self.w = height, width
         n = height * width
         rr, cc = np.divmod(np.arange(n), width)
-        # neighbour offsets in ascending flat-index order: CSR rows come out sorted
-        offs = [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)]
-        valid = np.zeros((n, 8), dtype=bool)
-        dst = np.zeros((n, 8), dtype=np.int64)
-        step = np.zeros(8)
-        for k, (dr, dc) in enumerate(offs):
-            r2, c2 = rr + dr, cc + dc
-            valid[:, k] = (r2 >= 0) & (r2 < height) & (c2 >= 0) & (c2 < width)
-            dst[:, k] = r2 * width + c2
-            step[k] = SQRT2 if dr and dc else 1.0
-        self.src = np.repeat(np.arange(n), 8).reshape(n, 8)[valid].astype(np.int32)
-        self.dst = dst[valid].astype(np.int32)
-        self.step = np.broadcast_to(step, (n, 8))[valid].copy()
-        self.indptr = np.concatenate([[0], np.cumsum(valid.sum(axis=1))]).astype(np.int32)
-        self.rows = rr
-        self.cols = cc
+        self.dst = np.stack([(rr + dr) * width + cc + dc for dr, dc in _OFFSETS], axis=1)
+        self.dst = self.dst.astype(np.int32)
+
+    def graph(self, cw: np.ndarray, resolution_m: float) -> csr_matrix:
+        """CSR graph of the finite edges for per-cell weights ``cw`` (h, w): edges into or out
+        of non-traversable cells (and off the grid) are left out, so Dijkstra never scans them."""
+        h, w = self.h, self.w
+        pad = np.full((h + 2, w + 2), np.inf)
+        pad[1:-1, 1:-1] = cw
+        W = np.empty((h, w, 8))
+        for k, (dr, dc) in enumerate(_OFFSETS):
+            np.add(cw, pad[1 + dr : 1 + dr + h, 1 + dc : 1 + dc + w], out=W[:, :, k])
+            W[:, :, k] *= 0.5 * _STEPS[k] * resolution_m
+        W = W.reshape(h * w, 8)
+        valid = np.isfinite(W)
+        indptr = np.zeros(h * w + 1, dtype=np.int32)
+        np.cumsum(valid.sum(axis=1), out=indptr[1:])
+        return csr_matrix((W[valid], self.dst[valid], indptr), shape=(h * w, h * w))
 
 
 class GridPlanner:
-    """A*/Dijkstra on a costmap grid (see the module doc)."""
+    """Dijkstra on a costmap grid (see the module doc)."""
 
     def __init__(self, params: GlobalPlannerParams | None = None):
         self.p = params or GlobalPlannerParams()
         self._struct: _Structure | None = None
-        self.last_settled_limit: float | None = None
 
     def _structure(self, h: int, w: int) -> _Structure:
         if self._struct is None or (self._struct.h, self._struct.w) != (h, w):
@@ -117,41 +120,12 @@ class GridPlanner:
         if not np.isfinite(cw[g]):
             raise NoPathError("goal is inside an obstacle (or its inscribed radius)")
         st = self._structure(h, w)
-        weight = st.step * resolution_m * 0.5 * (cw[st.src] + cw[st.dst])
         if s == g:
             return GridPath(np.array([[start[0], start[1]]]), 0.0)
-        if self.p.astar:
-            # octile heuristic [m] * neutral cost: consistent, so reduced weights are >= 0
-            dc = np.abs(st.cols - goal[0]).astype(np.float64)
-            dr = np.abs(st.rows - goal[1]).astype(np.float64)
-            hgt = np.maximum(dc, dr) + (SQRT2 - 1.0) * np.minimum(dc, dr)
-            hgt *= resolution_m * self.p.neutral_cost
-            red = weight + hgt[st.dst] - hgt[st.src]
-            np.maximum(red, 0.0, out=red, where=np.isfinite(red))
-            graph = csr_matrix((red, st.dst, st.indptr), shape=(h * w, h * w))
-            limit = max(4.0 * resolution_m, 0.5 * hgt[s])
-            while True:
-                dist, pred = dijkstra(graph, indices=s, return_predecessors=True, limit=limit)
-                if np.isfinite(dist[g]):
-                    break
-                if not np.isfinite(dist).any() or np.isinf(limit):
-                    raise NoPathError("goal unreachable: no collision-free path")
-                reached = np.isfinite(dist).sum()
-                if limit > 1e6 or reached >= h * w:
-                    limit = np.inf
-                else:
-                    limit *= 2.0
-                if np.isinf(limit):
-                    dist, pred = dijkstra(graph, indices=s, return_predecessors=True)
-                    if not np.isfinite(dist[g]):
-                        raise NoPathError("goal unreachable: no collision-free path")
-                    break
-            self.last_settled_limit = limit
-        else:
-            graph = csr_matrix((weight, st.dst, st.indptr), shape=(h * w, h * w))
-            dist, pred = dijkstra(graph, indices=s, return_predecessors=True)
-            if not np.isfinite(dist[g]):
-                raise NoPathError("goal unreachable: no collision-free path")
+        graph = st.graph(cw.reshape(h, w), resolution_m)
+        dist, pred = dijkstra(graph, indices=s, return_predecessors=True)
+        if not np.isfinite(dist[g]):
+            raise NoPathError("goal unreachable: no collision-free path")
         nodes = [g]
         while nodes[-1] != s:
             nodes.append(int(pred[nodes[-1]]))
