@@ -99,3 +99,11 @@ def test_bad_params_and_config():
     with pytest.raises(ValueError):
         AdaptivePullingParams(ky_max_eta_n_per_m=1.0, ky_min_zeta_n_per_m=2.0)
     assert load_yaml(AdaptivePullingParams, CONFIG) == P
+
+
+def test_person_on_the_path_but_lagging():
+    # Σ_H_des at (2, 2) facing -x; the person 0.2 m behind it on the path (at x = 2.2)
+    out = AdaptivePulling(P).update((2.2, 2.0), (2.0, 2.0), math.pi)
+    assert out.p == pytest.approx((0.2, 0.0), abs=1e-12)
+    assert out.y_adaptive_m == pytest.approx(0.0, abs=1e-12)
+    assert out.alpha_b == pytest.approx(1.0 - 0.2 / P.stop_distance_m)

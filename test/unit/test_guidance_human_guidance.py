@@ -162,3 +162,14 @@ def test_densify_keeps_corners_and_bounds_spacing():
     gaps = [math.hypot(b.x - a.x, b.y - a.y) for a, b in itertools.pairwise(t)]
     assert max(gaps) <= 0.1 + 1e-12
     assert t[12].yaw == pytest.approx(math.pi / 2)  # inserted on the second segment
+
+
+def test_history_longer_than_d2_but_not_yet_d2_plus_d3():
+    g = HumanGuidance(P)
+    out = drive_straight(g, 0.5)  # base history 0.5 m < D2: extrapolated; then found in D3
+    assert out.ee_des.x == pytest.approx(0.5 - 0.8, abs=1e-9)
+    assert out.human_des.x == pytest.approx(0.5 - 0.8 - 0.4, abs=1e-9)
+    for i in range(51, 101):  # on to 1.0 m > D2: the crossing on the driven path
+        out = g.update(Pose2D(0.01 * i, 0.0, 0.0), 0.0)
+    assert out.ee_des.x == pytest.approx(0.2, abs=1e-9)
+    assert out.human_des.x == pytest.approx(-0.2, abs=1e-9)
