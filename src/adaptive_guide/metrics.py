@@ -12,6 +12,11 @@ from the in-process emulator — and :func:`compute_report` turns it into the re
 - ``min_clearance_m``: the smallest distance of base, arm and person to any obstacle;
   ``collisions``: the number of contact *events* (a contact that lasts counts once).
 - ``max_hand_force_n``: the largest force between the hand and the handle.
+- ``outside_footprint_walking_pct`` (added for the experiments): as ``outside_footprint_pct``
+  but counted from the first sample at which the person is inside the swept footprint. At the
+  start the person stands behind the still base, D2 + D3 behind its centre, where no footprint
+  has been swept yet: those samples say nothing about the guidance (the paper's adaptive
+  trials report 0 %). ``first_entry_s`` is that instant.
 """
 
 from __future__ import annotations
@@ -108,22 +113,44 @@ def swept_footprint_mask(
     return mask, lo, grid_m
 
 
+def inside_footprint(
+    base: np.ndarray,
+    human: np.ndarray,
+    length_m: float = rd.BASE_LENGTH_M,
+    width_m: float = rd.BASE_WIDTH_M,
+    grid_m: float = 0.02,
+) -> np.ndarray:
+    """Per person sample (N, 2): is it inside the base's swept footprint (bool (N,))."""
+    human = np.asarray(human, dtype=float).reshape(-1, 2)
+    if len(human) == 0 or len(base) == 0:
+        return np.zeros(len(human), dtype=bool)
+    mask, lo, g = swept_footprint_mask(np.asarray(base, float), length_m, width_m, grid_m)
+    cols = np.round((human[:, 0] - lo[0]) / g).astype(int)
+    rows = np.round((human[:, 1] - lo[1]) / g).astype(int)
+    ok = (rows >= 0) & (rows < mask.shape[0]) & (cols >= 0) & (cols < mask.shape[1])
+    inside = np.zeros(len(human), dtype=bool)
+    inside[ok] = mask[rows[ok], cols[ok]]
+    return inside
+
+
 def outside_footprint_pct(
     base: np.ndarray,
     human: np.ndarray,
     length_m: float = rd.BASE_LENGTH_M,
     width_m: float = rd.BASE_WIDTH_M,
     grid_m: float = 0.02,
+    from_first_entry: bool = False,
 ) -> float:
-    """% of the person's samples outside the base's swept footprint."""
+    """% of the person's samples outside the base's swept footprint.
+
+    from_first_entry: count only from the first sample inside it (module docstring); a person
+    who never enters it is outside 100 % of the time.
+    """
     if len(human) == 0 or len(base) == 0:
         return float("nan")
-    mask, lo, g = swept_footprint_mask(base, length_m, width_m, grid_m)
-    cols = np.round((human[:, 0] - lo[0]) / g).astype(int)
-    rows = np.round((human[:, 1] - lo[1]) / g).astype(int)
-    ok = (rows >= 0) & (rows < mask.shape[0]) & (cols >= 0) & (cols < mask.shape[1])
-    inside = np.zeros(len(human), dtype=bool)
-    inside[ok] = mask[rows[ok], cols[ok]]
+    inside = inside_footprint(base, human, length_m, width_m, grid_m)
+    if from_first_entry and inside.any():
+        inside = inside[int(np.argmax(inside)) :]
     return 100.0 * float(np.mean(~inside))
 
 
@@ -161,6 +188,9 @@ def compute_report(
     ]
     clearance = np.asarray(trace.clearance_m, dtype=float)
     t = np.asarray(trace.t_s, dtype=float)
+    t_h = np.asarray([ti for ti, h in zip(t, trace.human, strict=True) if h is not None])
+    inside = inside_footprint(base, human)
+    first = int(np.argmax(inside)) if inside.any() else None
     return {
         "scenario": scenario,
         "subject": int(subject),
@@ -176,7 +206,59 @@ def compute_report(
         "path_length_m": path_length_m(base),
         "human_path_length_m": path_length_m(human),
         "samples": len(t),
+        "outside_footprint_walking_pct": outside_footprint_pct(base, human, from_first_entry=True),
+        "first_entry_s": float(t_h[first] - t[0]) if first is not None else float("nan"),
     }
+
+
+def trace_to_arrays(trace: RunTrace) -> dict[str, np.ndarray]:
+    """The trace as float arrays (NaN for a missing sample) for ``np.savez``."""
+
+    def arr(rows, width):
+        return np.array(
+            [[np.nan] * width if r is None else list(r) for r in rows], dtype=float
+        ).reshape(-1, width)
+
+    def col(vals):
+        return np.array([np.nan if v is None else v for v in vals], dtype=float)
+
+    return {
+        "t_s": np.asarray(trace.t_s, dtype=float),
+        "base": arr(trace.base, 3),
+        "human": arr(trace.human, 2),
+        "human_desired": arr(trace.human_desired, 3),
+        "ee_desired": arr(trace.ee_desired, 2),
+        "hand_force_n": col(trace.hand_force_n),
+        "clearance_m": col(trace.clearance_m),
+        "p_sat": arr(trace.p_sat, 2),
+        "k_y_n_per_m": col(trace.k_y_n_per_m),
+        "alpha_base": col(trace.alpha_base),
+        "targets": np.asarray(trace.targets, dtype=float).reshape(-1, 2),
+    }
+
+
+def trace_from_arrays(data) -> RunTrace:
+    """Inverse of :func:`trace_to_arrays` (NaN rows become None)."""
+
+    def rows(a):
+        return [None if np.isnan(r).any() else tuple(float(v) for v in r) for r in a]
+
+    def vals(a):
+        return [None if np.isnan(v) else float(v) for v in a]
+
+    tr = RunTrace()
+    tr.t_s = [float(v) for v in data["t_s"]]
+    tr.base = [tuple(float(v) for v in r) for r in data["base"]]
+    tr.human = rows(data["human"])
+    tr.human_desired = rows(data["human_desired"])
+    tr.ee_desired = rows(data["ee_desired"])
+    tr.hand_force_n = [float(v) for v in data["hand_force_n"]]
+    tr.clearance_m = [float(v) for v in data["clearance_m"]]
+    tr.p_sat = rows(data["p_sat"])
+    tr.k_y_n_per_m = vals(data["k_y_n_per_m"])
+    tr.alpha_base = vals(data["alpha_base"])
+    tr.targets = [tuple(float(v) for v in r) for r in data["targets"]]
+    return tr
 
 
 def normalized_py_profile(trace: RunTrace, bins: int = 50) -> list[float]:

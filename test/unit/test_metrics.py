@@ -79,3 +79,37 @@ def test_report_keys_and_values():
     assert r["collisions"] == 0 and r["min_clearance_m"] == 0.5
     prof = normalized_py_profile(tr, bins=10)
     assert len(prof) == 10 and all(v == pytest.approx(0.1) for v in prof)
+
+
+def test_walking_footprint_counts_from_the_first_entry():
+    base = straight_base()
+    # 10 samples behind the start (outside), then 30 on the path (inside), 10 beside (outside)
+    human = np.r_[
+        np.c_[np.linspace(-1.5, -1.0, 10), np.zeros(10)],
+        np.c_[np.linspace(0.0, 3.0, 30), np.zeros(30)],
+        np.c_[np.linspace(3.0, 3.5, 10), np.full(10, 0.6)],
+    ]
+    assert outside_footprint_pct(base, human) == pytest.approx(40.0)
+    assert outside_footprint_pct(base, human, from_first_entry=True) == pytest.approx(25.0)
+    # a person who never enters it is outside all the time, either way
+    far = np.c_[np.linspace(0.0, 3.0, 20), np.full(20, 2.0)]
+    assert outside_footprint_pct(base, far, from_first_entry=True) == 100.0
+
+
+def test_report_has_the_walking_figures_and_the_trace_round_trips():
+    tr = RunTrace()
+    for i in range(101):
+        x = 0.02 * i
+        tr.add(0.1 * i, (x, 0.0, 0.0), (x - 1.2, 0.0), (x - 1.2, 0.0, 0.0), None, 1.0, 0.5)
+    tr.targets = [(0.0, 0.0), (2.0, 0.0)]
+    r = compute_report(tr, scenario="s", subject=1, condition="baseline", reached=True)
+    # the person is behind the start until x - 1.2 >= -0.489 (half the base length)
+    assert r["outside_footprint_pct"] > r["outside_footprint_walking_pct"] == 0.0
+    assert r["first_entry_s"] == pytest.approx(3.6, abs=0.15)
+    from adaptive_guide.metrics import trace_from_arrays, trace_to_arrays
+
+    back = trace_from_arrays(trace_to_arrays(tr))
+    assert back.base == tr.base and back.human == tr.human and back.ee_desired == tr.ee_desired
+    assert back.targets == tr.targets and back.p_sat == tr.p_sat
+    r2 = compute_report(back, scenario="s", subject=1, condition="baseline", reached=True)
+    assert r2 == r
