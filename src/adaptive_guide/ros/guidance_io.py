@@ -39,6 +39,17 @@ def pose2d_from_pose(p: Pose) -> Pose2D | None:
     return Pose2D(p.position.x, p.position.y, yaw_from_quaternion(q))
 
 
+def position_xy(p: Pose) -> tuple[float, float] | None:
+    """(x, y) of a pose used as a position only (Σ_H; its orientation may be unset)."""
+    x, y = p.position.x, p.position.y
+    return (x, y) if math.isfinite(x) and math.isfinite(y) else None
+
+
+def frame_of(msg) -> str:
+    """The header's frame_id without a leading '/' (tf1 style names are accepted)."""
+    return msg.header.frame_id.lstrip("/")
+
+
 def pose2d_from_odometry(msg: Odometry) -> Pose2D | None:
     return pose2d_from_pose(msg.pose.pose)
 
