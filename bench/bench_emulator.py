@@ -103,8 +103,8 @@ def publish_costs() -> None:
     builders = {
         "clock": (r.clock_rate_hz, lambda: io.clock_msg(emu.time)),
         "scans": (2 * lid.rate_hz, lambda: io.scan_msg(scan)),
-        "odom_and_tf": (
-            2 * r.odom_rate_hz,
+        "odom": (
+            r.odom_rate_hz,
             lambda: io.odom_msg(emu.time, emu.base_pose(), emu.base_velocity()),
         ),
         "joint_states": (

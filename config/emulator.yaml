@@ -28,6 +28,6 @@ rates:
   physics_rate_hz: 1000.0      # controller and physics (Franka 1 kHz)
   clock_rate_hz: 100.0        # 2x the guidance nodes' 50 Hz
   odom_rate_hz: 50.0           # /odom (tf odom->base_link goes with ee_rate_hz)
-  joint_states_rate_hz: 100.0
+  joint_states_rate_hz: 50.0   # franka_state_controller publishes at 30 Hz by default
   ee_rate_hz: 100.0            # ee_pose and ee_wrench
   ground_truth_rate_hz: 50.0

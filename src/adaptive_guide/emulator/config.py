@@ -57,7 +57,7 @@ class RatesParams:
     physics_rate_hz: float = param(1000.0, lo=100.0, hi=5000.0)
     clock_rate_hz: float = param(100.0, lo=1.0, hi=1000.0)
     odom_rate_hz: float = param(50.0, lo=1.0, hi=1000.0)
-    joint_states_rate_hz: float = param(100.0, lo=1.0, hi=1000.0)
+    joint_states_rate_hz: float = param(50.0, lo=1.0, hi=1000.0)
     ee_rate_hz: float = param(100.0, lo=1.0, hi=1000.0)
     ground_truth_rate_hz: float = param(50.0, lo=1.0, hi=1000.0)
 
