@@ -18,6 +18,7 @@ bag_topics:
   - /ground_truth/human_pose
   - /human_pose
   - /legs
+  - /legs_tracker/status
   - /move_base_simple/goal
   - /obstacle_avoidance/targets
   - /obstacle_avoidance/global_plan

@@ -11,6 +11,7 @@ ABORTED = "aborted"  # the planner gave up, or a node died
 TIMEOUT = "timeout"
 INTERRUPTED = "interrupted"  # Ctrl-C / SIGTERM of the bringup
 FAILED = "failed"  # the graph did not come up
+COMPLETED = "completed"  # a patrol (benchmark) ran until its timeout
 
 
 def in_goal_region(

@@ -36,12 +36,19 @@ def _rss_mb(pid: int) -> float:
         return 0.0
 
 
-def sample_groups(groups: Mapping[str, int]) -> dict[str, dict[str, float]]:
-    """{name: {"cpu_s", "rss_mb", "procs"}} for each process group id in ``groups``."""
+def sample_groups(
+    groups: Mapping[str, int], singles: Mapping[str, int] | None = None
+) -> dict[str, dict[str, float]]:
+    """{name: {"cpu_s", "rss_mb", "procs"}} for each process group id in ``groups`` and each
+    single process id in ``singles`` (e.g. the bringup itself, whose group is its caller's)."""
     by_pgid = {pgid: name for name, pgid in groups.items()}
     out = {name: {"cpu_s": 0.0, "rss_mb": 0.0, "procs": 0} for name in groups}
     if not os.path.isdir("/proc"):
         return out
+    for name, pid in (singles or {}).items():
+        st = _stat(pid)
+        if st is not None:
+            out[name] = {"cpu_s": st[1], "rss_mb": _rss_mb(pid), "procs": 1}
     for entry in os.listdir("/proc"):
         if not entry.isdigit():
             continue
@@ -68,7 +75,8 @@ class ResourceLog:
         if not force and now < self._next:
             return
         self._next = now + self.period_s
-        self.samples.append({"wall_s": now, "sim_s": sim_t_s, "procs": sample_groups(groups)})
+        procs = sample_groups(groups, {"bringup": os.getpid()})
+        self.samples.append({"wall_s": now, "sim_s": sim_t_s, "procs": procs})
 
     def summary(self) -> dict:
         """Per process: CPU share of one core over the run [%] and resident memory at the first

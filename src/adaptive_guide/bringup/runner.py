@@ -158,6 +158,19 @@ def plan_nodes(
     return specs, static_targets
 
 
+def patrol_goals(scenario: Scenario) -> list[tuple[float, float, float]]:
+    """The scenario's reference_path_m as a closed loop of goals, starting with the point after
+    the start; each goal's yaw points to the next one."""
+    pts = [tuple(p) for p in scenario.reference_path_m]
+    if len(pts) < 2:
+        raise ValueError(f"scenario {scenario.name}: a patrol needs reference_path_m points")
+    loop = pts[1:] + pts[:1]
+    return [
+        (a[0], a[1], math.atan2(b[1] - a[1], b[0] - a[0]))
+        for a, b in zip(loop, loop[1:] + loop[:1], strict=True)
+    ]
+
+
 def goal_of(scenario: Scenario, static_targets) -> tuple[float, float, float]:
     """X_B_goal: the scenario's goal; with a predefined trajectory its last target."""
     if static_targets:
@@ -259,9 +272,11 @@ class Bringup:
         fault: Fault | None = None,
         make_plots: bool = True,
         log=print,
+        patrol: bool = False,
     ):
         self.cfg = cfg
         self.fault = fault
+        self.patrol = patrol
         self.make_plots = make_plots
         self.log = log
         self.scenario_file = scenario_path(cfg.scenario).resolve()
@@ -391,6 +406,12 @@ class Bringup:
             if mon.outcome is not None:
                 return mon.outcome, mon.reason, None
             if elapsed > cfg.timeout_s:
+                if self.patrol and mon.goals_reached > 0:
+                    return (
+                        judge.COMPLETED,
+                        f"patrol: {mon.goals_reached} goals in {cfg.timeout_s:.0f} s sim",
+                        None,
+                    )
                 return judge.TIMEOUT, f"{cfg.timeout_s:.0f} s sim after the goal", None
             if time.monotonic() - wall0 > cfg.wall_timeout_s:
                 return judge.TIMEOUT, f"wall-clock guard {cfg.wall_timeout_s:.0f} s", None
@@ -410,12 +431,14 @@ class Bringup:
                 os.environ[k] = self.sup.env[k]
             from adaptive_guide.ros.run_monitor import RunMonitor
 
+            goals = patrol_goals(self.scenario) if self.patrol else None
             self.monitor = RunMonitor(
                 cfg,
                 self.scenario,
-                goal_of(self.scenario, static_targets),
+                goals[0] if goals else goal_of(self.scenario, static_targets),
                 static_targets,
                 relay_ground_truth=cfg.human_pose_source == "ground_truth",
+                patrol=goals,
             )
             self._wait(self._graph_ready, "the graph's first messages")
             self.resources.maybe_sample({n: m.pid for n, m in self.sup.procs.items()}, 0.0, True)
@@ -442,7 +465,8 @@ class Bringup:
         self.log(f"bringup: report and plots in {time.monotonic() - t_rep:.1f} s")
         summary = format_summary(report, folder)
         folder.summary.write_text(summary + "\n")
-        code = {judge.REACHED: 0, judge.INTERRUPTED: 130, judge.FAILED: 2}.get(outcome, 1)
+        code = {judge.REACHED: 0, judge.COMPLETED: 0, judge.INTERRUPTED: 130, judge.FAILED: 2}
+        code = code.get(outcome, 1)
         if error is not None and not isinstance(error, KeyboardInterrupt):
             self.log(f"bringup: failed: {reason}")
         return RunResult(folder, report, summary, code)
@@ -483,6 +507,7 @@ class Bringup:
             contact_m=cfg.contact_m,
         )
         part = extras.get("part_min_clearance_m", {})
+        te = extras.get("tracking_error") or {}
         walk_wall = (wall_end - goal_wall) if wall_end and goal_wall else None
         walk_sim = (sim_end - sim_goal) if sim_end is not None and sim_goal is not None else None
         report.update(
@@ -502,6 +527,11 @@ class Bringup:
             min_clearance_arm_m=part.get("arm"),
             min_clearance_person_m=part.get("person"),
             planner_status=extras.get("planner_status"),
+            goals_reached=extras.get("goals_reached"),
+            tracking_error_mean_m=(te["sum_m"] / te["n"]) if te.get("n") else None,
+            tracking_error_max_m=te.get("max_m") if te.get("n") else None,
+            tracker_status=extras.get("tracker_status"),
+            patrol=self.patrol,
             planner_text=extras.get("planner_text"),
             node_death=death,
             message_counts=extras.get("message_counts"),

@@ -19,7 +19,7 @@ import rosgraph
 import rospy
 from geometry_msgs.msg import PoseStamped, Twist, Vector3Stamped, WrenchStamped
 from nav_msgs.msg import OccupancyGrid, Odometry, Path
-from std_msgs.msg import Float64
+from std_msgs.msg import Float64, String
 
 from adaptive_guide.bringup.clearance import ClearanceModel, ee_in_odom
 from adaptive_guide.bringup.config import BringupParams
@@ -68,9 +68,17 @@ class RunMonitor:
         static_targets: Sequence[tuple[float, float, float]] | None = None,
         relay_ground_truth: bool = False,
         goal_frame: str = "odom",
+        patrol: Sequence[tuple[float, float, float]] | None = None,
+        patrol_switch_m: float = 1.5,
     ):
         self.p = params
         self.goal = goal
+        # patrol (benchmarks): cycle through these goals, the next one sent (pre-empting the
+        # current one) once the base is within patrol_switch_m; the run ends at the timeout
+        self.patrol = list(patrol or [])
+        self.patrol_switch_m = patrol_switch_m
+        self.patrol_index = 0
+        self.goals_reached = 0
         self.goal_frame = goal_frame
         self.uses_planner = params.uses_planner_node
         self.model = ClearanceModel(scenario, params.person_radius_m, params.arm_radius_m)
@@ -79,6 +87,8 @@ class RunMonitor:
             self.trace.targets = [(t[0], t[1]) for t in static_targets]
         self.all_targets: dict[tuple[int, int], tuple[float, float]] = {}
         self.tracked_human: list[tuple[float, float, float]] = []  # (t, x, y) of /human_pose
+        self.tracking_error = {"n": 0, "sum_m": 0.0, "max_m": 0.0}  # /human_pose vs truth
+        self.tracker_status: list[tuple[float, str]] = []  # (t, /legs_tracker/status) changes
         self.part_min = {"base": math.inf, "arm": math.inf, "person": math.inf}
         self.lock = threading.Lock()
         self.map_msg: OccupancyGrid | None = None
@@ -121,6 +131,7 @@ class RunMonitor:
         sub("/obstacle_avoidance/targets", Path, self._on_targets, queue_size=2)
         sub("/obstacle_avoidance/costmap", OccupancyGrid, self._count("costmap"), queue_size=1)
         sub("/map", OccupancyGrid, self._on_map, queue_size=1)
+        sub("/legs_tracker/status", String, self._on_tracker_status, queue_size=5)
 
     # ------------------------------------------------------------------ callbacks
     def _now(self) -> float:
@@ -161,9 +172,22 @@ class RunMonitor:
             x, y, yaw = base
             c, s = math.cos(yaw), math.sin(yaw)
             pose = (x + c * pose[0] - s * pose[1], y + s * pose[0] + c * pose[1], 0.0)
+        now = self._now()
+        truth = self.last["human"].get(now, max_age_s=0.05)
         with self.lock:
             if len(self.tracked_human) < 200000:
-                self.tracked_human.append((self._now(), pose[0], pose[1]))
+                self.tracked_human.append((now, pose[0], pose[1]))
+            if truth is not None:
+                e = math.hypot(pose[0] - truth[0], pose[1] - truth[1])
+                te = self.tracking_error
+                te["n"] += 1
+                te["sum_m"] += e
+                te["max_m"] = max(te["max_m"], e)
+
+    def _on_tracker_status(self, msg: String) -> None:
+        with self.lock:
+            if len(self.tracker_status) < 1000:
+                self.tracker_status.append((self._now(), msg.data))
 
     def _on_ee(self, msg: PoseStamped) -> None:
         p = msg.pose.position
@@ -261,6 +285,13 @@ class RunMonitor:
         if self.outcome is not None or self.goal_sent_s is None:
             return
         gx, gy, _ = self.goal
+        if self.patrol:
+            if math.hypot(base[0] - gx, base[1] - gy) <= self.patrol_switch_m:
+                self.goals_reached += 1
+                self.patrol_index = (self.patrol_index + 1) % len(self.patrol)
+                self.goal = self.patrol[self.patrol_index]
+                self.send_goal(reset_clock=False)
+            return
         if self.uses_planner:
             if self.planner_status in (ABORTED_CODE, REJECTED):
                 self.outcome = ABORTED
@@ -305,11 +336,13 @@ class RunMonitor:
         have = self.topic_types()
         return [t for t in topics if t in have]
 
-    def send_goal(self) -> None:
+    def send_goal(self, reset_clock: bool = True) -> None:
         """X_B_goal on /move_base_simple/goal (latched, so a late planner gets it too)."""
         gx, gy, gyaw = self.goal
         msg = make_pose_stamped(self.goal_frame, rospy.Time.now(), gx, gy, 0.0, yaw=gyaw)
-        self.goal_sent_s = self._now()
+        if reset_clock or self.goal_sent_s is None:
+            self.goal_sent_s = self._now()
+        self.planner_status = None
         self.pub_goal.publish(msg)
 
     def elapsed_since_goal_s(self) -> float:
@@ -327,6 +360,9 @@ class RunMonitor:
                 "planner_text": self.planner_text,
                 "base_arrived_s": self.base_arrived_s,
                 "goal_sent_s": self.goal_sent_s,
+                "goals_reached": self.goals_reached,
+                "tracking_error": dict(self.tracking_error),
+                "tracker_status": list(self.tracker_status),
             }
 
     def shutdown(self) -> None:
