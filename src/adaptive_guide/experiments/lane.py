@@ -198,6 +198,8 @@ def run_trial(
             seed=seed,
             walker_subject=drifted_subject(subject, drift_scale),
         )
+        if hasattr(source, "bind"):  # e.g. the planner takes the lasers' mounts
+            source.bind(emu)
         with threadpool_limits(1):  # sklearn's DBSCAN threads cost 7x on ~100 points
             return _run(
                 emu,

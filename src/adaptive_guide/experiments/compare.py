@@ -1,0 +1,90 @@
+"""Agreement of the two lanes: a trial through the full ROS graph (scripts/bringup) and the
+same trial in-process (:func:`~adaptive_guide.experiments.lane.run_trial`).
+
+The lanes share every core, the emulator and compute_report; they differ in timing only (ROS
+timers, message delays, one-tick hops between nodes, the tracker node's scan handling), so the
+figures agree within :data:`TOLERANCES`, not bit for bit. Use::
+
+    from adaptive_guide.experiments.compare import in_process_twin, compare_reports
+    twin = in_process_twin(ros_report, targets_xy)     # same scenario, subject, condition, seed
+    checks = compare_reports(twin, ros_report)
+    assert all(c.ok for c in checks), [c for c in checks if not c.ok]
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+#: figure -> (absolute tolerance, relative tolerance); a figure agrees if |a - b| <= abs + rel *
+#: max(|a|, |b|). Chosen from the lanes' timing differences: the ROS graph's hops add ~20-40 ms
+#: of loop delay, which moves the lateral deviations by a few mm and the time to goal by a few %.
+TOLERANCES: dict[str, tuple[float, float]] = {
+    "duration_s": (1.0, 0.10),
+    "mean_abs_py_m": (0.015, 0.25),
+    "max_abs_py_m": (0.04, 0.25),
+    "outside_footprint_walking_pct": (3.0, 0.25),
+    "max_hand_force_n": (5.0, 0.30),
+    "min_clearance_m": (0.05, 0.10),
+}
+#: figures that must be equal
+EXACT = ("reached", "collisions", "scenario", "subject", "condition")
+
+
+@dataclass(frozen=True)
+class Check:
+    figure: str
+    in_process: object
+    ros: object
+    ok: bool
+    tolerance: str
+
+
+def compare_reports(
+    in_process: Mapping, ros: Mapping, tolerances: Mapping[str, tuple[float, float]] = TOLERANCES
+) -> list[Check]:
+    """One Check per figure present in both reports."""
+    out = []
+    for k in EXACT:
+        if k in in_process and k in ros:
+            out.append(Check(k, in_process[k], ros[k], in_process[k] == ros[k], "equal"))
+    for k, (ab, rel) in tolerances.items():
+        a, b = in_process.get(k), ros.get(k)
+        if a is None or b is None:
+            continue
+        tol = ab + rel * max(abs(a), abs(b))
+        out.append(Check(k, a, b, abs(a - b) <= tol, f"<= {ab:g} + {rel:g} * max"))
+    return out
+
+
+def in_process_twin(
+    ros_report: Mapping,
+    targets_xy: Sequence[Sequence[float]] | None = None,
+    seed: int | None = None,
+) -> dict:
+    """The in-process trial matching a bringup report (scenario, subject, condition, seed) on
+    the same X_B_targets (x, y in odom; the predefined trajectory of config/experiment.yaml
+    when None). Returns its report."""
+    import math
+
+    from adaptive_guide.experiments.lane import run_trial
+    from adaptive_guide.guidance.history import Pose2D
+
+    targets = None
+    if targets_xy is not None:
+        pts = [tuple(map(float, p[:2])) for p in targets_xy]
+        targets = []
+        for i, (x, y) in enumerate(pts):
+            j = min(i + 1, len(pts) - 1)
+            k = i if j != i else i - 1
+            yaw = math.atan2(pts[j][1] - pts[k][1], pts[j][0] - pts[k][0]) if len(pts) > 1 else 0
+            targets.append(Pose2D(x, y, yaw))
+    s = ros_report.get("seed", 0) if seed is None else seed
+    res = run_trial(
+        ros_report["scenario"],
+        int(ros_report["subject"]),
+        ros_report["condition"],
+        int(s or 0),
+        targets=targets,
+    )
+    return res.report
