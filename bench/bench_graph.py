@@ -9,9 +9,11 @@ emulator runs as fast as the graph allows. Prints JSON lines (bench/run.py, INTE
 - cpu_s_per_sim_s_<process>: CPU seconds per simulated second (independent of the pace);
 - rss_start_<process>, rss_warm_<process>, rss_end_<process>: resident memory [MB] when the
   goal is sent, after WARMUP_S = 60 s of sim (imports, costmap allocation, first plans done) and
-  at the end; rss_growth_<process> = end - warm (flat: histories, costmaps, logs are bounded);
+  at the end; rss_growth_<process> = end - warm, rss_growth_second_half_<process> = end - the
+  sample halfway between warm and end (flat: histories, costmaps and logs are bounded);
 - goals_reached, collisions, sim_duration.
 
+BENCH_GRAPH_KEEP=DIR keeps the run folder (report.json, resources.json, logs) in DIR/run.
 BENCH_GRAPH_HUMAN_POSE=ground_truth takes Σ_H from the emulator instead of the legs tracker.
 The issue asks for 30 simulated minutes; by default this runs BENCH_GRAPH_SIM_S = 600 s (10
 simulated minutes, about 6-10 wall minutes on 2 shared cores) so that `make bench` stays
@@ -56,7 +58,11 @@ def main() -> int:
     human = os.environ.get("BENCH_GRAPH_HUMAN_POSE") or (
         "legs_tracker" if (ROOT / "nodes" / "legs_tracker").exists() else "ground_truth"
     )
+    keep = os.environ.get("BENCH_GRAPH_KEEP")  # a folder to keep the run in (else a temp dir)
     with tempfile.TemporaryDirectory(prefix="bench_graph_") as tmp:
+        if keep:
+            tmp = keep
+            Path(tmp).mkdir(parents=True, exist_ok=True)
         scenario = Path(tmp) / "bench_patrol_room.yaml"
         scenario.write_text(ROOM)
         out = Path(tmp) / "run"
@@ -100,6 +106,8 @@ def main() -> int:
         # warm-up: imports, costmap allocation, first plans; the growth is measured after it
         t_warm = samples[0]["sim_s"] + min(WARMUP_S, 0.25 * res.get("sim_s", 0.0))
         warm = next((x for x in samples if x["sim_s"] >= t_warm), samples[-1])
+        t_mid = 0.5 * (warm["sim_s"] + samples[-1]["sim_s"])
+        mid = next((x for x in samples if x["sim_s"] >= t_mid), samples[-1])
         sim = max(res.get("sim_s", 0.0), 1e-9)
         wall = max(res.get("wall_s", 0.0), 1e-9)
         total = 0.0
@@ -112,6 +120,8 @@ def main() -> int:
             emit(f"rss_warm_{name}", rss_warm, "MB")
             emit(f"rss_end_{name}", p["rss_end_mb"], "MB")
             emit(f"rss_growth_{name}", p["rss_end_mb"] - rss_warm, "MB")
+            rss_mid = mid["procs"].get(name, {}).get("rss_mb", rss_warm)
+            emit(f"rss_growth_second_half_{name}", p["rss_end_mb"] - rss_mid, "MB")
         emit("cpu_total", total, "% of one core")
         return 0 if rep["outcome"] in ("completed", "reached") else 1
 

@@ -11,8 +11,10 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -132,3 +134,33 @@ def test_killed_node_stops_the_base(tmp_path):
     assert d["base_stopped"] is True and d["final_speed_mps"] < 0.02
     assert d["stop_time_s"] < 2.0
     assert _no_survivors(tmp_path / "kill") == []
+
+
+def test_ctrl_c_stops_everything_and_still_writes_the_report(tmp_path):
+    scenario = tmp_path / "short_corridor.yaml"
+    scenario.write_text(SHORT_SCENARIO)
+    env = {k: v for k, v in os.environ.items() if not k.startswith("ROS_")}
+    out = tmp_path / "int"
+    cmd = [
+        sys.executable, str(BRINGUP), "--scenario", str(scenario), "--human-pose", "ground_truth",
+        "--planner", "reference", "--rtf", "1", "--no-plots", "--out-dir", str(out),
+    ]  # fmt: skip
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        for line in proc.stderr:  # wait until the walk has started
+            if "goal sent" in line:
+                break
+        time.sleep(3.0)  # a few seconds of the walk (and of the bag)
+        proc.send_signal(signal.SIGINT)  # what Ctrl-C in a terminal sends
+        stdout, _ = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 130
+    assert stdout.strip().splitlines()[-1] == str(out.resolve())
+    rep = json.loads((out / "report.json").read_text())
+    assert rep["outcome"] == "interrupted" and rep["reached"] is False
+    assert _no_survivors(out) == []
+    assert (out / "run.bag").exists()  # rosbag closed its bag on SIGINT (no .active left)
+    assert not list(out.glob("*.bag.active"))

@@ -201,3 +201,15 @@ def test_report_json_has_the_interface_keys_and_no_nan(tmp_path):
     summary = format_summary(back, f)
     assert summary.splitlines()[-1] == str(f.root)
     assert "reached        True" in summary
+
+
+def test_patrol_goals_loop_the_reference_path():
+    from adaptive_guide.bringup.runner import patrol_goals
+
+    s = Scenario(name="sq", reference_path_m=[[0.0, 0.0], [6.0, 0.0], [6.0, 6.0], [0.0, 6.0]])
+    g = patrol_goals(s)
+    assert [(x, y) for x, y, _ in g] == [(6.0, 0.0), (6.0, 6.0), (0.0, 6.0), (0.0, 0.0)]
+    # each goal's yaw points at the next one (north, west, south, east)
+    assert [round(yaw / (math.pi / 2)) for *_, yaw in g] == [1, 2, -1, 0]
+    with pytest.raises(ValueError, match="reference_path_m"):
+        patrol_goals(Scenario(name="none"))

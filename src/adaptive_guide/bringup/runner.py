@@ -12,7 +12,9 @@ import itertools
 import json
 import math
 import os
+import signal
 import subprocess
+import threading
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -308,27 +310,22 @@ class Bringup:
             if s.name == "emulator":
                 continue
             self.sup.start_node(s.name, *s.args)
+        if cfg.record_bag:  # before the clock starts, so the bag has the whole walk
+            self.sup.start(
+                "rosbag",
+                ["rosbag", "record", "-O", str(folder.bag), "__name:=bringup_rosbag",
+                 *cfg.bag_topics],
+            )  # fmt: skip
         # the rest must be listening before the emulator starts the clock
+        listeners = [s.name for s in specs if s.name != "emulator"]
         self._wait(
-            lambda: self._node_registered([s.name for s in specs if s.name != "emulator"]),
+            lambda: self._node_registered(listeners, ["bringup_rosbag"] if cfg.record_bag else []),
             "nodes to register",
         )
         self.sup.start_node("emulator")
-        if cfg.record_bag:
-            self.sup.start(
-                "rosbag",
-                [
-                    "rosbag",
-                    "record",
-                    "-O",
-                    str(folder.bag),
-                    "__name:=bringup_rosbag",
-                    *cfg.bag_topics,
-                ],
-            )
         self.sup.write_pids(folder.pids)
 
-    def _node_registered(self, names: list[str]) -> bool:
+    def _node_registered(self, names: list[str], subscribers: list[str] = ()) -> bool:
         import rosgraph
 
         master = rosgraph.Master("/bringup", master_uri=self.sup.env["ROS_MASTER_URI"])
@@ -337,7 +334,8 @@ class Bringup:
         except Exception:
             return False
         nodes = {n for _t, ns in pubs for n in ns}
-        return all(f"/{n}" in nodes for n in names)
+        subs = {n for _t, ns in _subs for n in ns}
+        return all(f"/{n}" in nodes for n in names) and all(f"/{n}" in subs for n in subscribers)
 
     def _wait(self, ready, what: str) -> None:
         deadline = time.monotonic() + self.cfg.startup_timeout_s
@@ -474,6 +472,18 @@ class Bringup:
     def _shutdown(self) -> None:
         if self.sup is None:
             return
+        # a second Ctrl-C must not cut the shutdown short (that would leave processes behind)
+        old = {}
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+                old[sig] = signal.signal(sig, signal.SIG_IGN)
+        try:
+            self._stop_everything()
+        finally:
+            for sig, handler in old.items():
+                signal.signal(sig, handler)
+
+    def _stop_everything(self) -> None:
         t0 = time.monotonic()
         names = [n for n in self.sup.procs if n != "roscore"]
         codes = self.sup.stop(names)
