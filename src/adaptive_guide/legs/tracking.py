@@ -1,0 +1,315 @@
+"""Coherent tracking of the guided person's legs (paper Sec. II-D) and the lock onto them.
+
+Paper: new centroids are associated with tracked ones "based on their proximity and coherence";
+a new centroid farther than the coherence threshold (0.2 m) from every tracked one is filtered
+out; "the legs' centroids position are then averaged to define the current human pose frame
+(Sigma_H)". The assignment is scipy's linear_sum_assignment on the distances.
+
+Beyond the paper:
+- lock: only the person nearest the expected place (behind/beside the handle) is tracked; a
+  candidate is confirmed over ``acquire_scans`` coherent scans; other people and wall "ghost
+  legs" elsewhere are never associated;
+- one leg hidden: Sigma_H from the visible leg plus the last inter-leg offset;
+- a constant-velocity Kalman filter smooths Sigma_H (filter.py);
+- "lost" after ``lost_timeout_s`` with nothing coherent: no pose, one log line, a status.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from enum import StrEnum
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+from adaptive_guide.legs.clustering import LegCluster, leg_clusters
+from adaptive_guide.legs.config import LegsTrackerParams
+from adaptive_guide.legs.filter import ConstantVelocityFilter
+from adaptive_guide.legs.passthrough import Pose2D, passthrough_mask, ranges_to_points
+
+_LOG = logging.getLogger("adaptive_guide.legs")
+
+
+class Status(StrEnum):
+    """What the tracker publishes as its status (std_msgs/String on /legs_tracker/status)."""
+
+    SEARCHING = "searching"  # no person locked yet, no pose
+    TRACKING = "tracking"  # a coherent leg this scan, pose published
+    COASTING = "coasting"  # nothing coherent for < lost_timeout_s, predicted pose published
+    LOST = "lost"  # nothing coherent for >= lost_timeout_s, no pose until re-acquired
+
+
+@dataclass
+class TrackerOutput:
+    """The result of one scan."""
+
+    stamp_s: float
+    status: Status
+    person_xy: np.ndarray | None  # Sigma_H in the base frame [m]; None = publish no pose
+    legs_xy: list[np.ndarray] = field(default_factory=list)  # the guided person's legs [m]
+    n_legs_seen: int = 0  # 0, 1 or 2 coherent leg clusters of the guided person this scan
+    clusters: list[LegCluster] = field(default_factory=list)  # all leg-like clusters
+    n_points: int = 0  # points inside the passthrough region
+
+
+class OnceLogger:
+    """Log each kind of problem once (a bad scan repeats at 10 Hz; the log must not)."""
+
+    def __init__(self, warn: Callable[[str], None] | None = None):
+        self._warn = warn or _LOG.warning
+        self._seen: set[str] = set()
+
+    def __call__(self, key: str, msg: str) -> None:
+        if key not in self._seen:
+            self._seen.add(key)
+            self._warn(msg)
+
+
+class LegsTracker:
+    """Passthrough -> DBSCAN -> leg-like clusters -> coherent association -> Sigma_H."""
+
+    def __init__(
+        self,
+        params: LegsTrackerParams | None = None,
+        warn: Callable[[str], None] | None = None,
+        info: Callable[[str], None] | None = None,
+    ):
+        self.p = params or LegsTrackerParams()
+        self.warn_once = OnceLogger(warn)
+        self._info = info or _LOG.info
+        self.expected = np.array([self.p.expected_person_x_m, self.p.expected_person_y_m])
+        self.kf = ConstantVelocityFilter(
+            self.p.filter_accel_std_mps2, self.p.filter_meas_std_m, self.p.max_speed_mps
+        )
+        self.reset()
+
+    def reset(self) -> None:
+        self.status = Status.SEARCHING
+        self.legs: np.ndarray | None = None  # (2, 2) the two legs' positions [m]
+        self.offset = np.zeros(2)  # legs[1] - legs[0], last seen with both legs [m]
+        self.last_stamp_s: float | None = None
+        self.last_seen_s = -math.inf
+        self._sensor = np.zeros(2)  # the current scan's sensor origin in the base frame [m]
+        self._candidate: np.ndarray | None = None
+        self._candidate_count = 0
+
+    # ------------------------------------------------------------------ inputs
+    def process_scan(
+        self,
+        stamp_s: float,
+        ranges: np.ndarray,
+        angle_min_rad: float,
+        angle_increment_rad: float,
+        range_min_m: float,
+        range_max_m: float,
+        sensor_in_base: Pose2D,
+        source: str = "scan",
+    ) -> TrackerOutput:
+        """One LaserScan (its fields) whose frame is at ``sensor_in_base`` in the base frame."""
+        sp = ranges_to_points(ranges, angle_min_rad, angle_increment_rad, range_min_m, range_max_m)
+        if not (math.isfinite(angle_min_rad) and math.isfinite(angle_increment_rad)):
+            self.warn_once(f"angles:{source}", f"{source}: scan angles are not finite; skipped")
+        elif sp.n_beams == 0:
+            self.warn_once(f"empty:{source}", f"{source}: empty scan (no ranges)")
+        elif sp.n_nonfinite == sp.n_beams:
+            self.warn_once(f"allbad:{source}", f"{source}: every range is NaN or inf")
+        pts = sensor_in_base.apply(sp.points) if len(sp.points) else sp.points
+        return self.process_points(stamp_s, pts, np.array([sensor_in_base.x_m, sensor_in_base.y_m]))
+
+    def process_points(
+        self, stamp_s: float, points_base: np.ndarray, sensor_xy: np.ndarray
+    ) -> TrackerOutput:
+        """Points (N, 2) [m] in the base frame seen from sensor_xy (2,) at stamp_s [s]."""
+        p = self.p
+        pts = np.asarray(points_base, dtype=float).reshape(-1, 2)
+        finite = np.isfinite(pts).all(axis=1)
+        if not finite.all():
+            self.warn_once("points", "non-finite points dropped")
+            pts = pts[finite]
+        if not math.isfinite(stamp_s):
+            self.warn_once("stamp", "scan with a non-finite stamp skipped")
+            return TrackerOutput(stamp_s, self.status, None)
+        dt = 0.0 if self.last_stamp_s is None else stamp_s - self.last_stamp_s
+        if dt < 0.0:
+            self.warn_once("order", f"scan stamps go back in time ({dt:.3f} s); not predicted")
+            dt = 0.0
+        else:
+            self.last_stamp_s = stamp_s
+        keep = passthrough_mask(
+            pts, p.roi_min_range_m, p.roi_max_range_m, p.roi_min_angle_rad, p.roi_max_angle_rad
+        )
+        roi = pts[keep]
+        clusters = leg_clusters(
+            roi,
+            np.asarray(sensor_xy, dtype=float),
+            p.dbscan_eps_m,
+            p.dbscan_min_samples,
+            p.leg_min_width_m,
+            p.leg_max_width_m,
+            p.leg_min_points,
+            p.leg_max_points,
+            p.leg_centre_offset_m,
+        )
+        self._sensor = np.asarray(sensor_xy, dtype=float)
+        if self.legs is None:
+            C = np.array([c.centroid for c in clusters]).reshape(-1, 2)
+            out = self._acquire(stamp_s, dt, C)
+        else:
+            out = self._track(stamp_s, dt, clusters)
+        out.clusters = clusters
+        out.n_points = len(roi)
+        return out
+
+    # ------------------------------------------------------------------ states
+    def _set_status(self, status: Status, why: str = "") -> None:
+        if status != self.status:
+            if status == Status.LOST or self.status in (Status.LOST, Status.SEARCHING):
+                self._info(f"legs tracker: {self.status.value} -> {status.value}{why}")
+            self.status = status
+
+    def _acquire(self, stamp_s: float, dt: float, C: np.ndarray) -> TrackerOutput:
+        """No lock: find the person nearest the expected place; confirm it over a few scans."""
+        p = self.p
+        cands: list[tuple[float, np.ndarray]] = []  # (distance to expected, legs (2, 2))
+        n = len(C)
+        for i in range(n):
+            for j in range(i + 1, n):
+                if np.hypot(*(C[i] - C[j])) <= p.max_leg_separation_m:
+                    legs = np.vstack((C[i], C[j]))
+                    cands.append((float(np.hypot(*(legs.mean(0) - self.expected))), legs))
+        if not cands:  # one leg-like cluster: legs together, or one hidden
+            for i in range(n):
+                cands.append((float(np.hypot(*(C[i] - self.expected))), np.vstack((C[i], C[i]))))
+        cands = [c for c in cands if c[0] <= p.acquire_radius_m]
+        if not cands:
+            self._candidate, self._candidate_count = None, 0
+            return TrackerOutput(stamp_s, self.status, None)
+        _, legs = min(cands, key=lambda c: c[0])
+        centre = legs.mean(0)
+        if (
+            self._candidate is not None
+            and np.hypot(*(centre - self._candidate))
+            <= p.coherence_threshold_m + p.max_speed_mps * dt
+        ):
+            self._candidate_count += 1
+        else:
+            self._candidate_count = 1
+        self._candidate = centre
+        if self._candidate_count < p.acquire_scans:
+            return TrackerOutput(stamp_s, self.status, None)
+        # lock (Sigma_H = mean of the legs' centroids, Sec. II-D)
+        self.legs = legs.copy()
+        self.offset = legs[1] - legs[0]
+        self.kf.reset(centre)
+        self.last_seen_s = stamp_s
+        self._candidate, self._candidate_count = None, 0
+        self._set_status(Status.TRACKING, f" at ({centre[0]:.2f}, {centre[1]:.2f}) m")
+        return TrackerOutput(stamp_s, Status.TRACKING, centre, list(self.legs), 2)
+
+    def _track(self, stamp_s: float, dt: float, clusters: list[LegCluster]) -> TrackerOutput:
+        p = self.p
+        assert self.legs is not None
+        C = np.array([c.centroid for c in clusters]).reshape(-1, 2)
+        W = np.array([c.width_m for c in clusters])
+        self.kf.predict(dt)
+        pred = self.legs + self.kf.velocity * dt  # both legs move with the person
+        coasting_s = max(stamp_s - self.last_seen_s - dt, 0.0)
+        legs, n_seen = self._associate(C, W, pred, self.kf.position, coasting_s)
+        if legs is None:
+            self.legs = pred
+            if stamp_s - self.last_seen_s >= p.lost_timeout_s:
+                return self._lose(stamp_s, f" (nothing coherent for {p.lost_timeout_s:.2f} s)")
+            self._set_status(Status.COASTING)
+            # nothing seen: a person who is not seen has more likely slowed (or the robot caught
+            # up) than kept their relative velocity; decay it towards rest
+            self.kf.x[2:] *= p.coast_velocity_decay
+            return TrackerOutput(stamp_s, Status.COASTING, self.kf.position, list(pred), 0)
+        self.legs = legs
+        # Sigma_H = mean of the two legs' centroids (Sec. II-D), then the CV filter
+        self.kf.update(legs.mean(0), 1.0 if n_seen == 2 else p.one_leg_meas_std_factor)
+        self.last_seen_s = stamp_s
+        person = self.kf.position
+        if np.hypot(*(person - self.expected)) > p.release_radius_m:
+            return self._lose(stamp_s, " (left the region around the handle)")
+        self._set_status(Status.TRACKING)
+        return TrackerOutput(stamp_s, Status.TRACKING, person, list(legs), n_seen)
+
+    def _hidden_leg(self, visible: np.ndarray, slot: int) -> np.ndarray:
+        """The leg hidden behind ``visible`` (in leg slot ``slot``): the last inter-leg offset."""
+        return visible + (self.offset if slot == 0 else -self.offset)
+
+    def _associate(
+        self,
+        C: np.ndarray,
+        W: np.ndarray,
+        pred: np.ndarray,
+        centre: np.ndarray,
+        coasting_s: float,
+    ) -> tuple[np.ndarray | None, int]:
+        """The guided person's legs (2, 2) this scan and how many were seen (0, 1, 2).
+
+        pred: the predicted legs (2, 2); centre: the predicted Sigma_H (2,) [m]; coasting_s:
+        time unseen before this scan [s] (the person-level gate grows with it).
+        """
+        p = self.p
+        n = len(C)
+        if n == 0:
+            return None, 0
+        # 1. the paper: each leg to the nearest new centroid, one-to-one, within the coherence
+        #    threshold (linear_sum_assignment on the distances)
+        cost = np.hypot(C[:, None, 0] - pred[None, :, 0], C[:, None, 1] - pred[None, :, 1])
+        rows, cols = linear_sum_assignment(cost)
+        matched = {
+            int(c): int(r)
+            for r, c in zip(rows, cols, strict=True)
+            if cost[r, c] <= p.coherence_threshold_m
+        }
+        if len(matched) == 2:
+            legs = np.vstack((C[matched[0]], C[matched[1]]))
+            if np.hypot(*(legs[1] - legs[0])) <= p.max_leg_separation_m:
+                self.offset = legs[1] - legs[0]
+                return legs, 2
+        # 2. a swinging leg moves up to twice as fast as the body and may leave its gate:
+        #    person-level hypotheses (a pair of clusters, or one cluster: both legs merged or one
+        #    hidden), the one whose Sigma_H is nearest the predicted Sigma_H, within the gate;
+        #    with one coherent leg only the hypotheses that contain it
+        gate = p.coherence_threshold_m
+        if not matched:
+            gate += p.coast_gate_growth_mps * coasting_s
+        must = set(matched.values())
+        best: tuple[float, np.ndarray, int] | None = None
+        for i in range(n):
+            for j in range(i, n):
+                if must and not ({i, j} & must):
+                    continue
+                if j > i:
+                    if np.hypot(*(C[i] - C[j])) > p.max_leg_separation_m:
+                        continue
+                    # slot order: slot 0 takes the cluster nearer its prediction
+                    a, b = (j, i) if cost[i, 0] + cost[j, 1] > cost[j, 0] + cost[i, 1] else (i, j)
+                    legs, seen = np.vstack((C[a], C[b])), 2
+                elif W[i] >= p.merged_legs_min_width_m:
+                    legs, seen = np.vstack((C[i], C[i])), 2  # both legs in one cluster
+                else:
+                    slot = 0 if cost[i, 0] <= cost[i, 1] else 1
+                    legs = np.empty((2, 2))
+                    legs[slot], legs[1 - slot] = C[i], self._hidden_leg(C[i], slot)
+                    seen = 1
+                d = float(np.hypot(*(legs.mean(0) - centre)))
+                if d <= gate and (best is None or d < best[0]):
+                    best = (d, legs, seen)
+        if best is None:
+            return None, 0
+        _, legs, seen = best
+        if seen == 2 and np.hypot(*(legs[1] - legs[0])) > 1e-9:
+            self.offset = legs[1] - legs[0]
+        return legs, seen
+
+    def _lose(self, stamp_s: float, why: str) -> TrackerOutput:
+        self.legs = None
+        self._candidate, self._candidate_count = None, 0
+        self._set_status(Status.LOST, why)
+        return TrackerOutput(stamp_s, Status.LOST, None)

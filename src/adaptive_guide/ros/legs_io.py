@@ -1,0 +1,202 @@
+"""ROS glue of the legs tracker: LaserScan -> arrays, tf2 -> planar sensor pose, outputs ->
+PoseStamped / PoseArray, and the reader of the annotated real bag (../shared/data/legs/)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from adaptive_guide.legs.passthrough import Pose2D
+
+
+@dataclass
+class ScanArrays:
+    """The fields of a sensor_msgs/LaserScan the core needs."""
+
+    stamp_s: float
+    frame_id: str
+    ranges: np.ndarray
+    angle_min_rad: float
+    angle_increment_rad: float
+    range_min_m: float
+    range_max_m: float
+
+
+def scan_to_arrays(msg) -> ScanArrays:
+    """sensor_msgs/LaserScan -> ScanArrays (ranges as float64)."""
+    return ScanArrays(
+        msg.header.stamp.to_sec(),
+        msg.header.frame_id.lstrip("/"),
+        np.asarray(msg.ranges, dtype=float),
+        float(msg.angle_min),
+        float(msg.angle_increment),
+        float(msg.range_min),
+        float(msg.range_max),
+    )
+
+
+def arrays_to_scan(s: ScanArrays, seq: int = 0):
+    """ScanArrays -> sensor_msgs/LaserScan (for tests and replays)."""
+    import rospy
+    from sensor_msgs.msg import LaserScan
+
+    msg = LaserScan()
+    msg.header.seq = seq
+    msg.header.stamp = rospy.Time.from_sec(s.stamp_s)
+    msg.header.frame_id = s.frame_id
+    msg.angle_min = s.angle_min_rad
+    msg.angle_increment = s.angle_increment_rad
+    msg.angle_max = s.angle_min_rad + s.angle_increment_rad * max(len(s.ranges) - 1, 0)
+    msg.range_min = s.range_min_m
+    msg.range_max = s.range_max_m
+    msg.ranges = [float(r) for r in s.ranges]
+    return msg
+
+
+def transform_to_pose2d(tf_stamped) -> Pose2D:
+    """geometry_msgs/TransformStamped (sensor frame in base frame) -> planar Pose2D; the laser
+    is assumed level (its scan plane parallel to the ground), so roll and pitch are dropped."""
+    t, q = tf_stamped.transform.translation, tf_stamped.transform.rotation
+    yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+    return Pose2D(float(t.x), float(t.y), yaw)
+
+
+def person_pose_msg(xy: np.ndarray, stamp, frame_id: str):
+    """Sigma_H as geometry_msgs/PoseStamped (identity orientation: a position estimate)."""
+    from geometry_msgs.msg import PoseStamped
+
+    msg = PoseStamped()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.pose.position.x, msg.pose.position.y = float(xy[0]), float(xy[1])
+    msg.pose.orientation.w = 1.0
+    return msg
+
+
+def legs_msg(legs: list[np.ndarray], stamp, frame_id: str):
+    """The guided person's leg centroids as geometry_msgs/PoseArray."""
+    from geometry_msgs.msg import Pose, PoseArray
+
+    msg = PoseArray()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    for leg in legs:
+        p = Pose()
+        p.position.x, p.position.y = float(leg[0]), float(leg[1])
+        p.orientation.w = 1.0
+        msg.poses.append(p)
+    return msg
+
+
+# ---------------------------------------------------------------------------- the real bag
+BAG_DIR = Path(__file__).resolve().parents[4] / "shared" / "data" / "legs"
+BAG_PATH = BAG_DIR / "person_following_outdoor_1_first240s.bag"
+BAG_SCAN_TOPIC = "/scan_base2"
+BAG_TRUTH_TOPIC = "/ground_truth_people_tracks"
+
+
+@dataclass
+class AnnotatedBag:
+    """Scans in recording order, and per annotation the index of its scan and the truth."""
+
+    scans: list  # sensor_msgs/LaserScan messages (as deserialised from the bag)
+    bag_times_s: np.ndarray
+    annotated_scan: np.ndarray  # (K,) index into scans: the latest scan before the annotation
+    truth_xy: np.ndarray  # (K, 2) [m] in the laser frame
+
+
+def read_annotated_bag(path: Path | str = BAG_PATH) -> AnnotatedBag:
+    """Read the bag; pair each annotation with the latest scan recorded before it (bag time).
+
+    leg_tracker/Person is not installed: rosbag builds its class from the bag's definition.
+    """
+    import rosbag
+
+    scans, times, truth_t, truth = [], [], [], []
+    with rosbag.Bag(str(path)) as bag:
+        for topic, msg, t in bag.read_messages(topics=[BAG_SCAN_TOPIC, BAG_TRUTH_TOPIC]):
+            if topic == BAG_SCAN_TOPIC:
+                scans.append(msg)
+                times.append(t.to_sec())
+            else:
+                truth_t.append(t.to_sec())
+                truth.append((msg.pose.position.x, msg.pose.position.y))
+    bag_times = np.asarray(times)
+    idx = np.searchsorted(bag_times, np.asarray(truth_t), side="right") - 1
+    ok = idx >= 0
+    return AnnotatedBag(scans, bag_times, idx[ok], np.asarray(truth, dtype=float)[ok])
+
+
+class LockstepReplayer:
+    """Publish scans to a running legs_tracker one at a time and wait for its answer on /legs
+    (published for every processed scan), so a replay is deterministic whatever the load.
+
+    Call from a process that is already a rospy node.
+    """
+
+    def __init__(self, scan_topic: str = BAG_SCAN_TOPIC, timeout_s: float = 2.0):
+        import threading
+
+        import rospy
+        from geometry_msgs.msg import PoseArray, PoseStamped
+        from sensor_msgs.msg import LaserScan
+
+        self.timeout_s = timeout_s
+        self._cond = threading.Condition()
+        self._legs: dict[float, tuple[float, object]] = {}  # stamp -> (receipt time, msg)
+        self._poses: dict[float, object] = {}
+        self.pub = rospy.Publisher(scan_topic, LaserScan, queue_size=100)
+        self.sub_legs = rospy.Subscriber("/legs", PoseArray, self._on_legs, queue_size=100)
+        self.sub_pose = rospy.Subscriber("/human_pose", PoseStamped, self._on_pose, queue_size=100)
+
+    def _on_legs(self, msg) -> None:
+        import time
+
+        t = time.perf_counter()
+        with self._cond:
+            self._legs[msg.header.stamp.to_sec()] = (t, msg)
+            self._cond.notify_all()
+
+    def _on_pose(self, msg) -> None:
+        with self._cond:
+            self._poses[msg.header.stamp.to_sec()] = msg
+
+    def wait_connected(self, timeout_s: float = 30.0) -> bool:
+        """Until the node subscribes to the scans and publishes /legs to us."""
+        import time
+
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            if (
+                self.pub.get_num_connections() > 0
+                and self.sub_legs.get_num_connections() > 0
+                and self.sub_pose.get_num_connections() > 0
+            ):
+                return True
+            time.sleep(0.05)
+        return False
+
+    def step(self, scan) -> tuple[np.ndarray | None, float | None]:
+        """Publish one LaserScan; (Sigma_H or None, round-trip latency [s] or None on timeout).
+
+        The /human_pose of a scan is sent before its /legs by the node, on another connection;
+        it is waited for briefly after /legs arrived, only when /legs names the person's legs.
+        """
+        import time
+
+        stamp = scan.header.stamp.to_sec()
+        with self._cond:
+            t0 = time.perf_counter()
+            self.pub.publish(scan)
+            ok = self._cond.wait_for(lambda: stamp in self._legs, timeout=self.timeout_s)
+            if not ok:
+                return None, None
+            t1, legs = self._legs.pop(stamp)
+            if legs.poses:
+                self._cond.wait_for(lambda: stamp in self._poses, timeout=self.timeout_s)
+            pose = self._poses.pop(stamp, None)
+        xy = None if pose is None else np.array([pose.pose.position.x, pose.pose.position.y])
+        return xy, t1 - t0
