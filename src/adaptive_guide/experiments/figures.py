@@ -117,7 +117,7 @@ def fig4_xy(run_dir: Path, adaptive: dict, baseline: dict, path: Path) -> Path:
 def fig5_time(run_dir: Path, adaptive: dict, path: Path) -> Path:
     tr = load_trace(run_dir, adaptive)
     t = np.asarray(tr.t_s)
-    ps = np.array([np.nan, np.nan] if p is None else p for p in tr.p_sat).reshape(-1, 2)
+    ps = np.array([[np.nan, np.nan] if p is None else p for p in tr.p_sat], float).reshape(-1, 2)
     ky = np.array([np.nan if k is None else k for k in tr.k_y_n_per_m], float)
     al = np.array([np.nan if a is None else a for a in tr.alpha_base], float)
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(7.0, 5.0), sharex=True)
