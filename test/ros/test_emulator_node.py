@@ -84,12 +84,14 @@ def test_emulator_node_publishes_everything_at_its_rate(
             time.sleep(0.1)
         assert clock, "no /clock"
         time.sleep(3.0)
-        # drive forward at 0.4 m/s for 1.5 s wall (3 s sim)
+        # drive forward at 0.4 m/s for 3 s of sim time (measured on /clock, not on the wall:
+        # a loaded machine may not keep the requested real-time factor)
         x_before = got["/odom"][-1].pose.pose.position.x
-        t_end = time.monotonic() + 1.5
+        t_start_sim = clock[-1]
+        wall_deadline = time.monotonic() + 30.0
         tw = Twist()
         tw.linear.x = 0.4
-        while time.monotonic() < t_end:
+        while clock[-1] - t_start_sim < 3.0 and time.monotonic() < wall_deadline:
             cmd.publish(tw)
             time.sleep(0.01)
         time.sleep(0.3)
