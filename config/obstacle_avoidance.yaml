@@ -20,8 +20,10 @@ heading_lookahead_m: 0.3         # path heading = chord over +-0.3 m
 blocked_check_distance_m: 4.0    # footprint-check this much of the path ahead every cycle
 max_repairs: 4                   # replans around colliding footprint poses
 repair_radius_m: 0.1
-person_filter_radius_m: 0.9      # laser points this close to the handle, behind the base = the
-                                 # guided person (not an obstacle)
+person_filter_radius_m: 0.7      # laser points this close to the handle or the person (on the
+                                 # base's past path at D2, D2 + D3) = the guided person
+human_filter_radius_m: 0.5       # laser points this close to /human_pose (Σ_H) = the person
+human_pose_timeout_s: 0.5
 scan_timeout_s: 0.5
 footprint:                       # the guided system (footprint.py): base + arm + person
   base_length_m: 0.978           # robot_description

@@ -67,8 +67,12 @@ class NavigationParams:
     blocked_check_distance_m: float = param(4.0, lo=0.0, hi=100.0)
     max_repairs: int = param(4, lo=0, hi=50)
     repair_radius_m: float = param(0.10, lo=0.0, hi=2.0)
-    # laser points within this radius of the handle (behind the base) are the guided person
-    person_filter_radius_m: float = param(0.9, lo=0.0, hi=5.0)
+    # laser points within this radius of the handle or the person (on the base's past path at
+    # D2, D2 + D3) are the guided person, not obstacles
+    person_filter_radius_m: float = param(0.7, lo=0.0, hi=5.0)
+    # the tracked person (/human_pose, legs_tracker): laser points this close are not obstacles
+    human_filter_radius_m: float = param(0.5, lo=0.0, hi=5.0)
+    human_pose_timeout_s: float = param(0.5, lo=0.0, hi=10.0)
     scan_timeout_s: float = param(0.5, lo=0.0, hi=10.0)  # older scans are ignored
     footprint: FootprintParams = field(default_factory=FootprintParams)
     costmap: CostmapParams = field(default_factory=CostmapParams)
@@ -146,6 +150,9 @@ class NavigationPlanner:
         self.last_plan_s = -math.inf
         self.last_valid_plan_s = -math.inf
         self.goal_since_s = 0.0
+        self.history: list[np.ndarray] = []
+        self.human: tuple[float, np.ndarray] | None = None  # (stamp, xy in the global frame)
+        self._now = 0.0
 
     # ------------------------------------------------------------------ inputs
     def set_map(self, m: OccupancyMap) -> None:
@@ -219,18 +226,51 @@ class NavigationPlanner:
         return self.status, self.text
 
     # ------------------------------------------------------------------ perception
+    def set_human_position(self, stamp_s: float, x: float, y: float) -> None:
+        """The guided person's tracked position (Σ_H, in the global frame) [m]."""
+        if math.isfinite(x) and math.isfinite(y):
+            self.human = (stamp_s, np.array([x, y]))
+
+    def _update_history(self, robot: np.ndarray) -> None:
+        """The base's past positions (every path_spacing_m, the last 3 m): where the handle and
+        the person are (Algorithm 1 puts X_EE_des and X_H_des on this history)."""
+        if not self.history or np.hypot(*(robot[:2] - self.history[-1])) >= self.p.path_spacing_m:
+            self.history.append(robot[:2].copy())
+            keep = int(3.0 / self.p.path_spacing_m) + 1
+            del self.history[:-keep]
+
+    def trailing_points(self, robot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(handle, person) positions [m] behind the base, on its own past path (a straight
+        line behind the base where the history is too short)."""
+        hist = [h for h in self.history if np.hypot(*(h - robot[:2])) > 1e-9]
+        xy = np.vstack([*hist, robot[:2]])
+        if len(xy) >= 2:
+            d = xy[1] - xy[0]
+            yaw0 = math.atan2(d[1], d[0])
+        else:
+            yaw0 = float(robot[2])
+        ext, hi, qi = self.fp.trailing_indices(xy, yaw0, self.p.path_spacing_m)
+        return ext[hi[-1]], ext[qi[-1]]
+
     def _person_mask(self, pts: np.ndarray, robot: np.ndarray) -> np.ndarray:
-        """Points on the robot body or the guided person (near the handle, behind the base)."""
+        """Points on the robot body, the handle or the guided person (on the base's past path at
+        D2 and D2 + D3 behind it, or straight behind the base)."""
         c, s = math.cos(robot[2]), math.sin(robot[2])
         d = pts - robot[:2]
         bx = c * d[:, 0] + s * d[:, 1]
         by = -s * d[:, 0] + c * d[:, 1]
         fp = self.fp
         body = (np.abs(bx) <= fp.half_length_m) & (np.abs(by) <= fp.half_width_m)
-        hx = -self.p.footprint.handle_distance_m
-        behind = bx < -fp.half_length_m + 0.1
-        person = (np.hypot(bx - hx, by) <= self.p.person_filter_radius_m) & behind
-        return body | person
+        handle, person = self.trailing_points(robot)
+        r = self.p.person_filter_radius_m
+        near = (np.hypot(*(pts - person).T) <= r) | (np.hypot(*(pts - handle).T) <= r)
+        # straight behind the base as well (the person steps where the handle was)
+        hx = -self.p.footprint.handle_distance_m - 0.5 * self.p.footprint.person_distance_m
+        behind = (bx < -fp.half_length_m + 0.1) & (np.hypot(bx - hx, by) <= r)
+        mask = body | near | behind
+        if self.human is not None and self._now - self.human[0] <= self.p.human_pose_timeout_s:
+            mask |= np.hypot(*(pts - self.human[1]).T) <= self.p.human_filter_radius_m
+        return mask
 
     def _process_scans(self, now_s: float, robot: np.ndarray) -> None:
         cm = self.costmap
@@ -335,6 +375,9 @@ class NavigationPlanner:
         global frame."""
         robot = np.asarray(robot, dtype=float)
         empty = np.zeros((0, 3))
+        self._now = now_s
+        if np.all(np.isfinite(robot)):
+            self._update_history(robot)
         if self.costmap is not None:
             self._process_scans(now_s, robot)
         if self.goal is None or self.status != ACTIVE:
@@ -396,10 +439,16 @@ class NavigationPlanner:
             dyn,
             stop_at_goal=at_goal,
         )
-        if band.info.get("min_static_clearance_m", 1.0) < -0.05:
+        # the circles over-cover the rectangle; hold only if the band's base rectangle itself
+        # touches an obstacle cell
+        _, base_c, _, _ = self.fp.clearance(
+            band.poses, self.costmap.obstacle_tree, self.p.path_spacing_m, parts=True
+        )
+        band.info["min_base_clearance_m"] = float(base_c[1:].min()) if len(base_c) > 1 else 1.0
+        if band.info["min_base_clearance_m"] < 0.0:
             self.teb.reset()
             log.warning(
-                "local plan in collision (%.2f m): holding", band.info["min_static_clearance_m"]
+                "local plan in collision (%.2f m): holding", band.info["min_base_clearance_m"]
             )
             self.text = "local plan in collision: holding"
             return StepResult(
