@@ -28,9 +28,11 @@ def dbscan_labels(points: np.ndarray, eps_m: float, min_samples: int) -> np.ndar
     if len(points) == 0:
         return np.zeros(0, dtype=int)
     # the points are finite by construction (ranges_to_points): skip sklearn's per-call checks,
-    # which cost more than the clustering itself on a few hundred points
+    # which cost more than the clustering itself on a few hundred points. A ball tree, not
+    # "brute": brute force runs OpenMP threads that stall (x20) when other processes load the
+    # cores; the tree search is single-threaded
     with sklearn.config_context(assume_finite=True, skip_parameter_validation=True):
-        return DBSCAN(eps=eps_m, min_samples=min_samples, algorithm="brute").fit_predict(points)
+        return DBSCAN(eps=eps_m, min_samples=min_samples, algorithm="ball_tree").fit_predict(points)
 
 
 def _extent(p: np.ndarray) -> float:
