@@ -217,6 +217,14 @@ def write_trace_csv(trace: RunTrace, path: Path) -> None:
             )
 
 
+def summarize_status(changes: list[tuple[float, str]]) -> dict:
+    """/legs_tracker/status changes: how many of each, and the first few (t [s], status)."""
+    counts: dict[str, int] = {}
+    for _t, st in changes:
+        counts[st] = counts.get(st, 0) + 1
+    return {"changes": len(changes), "counts": counts, "first": [list(c) for c in changes[:10]]}
+
+
 def git_commit() -> str | None:
     try:
         out = subprocess.run(
@@ -540,7 +548,7 @@ class Bringup:
             goals_reached=extras.get("goals_reached"),
             tracking_error_mean_m=(te["sum_m"] / te["n"]) if te.get("n") else None,
             tracking_error_max_m=te.get("max_m") if te.get("n") else None,
-            tracker_status=extras.get("tracker_status"),
+            tracker_status=summarize_status(extras.get("tracker_status") or []),
             patrol=self.patrol,
             planner_text=extras.get("planner_text"),
             node_death=death,
