@@ -213,3 +213,21 @@ def test_patrol_goals_loop_the_reference_path():
     assert [round(yaw / (math.pi / 2)) for *_, yaw in g] == [1, 2, -1, 0]
     with pytest.raises(ValueError, match="reference_path_m"):
         patrol_goals(Scenario(name="none"))
+
+
+def test_outside_footprint_after_entry_leaves_out_the_approach():
+    from adaptive_guide.bringup.runner import outside_footprint_after_entry_pct
+
+    tr = RunTrace()
+    # base drives 0 -> 4 m along x; the person 1.2 m behind, on the path, then 0.6 m aside
+    for i in range(41):
+        x = 0.1 * i
+        y_h = 0.0 if i < 30 else 0.6
+        tr.add(0.1 * i, (x, 0.0, 0.0), (x - 1.2, y_h), None, None, 0.0, 1.0)
+    full = compute_report(tr, scenario="s", subject=1, condition="adaptive", reached=True)
+    # the first samples (person behind the start pose, x < -0.49) are outside: counted by
+    # compute_report, not by the entry-based figure; the last 11 (0.6 m aside) by both
+    after = outside_footprint_after_entry_pct(tr)
+    assert full["outside_footprint_pct"] > after
+    entry = next(i for i in range(41) if 0.1 * i - 1.2 >= -0.49 - 0.01)
+    assert after == pytest.approx(100.0 * 11 / (41 - entry), abs=100.0 / (41 - entry))

@@ -20,8 +20,10 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
+from adaptive_guide import robot_description as rd
 from adaptive_guide.bringup import judge
 from adaptive_guide.bringup.config import PLANNER_REFERENCE, BringupParams
 from adaptive_guide.bringup.resources import ResourceLog
@@ -34,7 +36,7 @@ from adaptive_guide.bringup.supervisor import (
     start_roscore,
 )
 from adaptive_guide.emulator.scenario import Scenario, load_scenario, scenario_path
-from adaptive_guide.metrics import RunTrace, compute_report
+from adaptive_guide.metrics import RunTrace, compute_report, swept_footprint_mask
 from adaptive_guide.robot_description import PACKAGE_ROOT
 
 CONFIG_DIR = PACKAGE_ROOT / "config"
@@ -217,6 +219,29 @@ def write_trace_csv(trace: RunTrace, path: Path) -> None:
             )
 
 
+def outside_footprint_after_entry_pct(trace: RunTrace) -> float | None:
+    """% of Σ_H samples outside the swept footprint, counted from the first sample inside it.
+
+    The trace starts with the person standing ~D2 + D3 behind the base's start pose, where the
+    base has not been; ``outside_footprint_pct`` counts that approach too. This figure leaves
+    it out (the paper's Fig. 4 shows trajectories that start with the person behind the base).
+    """
+    base = np.asarray(trace.base, dtype=float).reshape(-1, 3)
+    human = np.asarray([h for h in trace.human if h is not None], dtype=float).reshape(-1, 2)
+    if len(base) == 0 or len(human) == 0:
+        return None
+    mask, lo, g = swept_footprint_mask(base, rd.BASE_LENGTH_M, rd.BASE_WIDTH_M, 0.02)
+    cols = np.round((human[:, 0] - lo[0]) / g).astype(int)
+    rows = np.round((human[:, 1] - lo[1]) / g).astype(int)
+    ok = (rows >= 0) & (rows < mask.shape[0]) & (cols >= 0) & (cols < mask.shape[1])
+    inside = np.zeros(len(human), dtype=bool)
+    inside[ok] = mask[rows[ok], cols[ok]]
+    if not inside.any():
+        return 100.0
+    first = int(np.argmax(inside))
+    return 100.0 * float(np.mean(~inside[first:]))
+
+
 def summarize_status(changes: list[tuple[float, str]]) -> dict:
     """/legs_tracker/status changes: how many of each, and the first few (t [s], status)."""
     counts: dict[str, int] = {}
@@ -254,7 +279,8 @@ def format_summary(report: dict, folder: RunFolder) -> str:
         f"  collisions     {report['collisions']}, min clearance {f('min_clearance_m', ' m')} "
         f"(base {f('min_clearance_base_m', ' m')}, arm {f('min_clearance_arm_m', ' m')}, "
         f"person {f('min_clearance_person_m', ' m')})",
-        f"  person         outside the swept footprint {f('outside_footprint_pct', ' %', 1)}, "
+        f"  person         outside the swept footprint {f('outside_footprint_pct', ' %', 1)} "
+        f"({f('outside_footprint_after_entry_pct', ' %', 1)} once inside), "
         f"|p_y| mean {f('mean_abs_py_m', ' m', 3)} max {f('max_abs_py_m', ' m', 3)}",
         f"  hand force     max {f('max_hand_force_n', ' N', 1)}",
     ]
@@ -541,6 +567,7 @@ class Bringup:
             achieved_real_time_factor=(walk_sim / walk_wall) if walk_wall and walk_sim else None,
             wall_s=walk_wall,
             startup_wall_s=(goal_wall - wall0) if goal_wall else None,
+            outside_footprint_after_entry_pct=outside_footprint_after_entry_pct(trace),
             min_clearance_base_m=part.get("base"),
             min_clearance_arm_m=part.get("arm"),
             min_clearance_person_m=part.get("person"),
