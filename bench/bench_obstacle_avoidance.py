@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import time
 
 import numpy as np
@@ -73,18 +74,22 @@ def bench_global() -> None:
     t0 = time.perf_counter()
     planner.plan(cost, pairs[0][0], pairs[0][1], res)  # builds the cached graph structure
     cold_ms = 1e3 * (time.perf_counter() - t0)
-    ours_t, ref_t, ours_c, ref_c = [], [], [], []
+    ours_t, ref_t, ours_c, ref_c, ours_cpu, ref_cpu = [], [], [], [], [], []
     for s, g in pairs:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         path = planner.plan(cost, s, g, res)
         ours_t.append(time.perf_counter() - t0)
-        t0 = time.perf_counter()
+        ours_cpu.append(time.process_time() - c0)
+        t0, c0 = time.perf_counter(), time.process_time()
         ref = oracle_cost(cost, s, g, res, p)
         ref_t.append(time.perf_counter() - t0)
+        ref_cpu.append(time.process_time() - c0)
         ours_c.append(path.cost)
         ref_c.append(ref)
     ref_name = "scipy.sparse.csgraph.dijkstra, graph built from scratch"
     emit("global_plan_time_ms", 1e3 * np.median(ours_t), "ms", ref_name, 1e3 * np.median(ref_t))
+    # CPU time of this process: less sensitive to other load on the machine
+    emit("global_plan_cpu_ms", 1e3 * np.median(ours_cpu), "ms", ref_name, 1e3 * np.median(ref_cpu))
     emit("global_plan_time_max_ms", 1e3 * np.max(ours_t), "ms", ref_name, 1e3 * np.max(ref_t))
     emit("global_plan_first_call_ms", cold_ms, "ms")
     ratio = np.array(ours_c) / np.array(ref_c)
@@ -115,13 +120,14 @@ def bench_local() -> None:
     nav.set_map(corridor_two_turns_map())
     nav.set_goal(0.0, 14.0, 6.0, 0.0)
     robot, vel, t, dt = np.zeros(3), np.zeros(3), 0.0, 0.1
-    teb_t, step_t = [], []
+    teb_t, teb_cpu, step_t = [], [], []
     orig = nav.teb.plan
 
     def timed(*a, **k):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         b = orig(*a, **k)
         teb_t.append(time.perf_counter() - t0)
+        teb_cpu.append(time.process_time() - c0)
         return b
 
     nav.teb.plan = timed
@@ -142,6 +148,7 @@ def bench_local() -> None:
             vel, robot = (new - robot) / dt, new
         t += dt
     emit("local_plan_cycle_ms", 1e3 * np.median(teb_t), "ms")
+    emit("local_plan_cycle_cpu_ms", 1e3 * np.median(teb_cpu), "ms")
     emit("local_plan_cycle_p95_ms", 1e3 * np.percentile(teb_t, 95), "ms")
     emit("planner_step_ms", 1e3 * np.median(step_t), "ms")
     emit("corridor_reached", float(r.status == 3), "bool")
@@ -149,5 +156,8 @@ def bench_local() -> None:
 
 
 if __name__ == "__main__":
+    # wall times depend on what else runs on the machine: say how busy it was
+    emit("load_average_1min_start", os.getloadavg()[0], "")
     bench_global()
     bench_local()
+    emit("load_average_1min_end", os.getloadavg()[0], "")

@@ -27,6 +27,7 @@ kept and warm-starts the next cycle (pruned to the robot's new pose, new local g
 
 from __future__ import annotations
 
+import contextlib
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -104,6 +105,23 @@ class Band:
         return np.concatenate([[0.0], np.cumsum(self.dts)])
 
 
+_POOL = None
+
+
+def _one_blas_thread():
+    """OpenBLAS threads on these ~100 x 100 products only spin (6x the CPU time measured on
+    2 cores): run the optimisation single-threaded (threadpoolctl ships with scikit-learn)."""
+    global _POOL
+    try:
+        if _POOL is None:
+            from threadpoolctl import ThreadpoolController
+
+            _POOL = ThreadpoolController()
+        return _POOL.limit(limits=1, user_api="blas")
+    except ImportError:  # pragma: no cover - without threadpoolctl: BLAS defaults
+        return contextlib.nullcontext()
+
+
 def wrap(a):
     return np.arctan2(np.sin(a), np.cos(a))
 
@@ -128,7 +146,8 @@ class _Term:
 
 def _levenberg_marquardt(fun, jac, z0, lb, ub, max_iter: int):
     """Minimise 0.5 |fun(z)|^2 with bounds by projection: Levenberg-Marquardt steps
-    (J^T J + lam I) dz = -J^T r (J sparse, the small normal matrix solved densely), lam
+    (J^T J + lam I) dz = -J^T r (J assembled from the sparse blocks; n ~ 100, so the normal
+    matrix is solved densely), lam
     adapted as in g2o (Nielsen's rule). Returns (z, cost, nfev)."""
     z = z0.copy()
     r = fun(z)
@@ -144,7 +163,7 @@ def _levenberg_marquardt(fun, jac, z0, lb, ub, max_iter: int):
         g = J.T @ r
         if float(np.abs(g).max(initial=0.0)) < 1e-9:
             break
-        H = (J.T @ J).toarray()  # n ~ 100: a dense solve beats sparse LU's overhead
+        H = J.T @ J  # n ~ 100: dense normal equations beat sparse LU's overhead
         if lam is None:
             lam = 1e-3 * max(float(H.diagonal().max()), 1e-9)
         for _try in range(6):
@@ -293,10 +312,11 @@ class TebPlanner:
                 if math.hypot(o.x - start[0], o.y - start[1]) <= p.dynamic_obstacle_range_m
             ][: p.max_dynamic_obstacles]
         nfev = 0
-        for _ in range(p.no_outer_iterations):
-            b = self._resize(b)
-            b, ev = self._solve(b, np.asarray(start_vel, float), distance_fn, dyn, stop_at_goal)
-            nfev += ev
+        with _one_blas_thread():
+            for _ in range(p.no_outer_iterations):
+                b = self._resize(b)
+                b, ev = self._solve(b, np.asarray(start_vel, float), distance_fn, dyn, stop_at_goal)
+                nfev += ev
         b.info.update(self.evaluate(b, distance_fn, dyn))
         b.info["nfev"] = nfev
         self.band = b
@@ -350,6 +370,8 @@ class TebPlanner:
 
         h = 1e-6
 
+        dense = p.solver == "lm"
+
         def jac(z):
             # forward differences of each block, all locals perturbed in one batched call
             F = full(z)
@@ -363,8 +385,12 @@ class TebPlanner:
                 f = t.fn(St.reshape(-1, k), *aux).reshape(k + 1, m, t.q)
                 D = ((f[1:] - f[0]) / h).transpose(1, 2, 0)  # (m, q, k)
                 vals.append(D[mk])
-            data = np.concatenate(vals)[perm]
-            return csr_matrix((data, indices, indptr), shape=(nres, nz))
+            data = np.concatenate(vals)
+            if dense:  # LM: ~300 x 100, a dense J^T J beats sparse products here
+                J = np.zeros((nres, nz))
+                J[R, C] = data
+                return J
+            return csr_matrix((data[perm], indices, indptr), shape=(nres, nz))
 
         z0 = F0[free]
         lb = np.full(nz, -np.inf)
