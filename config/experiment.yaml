@@ -12,7 +12,7 @@ validation:
   order_seed: 2024                   # randomised order of the 24 trials (Sec. III-B)
   seed: 0                            # emulator seed per trial (scanner noise, walker steps)
   drift_scale: 1.0                   # x the walker's veering (heading noise, bias, initial error)
-  drift_sweep: [0.5, 1.0, 2.0]       # --drift-sweep: the study again at these scales
+  drift_sweep: [1.0, 2.0, 4.0]       # --drift-sweep: the study again at these scales
 short_waypoints_m: [[0.0, 0.0], [2.5, 0.0], [2.5, 2.0]]   # --short (CI): one 90 deg turn
 trial:
   goal_tolerance_m: 0.15             # reached: the base within this of the last target

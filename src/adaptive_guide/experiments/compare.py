@@ -61,12 +61,18 @@ def in_process_twin(
     ros_report: Mapping,
     targets_xy: Sequence[Sequence[float]] | None = None,
     seed: int | None = None,
+    human_pose: str = "ground_truth",
+    goal_tolerance_m: float = 0.35,
+    timeout_s: float = 180.0,
 ) -> dict:
     """The in-process trial matching a bringup report (scenario, subject, condition, seed) on
     the same X_B_targets (x, y in odom; the predefined trajectory of config/experiment.yaml
-    when None). Returns its report."""
+    when None), with the bringup's end condition (base within ``goal_tolerance_m`` of the last
+    target: config/bringup.yaml goal_radius_base_m) and Σ_H source. Returns its report."""
     import math
+    from dataclasses import replace
 
+    from adaptive_guide.experiments.config import load_experiment_params
     from adaptive_guide.experiments.lane import run_trial
     from adaptive_guide.guidance.history import Pose2D
 
@@ -80,11 +86,16 @@ def in_process_twin(
             yaw = math.atan2(pts[j][1] - pts[k][1], pts[j][0] - pts[k][0]) if len(pts) > 1 else 0
             targets.append(Pose2D(x, y, yaw))
     s = ros_report.get("seed", 0) if seed is None else seed
+    params = load_experiment_params()
+    params = replace(params, trial=replace(params.trial, goal_tolerance_m=goal_tolerance_m))
     res = run_trial(
         ros_report["scenario"],
         int(ros_report["subject"]),
         ros_report["condition"],
         int(s or 0),
         targets=targets,
+        params=params,
+        human_pose=human_pose,
+        timeout_s=timeout_s,
     )
     return res.report

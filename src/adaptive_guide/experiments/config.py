@@ -27,7 +27,7 @@ class ValidationParams:
     order_seed: int = param(2024, lo=0)
     seed: int = param(0, lo=0)
     drift_scale: float = param(1.0, lo=0.0, hi=20.0)
-    drift_sweep: list[float] = param([0.5, 1.0, 2.0], lo=0.0, hi=20.0)
+    drift_sweep: list[float] = param([1.0, 2.0, 4.0], lo=0.0, hi=20.0)
 
     def __post_init__(self) -> None:
         if len(self.waypoints_m) < 2 or any(len(w) != 2 for w in self.waypoints_m):

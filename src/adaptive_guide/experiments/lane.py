@@ -159,6 +159,7 @@ def run_trial(
     scenario_obj=None,
     on_tick: Callable[[float, dict], None] | None = None,
     merge_scans: bool = True,
+    human_pose: str = "legs_tracker",
 ) -> TrialResult:
     """One guided walk in-process. ``condition``: "adaptive" or "baseline" (k_y = 0, no shift).
 
@@ -298,6 +299,8 @@ def _run(emu, hg, ap, adm, tracker, source, nodes, tp, meta, timeout_s, on_tick,
     tau_vir = (0.0, 0.0, 0.0)
     goal = None
     reached = False
+    outcome = "timeout"
+    ground_truth = meta["human_pose"] == "ground_truth"
     clr = {"robot": math.inf, "person": math.inf}
     n_lost = n_rec = n_scans = 0
     tracked_err: list[float] = []
@@ -312,8 +315,15 @@ def _run(emu, hg, ap, adm, tracker, source, nodes, tp, meta, timeout_s, on_tick,
         tg = source.update(t - t0, base, new_scans)
         if tg is not None:
             hg.set_targets(tg)
-            trace.targets = [(q.x, q.y) for q in tg]
+            # every target ever sent (the predefined list once; the planner's bands over time)
+            trace.targets.extend((q.x, q.y) for q in tg)
             goal = source.goal()
+        if getattr(source, "aborted", False):  # the planner gave up: nothing will move
+            outcome = "aborted"
+            break
+        if ground_truth:  # Σ_H from the emulator (the bringup's --human-pose ground_truth)
+            hp = emu.human_pose()
+            human_odom, human_stamp = (None, -math.inf) if hp is None else (hp[:2], t)
         h_fresh = human_odom if (t - human_stamp) <= human_timeout else None
         if k % every_hg == 0:  # human_guidance (Alg. 1)
             out = hg.update(base, pull.y_adaptive_m)
@@ -371,7 +381,7 @@ def _run(emu, hg, ap, adm, tracker, source, nodes, tp, meta, timeout_s, on_tick,
         # physics (1 kHz) for one tick; the legs tracker on every scan cast meanwhile
         new_scans = emu.step(ts)
         odom_buf.add(emu.time, Pose2D(*emu.base_pose()))
-        for s in new_scans:
+        for s in [] if ground_truth else new_scans:
             n_scans += 1
             if merge_scans and s.frame_id != rd.REAR_LASER:
                 last_front = s
@@ -388,6 +398,7 @@ def _run(emu, hg, ap, adm, tracker, source, nodes, tp, meta, timeout_s, on_tick,
             bx, by, _ = emu.base_pose()
             if math.hypot(bx - goal.x, by - goal.y) <= tp.goal_tolerance_m:
                 reached = True
+                outcome = "reached"
                 break
     report = compute_report(
         trace,
@@ -398,6 +409,8 @@ def _run(emu, hg, ap, adm, tracker, source, nodes, tp, meta, timeout_s, on_tick,
         contact_m=tp.contact_m,
     )
     report["seed"] = int(meta["seed"])
+    report["outcome"] = outcome
+    report["human_pose_source"] = meta["human_pose"]
     report["drift_scale"] = float(meta["drift_scale"])
     report["min_clearance_robot_m"] = float(min(clr_robot)) if clr_robot else float("nan")
     report["min_clearance_person_m"] = float(min(clr_person)) if clr_person else float("nan")

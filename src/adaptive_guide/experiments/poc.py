@@ -55,6 +55,13 @@ class PlannerTargets:
     def goal(self) -> Pose2D:
         return self._goal
 
+    @property
+    def aborted(self) -> bool:
+        """The planner aborted the goal (ABORTED): the trial ends."""
+        from adaptive_guide.navigation.planner import ABORTED
+
+        return self.status == ABORTED
+
     def bind(self, emu) -> None:
         """The trial's emulator exists: take the lasers' mounts (URDF) from it."""
         fr = emu.static_frames()
