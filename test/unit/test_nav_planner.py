@@ -145,3 +145,19 @@ def test_tracker_estimates_a_walking_pedestrian():
     # a wall-sized cluster is not a pedestrian
     wall = np.column_stack([np.linspace(0, 3, 60), np.full(60, 2.0)])
     assert not tr.update(wall, 1.0).any()
+
+
+def test_a_failing_periodic_replan_keeps_a_clear_path():
+    p = _planner(planner_frequency_hz=10.0, planner_patience_s=0.5)
+    assert p.set_goal(0.0, 6.0, 0.0, 0.0)[0] == ACTIVE
+    r = p.step(0.0, np.zeros(3), np.zeros(3))
+    assert r.global_plan is not None
+    from adaptive_guide.navigation.global_planner import NoPathError
+
+    def fail(robot):
+        raise NoPathError("test: planner failure")
+
+    p._plan_global = fail
+    for k in range(1, 12):  # 1.1 s of failing replans, the path itself stays clear
+        r = p.step(0.1 * k, np.zeros(3), np.zeros(3))
+        assert r.status == ACTIVE and len(r.targets) >= 3

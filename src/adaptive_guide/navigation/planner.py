@@ -412,6 +412,8 @@ class NavigationPlanner:
                 self.last_plan_s = now_s
                 if blocked:
                     self.path = None
+                else:  # a periodic replan failed but the current path is still clear: keep it
+                    self.last_valid_plan_s = now_s
                 if now_s - self.last_valid_plan_s >= self.p.planner_patience_s:
                     self._abort(
                         f"no path to the goal for {self.p.planner_patience_s:.1f} s: {e.reason}"
