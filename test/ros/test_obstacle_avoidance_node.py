@@ -178,6 +178,106 @@ def test_map_goal_in_targets_out_and_status(ros_client, node_procs, tmp_path):
             s.unregister()
 
 
+def test_scans_block_the_corridor_then_clear_it(ros_client, node_procs, tmp_path):
+    """A wall seen by the front laser across the corridor: ABORTED (no path) after the
+    patience; once the rays pass through (no returns: inf) the cells are cleared and a new
+    goal is ACTIVE with targets through the old wall."""
+    rospy = ros_client
+    import tf2_ros
+    from actionlib_msgs.msg import GoalStatusArray
+    from geometry_msgs.msg import PoseStamped, TransformStamped
+    from nav_msgs.msg import Odometry, Path
+    from sensor_msgs.msg import LaserScan
+
+    got = {"status": [], "targets": []}
+    lock = threading.Lock()
+    subs = [
+        rospy.Subscriber(
+            "/obstacle_avoidance/status", GoalStatusArray, lambda m: got["status"].append(m)
+        ),
+        rospy.Subscriber("/obstacle_avoidance/targets", Path, lambda m: got["targets"].append(m)),
+    ]
+    pub_goal = rospy.Publisher("/move_base_simple/goal", PoseStamped, queue_size=1)
+    pub_odom = rospy.Publisher("/odom", Odometry, queue_size=1)
+    pub_scan = rospy.Publisher("/scan_front", LaserScan, queue_size=1)
+    tfb = tf2_ros.TransformBroadcaster()
+    wall = {"on": True}
+    stop = threading.Event()
+    ang = np.linspace(-1.2, 1.2, 241)
+
+    def publish():
+        while not stop.is_set():
+            now = rospy.Time.now()
+            for parent, child, x in (("odom", "base_link", 0.0), ("base_link", "front_laser", 0.4)):
+                t = TransformStamped()
+                t.header.stamp, t.header.frame_id, t.child_frame_id = now, parent, child
+                t.transform.translation.x = x
+                t.transform.rotation.w = 1.0
+                tfb.sendTransform(t)
+            o = Odometry()
+            o.header.stamp, o.header.frame_id, o.child_frame_id = now, "odom", "base_link"
+            o.pose.pose.orientation.w = 1.0
+            pub_odom.publish(o)
+            sc = LaserScan()
+            sc.header.stamp, sc.header.frame_id = now, "front_laser"
+            sc.angle_min, sc.angle_max = float(ang[0]), float(ang[-1])
+            sc.angle_increment = float(ang[1] - ang[0])
+            sc.range_min, sc.range_max = 0.05, 20.0
+            # the wall at x = 2.0 (1.6 m ahead of the laser) across the whole corridor
+            r = 1.6 / np.cos(ang)
+            r[np.abs(np.tan(ang) * 1.6) > 1.2] = np.inf
+            sc.ranges = (r if wall["on"] else np.full_like(r, np.inf)).tolist()
+            pub_scan.publish(sc)
+            time.sleep(0.1)
+
+    th = threading.Thread(target=publish, daemon=True)
+    th.start()
+
+    def last_status():
+        with lock:
+            for arr in reversed(got["status"]):
+                if arr.status_list:
+                    return arr.status_list[0]
+        return None
+
+    def goal(x, y):
+        m = PoseStamped()
+        m.header.frame_id = "map"
+        m.header.stamp = rospy.Time.now()
+        m.pose.position.x, m.pose.position.y = x, y
+        m.pose.orientation.w = 1.0
+        got["status"].clear()
+        got["targets"].clear()
+        pub_goal.publish(m)
+
+    try:
+        node_procs("map_publisher", "_map_file:=corridor_two_turns", "_frame_id:=map")
+        node_procs("obstacle_avoidance", f"_config_file:={_config(tmp_path)}")
+        _wait(lambda: pub_goal.get_num_connections() > 0, 20.0, "the goal subscriber")
+        time.sleep(4.0)  # the map is in and the wall marked
+        goal(6.0, 0.0)
+        s = _wait(
+            lambda: (s := last_status()) is not None and s.status == ABORTED and s,
+            15.0,
+            "ABORTED in the blocked corridor",
+        )
+        assert "no path" in s.text, s.text
+        wall["on"] = False  # the obstacle left: rays with no return clear its cells
+        time.sleep(1.5)
+        goal(6.0, 0.0)
+        _wait(lambda: (s := last_status()) is not None and s.status == ACTIVE, 10.0, "ACTIVE")
+        _wait(lambda: got["targets"] and len(got["targets"][-1].poses) >= 3, 10.0, "targets")
+        time.sleep(2.0)  # still active (not aborted) with targets through x = 2
+        assert last_status().status == ACTIVE
+        txy = np.array([[p.pose.position.x, p.pose.position.y] for p in got["targets"][-1].poses])
+        assert txy[:, 0].max() > 2.2
+    finally:
+        stop.set()
+        th.join(timeout=2.0)
+        for s in subs:
+            s.unregister()
+
+
 def test_map_publisher_bad_file_exits_with_a_clear_line(ros_graph, node_procs, tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("image: missing.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n")
