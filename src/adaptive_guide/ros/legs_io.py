@@ -149,8 +149,13 @@ class LockstepReplayer:
         self._legs: dict[float, tuple[float, object]] = {}  # stamp -> (receipt time, msg)
         self._poses: dict[float, object] = {}
         self.pub = rospy.Publisher(scan_topic, LaserScan, queue_size=100)
-        self.sub_legs = rospy.Subscriber("/legs", PoseArray, self._on_legs, queue_size=100)
-        self.sub_pose = rospy.Subscriber("/human_pose", PoseStamped, self._on_pose, queue_size=100)
+        # tcp_nodelay: without it Nagle's algorithm holds small messages ~40 ms
+        self.sub_legs = rospy.Subscriber(
+            "/legs", PoseArray, self._on_legs, queue_size=100, tcp_nodelay=True
+        )
+        self.sub_pose = rospy.Subscriber(
+            "/human_pose", PoseStamped, self._on_pose, queue_size=100, tcp_nodelay=True
+        )
 
     def _on_legs(self, msg) -> None:
         import time
@@ -164,17 +169,26 @@ class LockstepReplayer:
         with self._cond:
             self._poses[msg.header.stamp.to_sec()] = msg
 
+    def close(self) -> None:
+        self.pub.unregister()
+        self.sub_legs.unregister()
+        self.sub_pose.unregister()
+
+    def connections(self) -> tuple[int, int, int]:
+        """(node subscribed to our scans, our /legs and /human_pose connections)."""
+        return (
+            self.pub.get_num_connections(),
+            self.sub_legs.get_num_connections(),
+            self.sub_pose.get_num_connections(),
+        )
+
     def wait_connected(self, timeout_s: float = 30.0) -> bool:
         """Until the node subscribes to the scans and publishes /legs to us."""
         import time
 
         deadline = time.monotonic() + timeout_s
         while time.monotonic() < deadline:
-            if (
-                self.pub.get_num_connections() > 0
-                and self.sub_legs.get_num_connections() > 0
-                and self.sub_pose.get_num_connections() > 0
-            ):
+            if min(self.connections()) > 0:
                 return True
             time.sleep(0.05)
         return False
