@@ -7,8 +7,9 @@ The grid is a graph whose nodes are cells; an edge joins 8-neighbours and weighs
 with step = resolution or resolution * sqrt(2); cells at or above the inscribed cost (253) are
 not traversable, unknown cells (255) cost ``unknown_cost`` (or are blocked). The search is
 scipy.sparse.csgraph.dijkstra (compiled) from the start cell: exact. The neighbour index table
-is built once per grid size; per plan the edge weights come from array slices (no gathers) and
-edges touching blocked cells are left out of the CSR graph, so the search never scans them.
+is built once per grid size (8 CSR entries per cell, already in order); per plan the edge
+weights come from array slices (no gathers, no masks) into a reused buffer; edges touching
+blocked cells weigh inf and are never relaxed.
 (An A* run through scipy -- Dijkstra on heuristic-reduced weights with a doubling ``limit`` --
 was measured slower on inflated costmaps and dropped; see docs/obstacle_avoidance.md.)
 """
@@ -65,31 +66,36 @@ _STEPS = np.array([SQRT2 if dr and dc else 1.0 for dr, dc in _OFFSETS])
 
 
 class _Structure:
-    """Neighbour indices (n, 8) of the 8-connected grid graph of a (height, width) grid; the
-    offsets are in ascending flat-index order, so each node's CSR row comes out sorted."""
+    """The 8-connected grid graph of a (height, width) grid in CSR form: 8 entries per node, in
+    ascending flat-index order of the neighbours (so no sorting is ever needed); a neighbour off
+    the grid is the node itself with an infinite weight. Built once per grid size; per plan
+    only the weights change, written into a reused buffer."""
 
     def __init__(self, height: int, width: int):
         self.h, self.w = height, width
         n = height * width
         rr, cc = np.divmod(np.arange(n), width)
-        self.dst = np.stack([(rr + dr) * width + cc + dc for dr, dc in _OFFSETS], axis=1)
-        self.dst = self.dst.astype(np.int32)
+        dst = np.empty((n, 8), dtype=np.int32)
+        for k, (dr, dc) in enumerate(_OFFSETS):
+            r2, c2 = rr + dr, cc + dc
+            ok = (r2 >= 0) & (r2 < height) & (c2 >= 0) & (c2 < width)
+            dst[:, k] = np.where(ok, r2 * width + c2, np.arange(n))
+        self.indices = dst.ravel()
+        self.indptr = np.arange(0, 8 * n + 1, 8, dtype=np.int32)
+        self._pad = np.full((height + 2, width + 2), np.inf)
+        self._W = np.empty((height, width, 8))
 
     def graph(self, cw: np.ndarray, resolution_m: float) -> csr_matrix:
-        """CSR graph of the finite edges for per-cell weights ``cw`` (h, w): edges into or out
-        of non-traversable cells (and off the grid) are left out, so Dijkstra never scans them."""
+        """CSR graph for per-cell weights ``cw`` (h, w); edges touching a non-traversable cell
+        (inf) or leaving the grid weigh inf, which Dijkstra never relaxes."""
         h, w = self.h, self.w
-        pad = np.full((h + 2, w + 2), np.inf)
+        pad, W = self._pad, self._W
         pad[1:-1, 1:-1] = cw
-        W = np.empty((h, w, 8))
         for k, (dr, dc) in enumerate(_OFFSETS):
             np.add(cw, pad[1 + dr : 1 + dr + h, 1 + dc : 1 + dc + w], out=W[:, :, k])
             W[:, :, k] *= 0.5 * _STEPS[k] * resolution_m
-        W = W.reshape(h * w, 8)
-        valid = np.isfinite(W)
-        indptr = np.zeros(h * w + 1, dtype=np.int32)
-        np.cumsum(valid.sum(axis=1), out=indptr[1:])
-        return csr_matrix((W[valid], self.dst[valid], indptr), shape=(h * w, h * w))
+        n = h * w
+        return csr_matrix((W.reshape(-1), self.indices, self.indptr), shape=(n, n))
 
 
 class GridPlanner:
