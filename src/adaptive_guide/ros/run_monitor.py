@@ -86,7 +86,6 @@ class RunMonitor:
         if static_targets:
             self.trace.targets = [(t[0], t[1]) for t in static_targets]
         self.all_targets: dict[tuple[int, int], tuple[float, float]] = {}
-        self.tracked_human: list[tuple[float, float, float]] = []  # (t, x, y) of /human_pose
         self.tracking_error = {"n": 0, "sum_m": 0.0, "max_m": 0.0}  # /human_pose vs truth
         self.tracker_status: list[tuple[float, str]] = []  # (t, /legs_tracker/status) changes
         self.part_min = {"base": math.inf, "arm": math.inf, "person": math.inf}
@@ -175,8 +174,6 @@ class RunMonitor:
         now = self._now()
         truth = self.last["human"].get(now, max_age_s=0.05)
         with self.lock:
-            if len(self.tracked_human) < 200000:
-                self.tracked_human.append((now, pose[0], pose[1]))
             if truth is not None:
                 e = math.hypot(pose[0] - truth[0], pose[1] - truth[1])
                 te = self.tracking_error
@@ -353,7 +350,6 @@ class RunMonitor:
         with self.lock:
             return {
                 "all_targets": list(self.all_targets.values()),
-                "tracked_human": list(self.tracked_human),
                 "part_min_clearance_m": dict(self.part_min),
                 "message_counts": dict(self.counts),
                 "planner_status": self.planner_status,
