@@ -120,11 +120,11 @@ def test_person_reaches_the_goal_region_without_collision(tmp_path):
 
 
 def test_killed_node_stops_the_base(tmp_path):
-    # virtual_torques dies 4 s into the walk: base_admittance's input goes stale
+    # virtual_torques dies once the base has moved 1.5 m: base_admittance's input goes stale
     # (input_timeout_s 0.3) and it brings the velocity to zero (stale_stop_time_s 1.0)
     proc, rep = _bringup(
-        tmp_path, "kill", "--kill-node", "virtual_torques", "--kill-at", "4", "--no-plots",
-        "--no-bag",
+        tmp_path, "kill", "--kill-node", "virtual_torques", "--kill-at", "0",
+        "--kill-after-m", "1.5", "--no-plots", "--no-bag",
     )  # fmt: skip
     assert rep["outcome"] == "aborted", proc.stdout + proc.stderr
     assert proc.returncode == 1

@@ -57,11 +57,19 @@ class NodeSpec:
 
 @dataclass
 class Fault:
-    """Fault injection (tests): SIGKILL ``node`` ``at_s`` sim seconds after the goal."""
+    """Fault injection (tests): SIGKILL ``node`` ``at_s`` sim seconds after the goal and, if
+    ``after_m`` is set, once the base has also moved that far from where it was at the goal
+    (so the kill hits a moving base however long the person takes to be tracked)."""
 
     node: str
     at_s: float
+    after_m: float | None = None
     done: bool = False
+
+    def due(self, elapsed_s: float, travelled_m: float) -> bool:
+        if self.done or elapsed_s < self.at_s:
+            return False
+        return self.after_m is None or travelled_m >= self.after_m
 
 
 @dataclass
@@ -412,8 +420,11 @@ class Bringup:
             self.resources.maybe_sample(groups, mon.sim_now_s)
             elapsed = mon.elapsed_since_goal_s()
             f = self.fault
-            if f is not None and not f.done and elapsed >= f.at_s:
-                self.log(f"bringup: fault injection: SIGKILL {f.node} at {elapsed:.2f} s")
+            if f is not None and f.due(elapsed, mon.travelled_m()):
+                self.log(
+                    f"bringup: fault injection: SIGKILL {f.node} at {elapsed:.2f} s, "
+                    f"{mon.travelled_m():.2f} m from the start"
+                )
                 sup.kill(f.node)
                 f.done = True
             dead = [m for m in sup.dead() if m.name not in died]
@@ -588,6 +599,7 @@ class Bringup:
             report["fault"] = {
                 "node": self.fault.node,
                 "at_s": self.fault.at_s,
+                "after_m": self.fault.after_m,
                 "injected": self.fault.done,
             }
         report = finite_or_none(report)

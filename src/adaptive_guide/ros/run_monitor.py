@@ -342,6 +342,14 @@ class RunMonitor:
         self.planner_status = None
         self.pub_goal.publish(msg)
 
+    def travelled_m(self) -> float:
+        """Straight-line distance of the base from its pose at the goal [m]."""
+        with self.lock:
+            if not self.trace.base:
+                return 0.0
+            (x0, y0, _), (x1, y1, _) = self.trace.base[0], self.trace.base[-1]
+        return math.hypot(x1 - x0, y1 - y0)
+
     def elapsed_since_goal_s(self) -> float:
         return 0.0 if self.goal_sent_s is None else self.sim_now_s - self.goal_sent_s
 
