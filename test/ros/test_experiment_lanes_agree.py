@@ -13,7 +13,12 @@ import os
 import subprocess
 import sys
 
-from adaptive_guide.experiments.compare import compare_reports, in_process_twin
+from adaptive_guide.experiments.compare import (
+    compare_reports,
+    departure_duration_s,
+    in_process_twin,
+    ros_trace_csv,
+)
 from adaptive_guide.experiments.lane import default_targets
 from adaptive_guide.robot_description import PACKAGE_ROOT
 
@@ -33,8 +38,9 @@ def test_ros_graph_and_in_process_lane_agree(tmp_path):
     )  # fmt: skip
     assert proc.returncode == 0, (proc.stdout[-2000:], proc.stderr[-2000:])
     ros = json.loads((out / "report.json").read_text())
+    ros["departure_duration_s"] = departure_duration_s(*ros_trace_csv(out / "trace.csv"))
     twin = in_process_twin(ros, [(t.x, t.y) for t in targets], seed=1, timeout_s=90.0)
     checks = compare_reports(twin, ros)
     bad = [c for c in checks if not c.ok]
-    assert {c.figure for c in checks} >= {"reached", "mean_abs_py_m", "duration_s"}
+    assert {c.figure for c in checks} >= {"reached", "mean_abs_py_m", "departure_duration_s"}
     assert not bad, bad

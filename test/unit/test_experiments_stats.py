@@ -99,8 +99,13 @@ def test_experiment_json_has_the_interface_keys_and_the_report_the_paper_values(
 
 def test_lane_comparison_flags_figures_outside_their_tolerance():
     a = fake_report(1, "adaptive", 0.020, 1.0)
-    b = dict(a, mean_abs_py_m=0.024, duration_s=a["duration_s"] * 1.05)
+    a["departure_duration_s"] = 30.0
+    b = dict(a, mean_abs_py_m=0.024, departure_duration_s=31.5)
     assert all(c.ok for c in compare_reports(a, b))
     bad = {c.figure: c.ok for c in compare_reports(a, dict(b, mean_abs_py_m=0.08, collisions=1))}
     assert bad["mean_abs_py_m"] is False and bad["collisions"] is False
-    assert bad["duration_s"] is True
+    assert bad["departure_duration_s"] is True
+    from adaptive_guide.experiments.compare import departure_duration_s
+
+    t = [0.0, 1.0, 2.0, 3.0, 4.0]
+    assert departure_duration_s(t, [(0, 0), (0.05, 0), (0.1, 0), (0.5, 0), (1, 0)]) == 2.0

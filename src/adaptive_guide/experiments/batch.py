@@ -269,6 +269,9 @@ def run_validation(
         "order": [s.name for s in specs],
         "jobs": jobs,
         "wall_time_s": wall,
+        # the trials' own CPU time: on a machine shared with other work the wall time grows,
+        # cpu_time_s_total / jobs is what the batch needs on free cores
+        "cpu_time_s_total": float(sum(r.get("cpu_time_s", 0.0) for r in reports)),
         "drift_scale": specs[0].drift_scale if specs else None,
         "lane": "in_process",
         "short": short,

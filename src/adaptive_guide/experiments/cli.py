@@ -55,6 +55,12 @@ def parse(argv: list[str]) -> argparse.Namespace:
                     "no value: config's drift_sweep)")  # fmt: skip
     ap.add_argument("--poc", action="store_true", help="also run the proof of concept")
     ap.add_argument("--poc-only", action="store_true", help="only the proof of concept")
+    ap.add_argument(
+        "--run-dir",
+        default=None,
+        help="add to this existing run folder (e.g. --poc-only after a study): its "
+        "experiment.json / drift_sweep.json are kept and report.md rewritten",
+    )
     ap.add_argument("--no-progress", action="store_true", help="no progress bar")
     return ap.parse_args(argv)  # fmt: skip
 
@@ -83,7 +89,11 @@ def main(argv: list[str] | None = None) -> int:
         print(f"scripts/experiment: bad --conditions {bad} or subjects {subjects}", file=sys.stderr)
         return 2
     jobs = max(1, args.jobs)
-    run_dir = batch.make_run_dir(args.out, "experiment" + ("-short" if args.short else ""))
+    if args.run_dir:
+        run_dir = Path(args.run_dir).resolve()
+        run_dir.mkdir(parents=True, exist_ok=True)
+    else:
+        run_dir = batch.make_run_dir(args.out, "experiment" + ("-short" if args.short else ""))
     progress = not args.no_progress
     t0 = time.perf_counter()
     exp = sweep = poc = None
@@ -118,6 +128,12 @@ def main(argv: list[str] | None = None) -> int:
             f"proof of concept: {poc['reached']}/{poc['subjects']} reached, "
             f"{poc['collisions_total']} collisions", flush=True,
         )  # fmt: skip
+    if exp is None and (run_dir / "experiment.json").exists():
+        exp = json.loads((run_dir / "experiment.json").read_text())
+    if sweep is None and (run_dir / "drift_sweep.json").exists():
+        sweep = json.loads((run_dir / "drift_sweep.json").read_text())
+    if poc is None and (run_dir / "poc" / "poc.json").exists():
+        poc = json.loads((run_dir / "poc" / "poc.json").read_text())
     write_report(run_dir, exp, sweep, poc)
     print(f"total wall time {time.perf_counter() - t0:.1f} s", flush=True)
     print(run_dir)

@@ -7,6 +7,7 @@ figures agree within :data:`TOLERANCES`, not bit for bit. Use::
 
     from adaptive_guide.experiments.compare import in_process_twin, compare_reports
     twin = in_process_twin(ros_report, targets_xy)     # same scenario, subject, condition, seed
+    ros_report["departure_duration_s"] = departure_duration_s(*ros_trace_csv(run / "trace.csv"))
     checks = compare_reports(twin, ros_report)
     assert all(c.ok for c in checks), [c for c in checks if not c.ok]
 """
@@ -20,13 +21,17 @@ from dataclasses import dataclass
 #: max(|a|, |b|). Chosen from the lanes' timing differences: the ROS graph's hops add ~20-40 ms
 #: of loop delay, which moves the lateral deviations by a few mm and the time to goal by a few %.
 TOLERANCES: dict[str, tuple[float, float]] = {
-    "duration_s": (1.0, 0.10),
+    "departure_duration_s": (1.0, 0.10),
     "mean_abs_py_m": (0.015, 0.25),
     "max_abs_py_m": (0.04, 0.25),
     "outside_footprint_walking_pct": (3.0, 0.25),
     "max_hand_force_n": (5.0, 0.30),
     "min_clearance_m": (0.05, 0.10),
 }
+#: ``duration_s`` is not compared: the bringup counts from the goal message, when with a
+#: predefined trajectory the base may already roll (human_guidance publishes targets from its
+#: start), the lane from rest; ``departure_duration_s`` (from the base's first 0.1 m) is.
+
 #: figures that must be equal
 EXACT = ("reached", "collisions", "scenario", "subject", "condition")
 
@@ -55,6 +60,34 @@ def compare_reports(
         tol = ab + rel * max(abs(a), abs(b))
         out.append(Check(k, a, b, abs(a - b) <= tol, f"<= {ab:g} + {rel:g} * max"))
     return out
+
+
+def departure_duration_s(
+    t_s: Sequence[float], base_xy: Sequence[Sequence[float]], departed_m: float = 0.1
+) -> float:
+    """Time [s] from the first sample at which the base is ``departed_m`` from its first
+    sample to the last sample."""
+    import numpy as np
+
+    t = np.asarray(t_s, float)
+    xy = np.asarray(base_xy, float).reshape(-1, 2)
+    if len(t) < 2:
+        return 0.0
+    d = np.hypot(*(xy - xy[0]).T)
+    moved = np.nonzero(d >= departed_m)[0]
+    return float(t[-1] - t[moved[0]]) if moved.size else 0.0
+
+
+def ros_trace_csv(path) -> tuple[list[float], list[tuple[float, float]]]:
+    """(t_s, base xy) of a bringup run folder's trace.csv."""
+    import csv
+
+    t, xy = [], []
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            t.append(float(row["t_s"]))
+            xy.append((float(row["base_x_m"]), float(row["base_y_m"])))
+    return t, xy
 
 
 def in_process_twin(
@@ -98,4 +131,8 @@ def in_process_twin(
         human_pose=human_pose,
         timeout_s=timeout_s,
     )
-    return res.report
+    rep = dict(res.report)
+    rep["departure_duration_s"] = departure_duration_s(
+        res.trace.t_s, [b[:2] for b in res.trace.base]
+    )
+    return rep

@@ -174,6 +174,7 @@ def run_trial(
     from adaptive_guide.legs import LegsTracker
 
     wall0 = time.perf_counter()
+    cpu0 = time.process_time()
     params = params or load_experiment_params()
     nodes = nodes or load_node_params()
     tp = params.trial
@@ -202,7 +203,7 @@ def run_trial(
         if hasattr(source, "bind"):  # e.g. the planner takes the lasers' mounts
             source.bind(emu)
         with threadpool_limits(1):  # sklearn's DBSCAN threads cost 7x on ~100 points
-            return _run(
+            res = _run(
                 emu,
                 hg,
                 ap,
@@ -218,11 +219,14 @@ def run_trial(
                     seed=seed,
                     drift_scale=drift_scale,
                     merge_scans=merge_scans,
+                    human_pose=human_pose,
                 ),
                 timeout_s if timeout_s is not None else tp.timeout_s,
                 on_tick,
                 wall0,
             )
+        res.report["cpu_time_s"] = time.process_time() - cpu0
+        return res
     finally:
         p.disconnect(cid)
 

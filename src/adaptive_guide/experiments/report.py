@@ -34,7 +34,10 @@ def validation_section(exp: dict) -> list[str]:
         f"trajectory {meta.get('trajectory_waypoints_m')} (corners rounded, r = "
         f"{meta.get('corner_radius_m')} m), scenario `{meta.get('scenario')}`, walker drift "
         f"scale {meta.get('drift_scale')}, in the in-process lane; randomised order; "
-        f"{meta.get('jobs')} processes; wall time {_f(meta.get('wall_time_s'), 1, ' s')}. "
+        f"{meta.get('jobs')} processes; wall time {_f(meta.get('wall_time_s'), 1, ' s')} "
+        f"(the trials' CPU time {_f(meta.get('cpu_time_s_total'), 1, ' s')}, i.e. "
+        f"{_f((meta.get('cpu_time_s_total') or 0) / max(1, meta.get('jobs') or 1), 1, ' s')} "
+        "per process on free cores). "
         f"Reached the goal: adaptive {a.get('reached', 0)}/{a.get('n', 0)}, baseline "
         f"{b.get('reached', 0)}/{b.get('n', 0)}.",
         "",
