@@ -114,15 +114,44 @@ class LegsTracker:
             self.warn_once(f"angles:{source}", f"{source}: scan angles are not finite; skipped")
         elif sp.n_beams == 0:
             self.warn_once(f"empty:{source}", f"{source}: empty scan (no ranges)")
-        elif sp.n_nonfinite == sp.n_beams:
-            self.warn_once(f"allbad:{source}", f"{source}: every range is NaN or inf")
+        elif np.isnan(np.asarray(ranges, dtype=float)).all():
+            self.warn_once(f"allnan:{source}", f"{source}: every range is NaN")
         pts = sensor_in_base.apply(sp.points) if len(sp.points) else sp.points
-        return self.process_points(stamp_s, pts, np.array([sensor_in_base.x_m, sensor_in_base.y_m]))
+        n = sp.n_beams
+        covers = self._covers(sensor_in_base, angle_min_rad, angle_increment_rad, n, range_max_m)
+        return self.process_points(
+            stamp_s, pts, np.array([sensor_in_base.x_m, sensor_in_base.y_m]), covers
+        )
+
+    def _covers(
+        self, sensor: Pose2D, angle_min: float, angle_inc: float, n: int, range_max: float
+    ) -> bool:
+        """Whether the scan's field of view holds the person (locked) or the expected place:
+        a laser that cannot see there says nothing about the person (e.g. the front laser of
+        a robot whose person walks behind), so its scans neither confirm nor lose them."""
+        if n == 0 or not (math.isfinite(angle_min) and math.isfinite(angle_inc)):
+            return True  # a bad scan: judged as one that saw nothing
+        target = self.kf.position if self.legs is not None else self.expected
+        dx, dy = target[0] - sensor.x_m, target[1] - sensor.y_m
+        c, s = math.cos(sensor.yaw_rad), math.sin(sensor.yaw_rad)
+        bearing = math.atan2(-s * dx + c * dy, c * dx + s * dy)
+        lo, hi = sorted((angle_min, angle_min + angle_inc * (n - 1)))
+        span = hi - lo
+        rel = (bearing - lo) % (2 * math.pi)
+        in_range = not math.isfinite(range_max) or range_max <= 0 or math.hypot(dx, dy) < range_max
+        return (rel <= span or span >= 2 * math.pi - 1e-6) and in_range
 
     def process_points(
-        self, stamp_s: float, points_base: np.ndarray, sensor_xy: np.ndarray
+        self,
+        stamp_s: float,
+        points_base: np.ndarray,
+        sensor_xy: np.ndarray,
+        covers_target: bool = True,
     ) -> TrackerOutput:
-        """Points (N, 2) [m] in the base frame seen from sensor_xy (2,) at stamp_s [s]."""
+        """Points (N, 2) [m] in the base frame seen from sensor_xy (2,) at stamp_s [s].
+
+        covers_target: False if the sensor cannot see the person (see _covers): the scan only
+        advances the prediction."""
         p = self.p
         pts = np.asarray(points_base, dtype=float).reshape(-1, 2)
         finite = np.isfinite(pts).all(axis=1)
@@ -154,7 +183,9 @@ class LegsTracker:
             p.leg_centre_offset_m,
         )
         self._sensor = np.asarray(sensor_xy, dtype=float)
-        if self.legs is None:
+        if not covers_target:
+            out = self._blind(stamp_s, dt)
+        elif self.legs is None:
             C = np.array([c.centroid for c in clusters]).reshape(-1, 2)
             out = self._acquire(stamp_s, dt, C)
         else:
@@ -208,6 +239,16 @@ class LegsTracker:
         self._candidate, self._candidate_count = None, 0
         self._set_status(Status.TRACKING, f" at ({centre[0]:.2f}, {centre[1]:.2f}) m")
         return TrackerOutput(stamp_s, Status.TRACKING, centre, list(self.legs), 2)
+
+    def _blind(self, stamp_s: float, dt: float) -> TrackerOutput:
+        """A scan that cannot see the person: predict; lost only by the timeout."""
+        if self.legs is None:
+            return TrackerOutput(stamp_s, self.status, None)
+        self.kf.predict(dt)
+        self.legs = self.legs + self.kf.velocity * dt
+        if stamp_s - self.last_seen_s >= self.p.lost_timeout_s:
+            return self._lose(stamp_s, f" (not seen for {self.p.lost_timeout_s:.2f} s)")
+        return TrackerOutput(stamp_s, self.status, self.kf.position, list(self.legs), 0)
 
     def _track(self, stamp_s: float, dt: float, clusters: list[LegCluster]) -> TrackerOutput:
         p = self.p
