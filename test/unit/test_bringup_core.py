@@ -231,3 +231,24 @@ def test_outside_footprint_after_entry_leaves_out_the_approach():
     assert full["outside_footprint_pct"] > after
     entry = next(i for i in range(41) if 0.1 * i - 1.2 >= -0.49 - 0.01)
     assert after == pytest.approx(100.0 * 11 / (41 - entry), abs=100.0 / (41 - entry))
+
+
+def test_plots_write_pngs_with_gaps_in_the_trace(tmp_path):
+    from adaptive_guide.bringup import plots
+
+    tr = RunTrace()
+    for i in range(50):
+        x = 0.1 * i
+        lost = 20 <= i < 25  # the person untracked for a while: None entries
+        tr.add(
+            0.05 * i, (x, 0.0, 0.0), None if lost else (x - 1.2, 0.05), (x - 1.2, 0.0, 0.0),
+            (x - 0.8, 0.02), 12.0, 0.8, None if lost else (0.05, -0.02),
+            None if lost else 40.0, None if lost else 0.9,
+        )  # fmt: skip
+    tr.targets = [(0.5 * k, 0.0) for k in range(12)]
+    s = load_scenario("corridor_two_turns")
+    xy = plots.plot_xy(tr, s, tmp_path / "xy.png", {"all_targets": tr.targets})
+    ts = plots.plot_timeseries(tr, tmp_path / "ts.png")
+    for f in (xy, ts):
+        data = f.read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000

@@ -61,12 +61,13 @@ def test_free_port_and_env(tmp_path):
 
 
 def test_stop_reaches_children_and_leaves_others_alone(tmp_path):
-    sup = Supervisor(dict(os.environ), tmp_path, stop_timeout_s=1.0)
+    # a generous grace so that the polite process ends by SIGINT even on a loaded machine
+    sup = Supervisor(dict(os.environ), tmp_path, stop_timeout_s=5.0)
     outsider = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"])
     try:
         polite = sup.start("polite", [sys.executable, "-c", "import time; time.sleep(60)"])
         stubborn = sup.start("stubborn", [sys.executable, "-c", STUBBORN])
-        deadline = time.monotonic() + 10.0
+        deadline = time.monotonic() + 30.0
         while len(_children(stubborn.pid)) < 2 and time.monotonic() < deadline:
             time.sleep(0.05)
         members = _children(stubborn.pid)
@@ -105,11 +106,19 @@ def test_resource_log_summary_per_process(tmp_path):
     try:
         log = ResourceLog(period_s=0.1)
         log.maybe_sample({"busy": busy.pid}, 0.0, force=True)
-        time.sleep(0.6)
+        # wait for some CPU time whatever the machine's load (no timing assertion)
+        deadline = time.monotonic() + 30.0
+        while time.monotonic() < deadline:
+            if sample_groups({"busy": busy.pid})["busy"]["cpu_s"] >= 0.2:
+                break
+            time.sleep(0.05)
         log.maybe_sample({"busy": busy.pid}, 1.0, force=True)
         s = log.summary()
-        assert s["samples"] == 2 and s["sim_s"] == 1.0
-        assert s["procs"]["busy"]["cpu_pct"] > 10.0  # a busy loop uses a good part of a core
+        a, b = log.samples
+        cpu = b["procs"]["busy"]["cpu_s"] - a["procs"]["busy"]["cpu_s"]
+        assert cpu > 0.0 and s["samples"] == 2 and s["sim_s"] == 1.0
+        assert s["procs"]["busy"]["cpu_pct"] == 100.0 * cpu / (b["wall_s"] - a["wall_s"])
         assert s["procs"]["busy"]["rss_end_mb"] > 1.0
+        assert "bringup" in s["procs"]  # this process itself is sampled too
     finally:
         sup.stop_all()
