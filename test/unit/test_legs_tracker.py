@@ -202,3 +202,28 @@ def test_bad_scans_never_crash_and_are_logged_once():
     assert len(rec.warn) == len(set(rec.warn)) == 6  # each kind once
     out = tr.process_scan(1.0, good, a0, da, r0, r1, REAR)  # and good scans still work
     assert out.person_xy is not None
+
+
+def test_a_laser_that_cannot_see_the_person_neither_confirms_nor_loses_them():
+    # front_laser (front-left corner, yawed +45 deg): its 270 deg field ends short of -x
+    front = Pose2D(0.45, 0.27, math.pi / 4)
+    ahead = Scene(segments=[(3.0, -2.0, 3.0, 2.0)])  # it sees a wall ahead, never the person
+    rec = Recorder()
+    tr = LegsTracker(P, warn=rec.warn.append, info=rec.info.append)
+    outs, truths = [], []
+    for k in range(40):
+        t = 0.05 * k
+        if k % 2:
+            scene, truth = Scene(), None
+            r, pose = cast(ahead, front, LASER), front
+        else:
+            scene, truth, _ = walking(t)
+            r, pose = cast(scene, REAR, LASER), REAR
+        outs.append(tr.process_scan(t, r, LASER.angle_min_rad, LASER.angle_increment_rad,
+                                    LASER.range_min_m, LASER.range_max_m, pose))  # fmt: skip
+        truths.append(truth)
+    # locked on the second rear scan although a front scan came between
+    assert outs[1].person_xy is None and outs[2].status == Status.TRACKING
+    assert all(o.status == Status.TRACKING for o in outs[2:])
+    for o, g in zip(outs[2::2], truths[2::2], strict=True):
+        assert np.hypot(*(o.person_xy - g)) < 0.08
