@@ -17,6 +17,8 @@ from the in-process emulator — and :func:`compute_report` turns it into the re
   start the person stands behind the still base, D2 + D3 behind its centre, where no footprint
   has been swept yet: those samples say nothing about the guidance (the paper's adaptive
   trials report 0 %). ``first_entry_s`` is that instant.
+- ``mean_hand_force_n``, ``p95_hand_force_n``: mean and 95th percentile of the hand force (less
+  sensitive to the start-up transient than the maximum).
 """
 
 from __future__ import annotations
@@ -207,6 +209,10 @@ def compute_report(
         "human_path_length_m": path_length_m(human),
         "samples": len(t),
         "outside_footprint_walking_pct": outside_footprint_pct(base, human, from_first_entry=True),
+        "mean_hand_force_n": float(np.mean(trace.hand_force_n)) if trace.hand_force_n else 0.0,
+        "p95_hand_force_n": (
+            float(np.percentile(trace.hand_force_n, 95)) if trace.hand_force_n else 0.0
+        ),
         "first_entry_s": float(t_h[first] - t[0]) if first is not None else float("nan"),
     }
 

@@ -4,6 +4,8 @@ lane agree on their figures within adaptive_guide.experiments.compare.TOLERANCES
 Both: open_lab, subject 1, adaptive, seed 1, the short predefined trajectory of
 config/experiment.yaml (one 90 deg turn), Σ_H from the ground truth (the ROS legs_tracker
 node does not lock onto the person yet, see docs/experiments.md), the bringup's end condition.
+The graph runs at real-time factor 1: at 0 (flat out) the nodes' sim-time timers fall behind
+on a loaded machine and the closed loop changes from run to run.
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ def test_ros_graph_and_in_process_lane_agree(tmp_path):
     proc = subprocess.run(
         [sys.executable, str(PACKAGE_ROOT / "scripts" / "bringup"), "--scenario", "open_lab",
          "--subject", "1", "--seed", "1", "--condition", "adaptive", "--planner", str(csv),
-         "--human-pose", "ground_truth", "--rtf", "0", "--no-bag", "--no-plots",
+         "--human-pose", "ground_truth", "--rtf", "1", "--no-bag", "--no-plots",
          "--timeout", "90", "--out-dir", str(out), "-q"],
         capture_output=True, text=True, timeout=600, env=env, cwd=PACKAGE_ROOT,
     )  # fmt: skip

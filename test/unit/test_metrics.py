@@ -75,6 +75,8 @@ def test_report_keys_and_values():
         assert key in r
     assert r["mean_abs_py_m"] == pytest.approx(0.1)
     assert r["max_hand_force_n"] == 7.0
+    assert r["mean_hand_force_n"] == pytest.approx(np.mean([5.0 + i % 3 for i in range(101)]))
+    assert r["p95_hand_force_n"] == 7.0
     assert r["duration_s"] == pytest.approx(10.0)
     assert r["collisions"] == 0 and r["min_clearance_m"] == 0.5
     prof = normalized_py_profile(tr, bins=10)

@@ -25,9 +25,11 @@ TOLERANCES: dict[str, tuple[float, float]] = {
     "mean_abs_py_m": (0.015, 0.25),
     "max_abs_py_m": (0.04, 0.25),
     "outside_footprint_walking_pct": (3.0, 0.25),
-    "max_hand_force_n": (5.0, 0.30),
+    "mean_hand_force_n": (3.0, 0.25),
     "min_clearance_m": (0.05, 0.10),
 }
+#: ``max_hand_force_n`` is not compared: a single peak, set by the start-up transient, which
+#: the bringup's trace may or may not include (it starts at the goal message); the mean is.
 #: ``duration_s`` is not compared: the bringup counts from the goal message, when with a
 #: predefined trajectory the base may already roll (human_guidance publishes targets from its
 #: start), the lane from rest; ``departure_duration_s`` (from the base's first 0.1 m) is.
