@@ -23,11 +23,12 @@ class LegsTrackerParams:
     tf_timeout_s: float = param(0.05, lo=0.0, hi=5.0)
     # --- passthrough (paper Sec. II-D "passthrough filter based on angle and distance") ---
     # range from the base frame's origin and bearing atan2(y, x) in the base frame; the angle
-    # window runs counter-clockwise from min to max and may cross +-pi (e.g. 2.4 .. 3.9 behind)
-    roi_min_range_m: float = param(0.3, lo=0.0)
-    roi_max_range_m: float = param(3.0, lo=0.0, lo_open=True)
-    roi_min_angle_rad: float = param(-math.pi, lo=-2 * math.pi, hi=2 * math.pi)
-    roi_max_angle_rad: float = param(math.pi, lo=-2 * math.pi, hi=2 * math.pi)
+    # window runs counter-clockwise from min to max and may cross +-pi (e.g. 2.0 .. 4.283 behind)
+    # (defaults: our robot, config/legs_tracker.yaml: behind the base, +-65 deg around -x)
+    roi_min_range_m: float = param(0.65, lo=0.0)
+    roi_max_range_m: float = param(2.6, lo=0.0, lo_open=True)
+    roi_min_angle_rad: float = param(2.0, lo=-2 * math.pi, hi=2 * math.pi)
+    roi_max_angle_rad: float = param(4.283, lo=-2 * math.pi, hi=2 * math.pi)
     # --- DBSCAN (paper Sec. II-D) ---
     dbscan_eps_m: float = param(0.08, lo=0.0, lo_open=True, hi=1.0)
     dbscan_min_samples: int = param(3, lo=1, hi=100)
@@ -37,7 +38,7 @@ class LegsTrackerParams:
     leg_min_points: int = param(3, lo=1, hi=1000)
     leg_max_points: int = param(80, lo=1, hi=10000)
     # the laser sees the near half of a leg: the cluster's centroid is moved this far away from
-    # the sensor to approach the leg's axis (about half a leg's radius)
+    # the sensor to approach the leg's axis (pi/4 x the leg's radius: 0.05 m for 0.065 m)
     leg_centre_offset_m: float = param(0.05, lo=0.0, hi=0.2)
     # a single cluster at least this wide holds both legs (standing, or legs passing)
     merged_legs_min_width_m: float = param(0.15, lo=0.0, hi=2.0)
@@ -48,9 +49,9 @@ class LegsTrackerParams:
     # --- lock onto the guided person: nearest this place, within this radius ---
     expected_person_x_m: float = param(-1.4)
     expected_person_y_m: float = param(0.0)
-    acquire_radius_m: float = param(0.8, lo=0.0, lo_open=True, hi=10.0)
+    acquire_radius_m: float = param(0.6, lo=0.0, lo_open=True, hi=10.0)
     # a locked person farther than this from the expected place is let go (lost)
-    release_radius_m: float = param(1.5, lo=0.0, lo_open=True, hi=20.0)
+    release_radius_m: float = param(1.2, lo=0.0, lo_open=True, hi=20.0)
     # a candidate must be seen coherently in this many consecutive scans before it is locked
     acquire_scans: int = param(2, lo=1, hi=100)
     # --- lost state: nothing coherent for this long -> "lost", no pose ---
