@@ -16,7 +16,6 @@ import pytest
 
 from adaptive_guide.emulator import Emulator, EmulatorParams, load_scenario
 from adaptive_guide.emulator.scenario import PedestrianSpec
-from adaptive_guide.navigation.costmap import LETHAL
 from adaptive_guide.navigation.map_io import map_from_scenario
 from adaptive_guide.navigation.planner import ACTIVE, SUCCEEDED, NavigationPlanner
 
@@ -86,8 +85,11 @@ def test_corridor_two_turns_with_a_crossing_pedestrian(bullet):
                 d = math.hypot(max(abs(bx) - 0.489, 0.0), max(abs(by) - 0.3075, 0.0))
                 min_ped = min(min_ped, d - p_.leg_radius_m)
         legs = emu.human_legs()
-        if legs is not None and nav.costmap.cost_at(np.array(legs)).max() == LETHAL:
-            marked_walker += 1
+        if legs is not None:  # obstacle-layer marks on the walker's legs (not the static map)
+            cm = nav.costmap
+            cells = cm.world_to_cell(np.array(legs))
+            ok = cm.in_bounds(cells)
+            marked_walker += int(cm.marks[cells[ok, 1], cells[ok, 0]].any())
         if status != ACTIVE:
             break
         cmd = (
