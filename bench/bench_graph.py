@@ -94,6 +94,7 @@ def main() -> int:
         res = rep["resources"]
         print(
             f"# {rep['outcome']} ({rep['reason']}), human pose from {human}, "
+            f"{rep.get('goals_reached')} goals, "
             f"load average {os.getloadavg()[0]:.1f} at the end",
             file=sys.stderr,
         )

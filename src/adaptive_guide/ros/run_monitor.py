@@ -70,6 +70,7 @@ class RunMonitor:
         goal_frame: str = "odom",
         patrol: Sequence[tuple[float, float, float]] | None = None,
         patrol_switch_m: float = 1.5,
+        patrol_stall_s: float = 120.0,
     ):
         self.p = params
         self.goal = goal
@@ -79,6 +80,8 @@ class RunMonitor:
         self.patrol_switch_m = patrol_switch_m
         self.patrol_index = 0
         self.goals_reached = 0
+        self.patrol_stall_s = patrol_stall_s  # no goal for this long (sim): aborted
+        self._last_goal_s: float | None = None
         self.goal_frame = goal_frame
         self.uses_planner = params.uses_planner_node
         self.model = ClearanceModel(scenario, params.person_radius_m, params.arm_radius_m)
@@ -283,7 +286,19 @@ class RunMonitor:
             return
         gx, gy, _ = self.goal
         if self.patrol:
+            if self._last_goal_s is None:
+                self._last_goal_s = t
+            if t - self._last_goal_s > self.patrol_stall_s:
+                self.outcome = ABORTED
+                h = "none" if human is None else f"({human[0]:.2f}, {human[1]:.2f})"
+                self.reason = (
+                    f"patrol stalled: no goal for {self.patrol_stall_s:.0f} s after goal "
+                    f"{self.goals_reached} (base at ({base[0]:.2f}, {base[1]:.2f}, "
+                    f"{base[2]:.2f}), person at {h})"
+                )
+                return
             if math.hypot(base[0] - gx, base[1] - gy) <= self.patrol_switch_m:
+                self._last_goal_s = t
                 self.goals_reached += 1
                 self.patrol_index = (self.patrol_index + 1) % len(self.patrol)
                 self.goal = self.patrol[self.patrol_index]
