@@ -1,8 +1,9 @@
 """Benchmark of the whole ROS graph through scripts/bringup (issue 6).
 
-A long guided patrol (the person walks with the robot around a 6 m x 6 m square in an open
-room, goal after goal, pre-empting each goal 1.5 m before it) with real_time_factor 0, so the
-emulator runs as fast as the graph allows. Prints JSON lines (bench/run.py, INTERFACES.md):
+A long guided patrol (the person walks with the robot around a 16-gon of radius 4 m in an
+open room, goal after goal, each pre-empted 1.5 m before it: smooth turns, the person stays
+behind the base) with real_time_factor 0, so the emulator runs as fast as the graph allows.
+Prints JSON lines (bench/run.py, INTERFACES.md):
 
 - real_time_factor: simulated seconds per wall second of the whole graph (goal >= 1.0);
 - cpu_<process>: CPU of each process (group) in % of one core, over the run's wall time;
@@ -35,17 +36,33 @@ WARMUP_S = 60.0  # sim seconds after the goal before the "warm" memory sample
 
 ROOM = """\
 name: bench_patrol_room
-description: open 14 m x 14 m room; the patrol loops a 6 m square (bench/bench_graph.py)
+description: open 14 m x 14 m room; the patrol loops a 16-gon of radius 4 m (bench/bench_graph.py)
 start: {x_m: 0.0, y_m: 0.0, yaw_rad: 0.0}
-goal: {x_m: 6.0, y_m: 0.0, yaw_rad: 0.0}
+goal: {x_m: 4.0, y_m: 4.0, yaw_rad: 1.5708}
 walls:
-  - {x0_m: -4.0, y0_m: -4.0, x1_m: 10.0, y1_m: -4.0}
-  - {x0_m: 10.0, y0_m: -4.0, x1_m: 10.0, y1_m: 10.0}
-  - {x0_m: 10.0, y0_m: 10.0, x1_m: -4.0, y1_m: 10.0}
-  - {x0_m: -4.0, y0_m: 10.0, x1_m: -4.0, y1_m: -4.0}
+  - {x0_m: -7.0, y0_m: -3.0, x1_m: 7.0, y1_m: -3.0}
+  - {x0_m: 7.0, y0_m: -3.0, x1_m: 7.0, y1_m: 11.0}
+  - {x0_m: 7.0, y0_m: 11.0, x1_m: -7.0, y1_m: 11.0}
+  - {x0_m: -7.0, y0_m: 11.0, x1_m: -7.0, y1_m: -3.0}
 boxes: []
 pedestrians: []
-reference_path_m: [[0.0, 0.0], [6.0, 0.0], [6.0, 6.0], [0.0, 6.0]]
+reference_path_m:
+  - [0.0, 0.0]
+  - [1.531, 0.304]
+  - [2.828, 1.172]
+  - [3.696, 2.469]
+  - [4.0, 4.0]
+  - [3.696, 5.531]
+  - [2.828, 6.828]
+  - [1.531, 7.696]
+  - [0.0, 8.0]
+  - [-1.531, 7.696]
+  - [-2.828, 6.828]
+  - [-3.696, 5.531]
+  - [-4.0, 4.0]
+  - [-3.696, 2.469]
+  - [-2.828, 1.172]
+  - [-1.531, 0.304]
 """
 
 
