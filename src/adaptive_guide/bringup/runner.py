@@ -298,9 +298,9 @@ def format_summary(report: dict, folder: RunFolder) -> str:
             f"  node died      {d['nodes']}: base stopped {d['base_stopped']} "
             f"after {d['stop_time_s'] if d['stop_time_s'] is not None else 'n/a'} s"
         )
-    lines.append(
-        f"  files          report.json xy.png timeseries.png run.bag logs/ in {folder.root}"
-    )
+    names = [p.name for p in (folder.report, folder.xy_plot, folder.time_plot, folder.bag)]
+    files = " ".join(n for n in names if n == "report.json" or (folder.root / n).exists())
+    lines.append(f"  files          {files} logs/ in {folder.root}")
     lines.append(str(folder.root))
     return "\n".join(lines)
 
@@ -336,7 +336,7 @@ class Bringup:
         cfg, folder = self.cfg, self.folder
         port = free_port()
         env = ros_env(port, folder.ros_logs)
-        self.sup = Supervisor(env, folder.logs, cfg.stop_timeout_s)
+        self.sup = Supervisor(env, folder.logs, cfg.stop_timeout_s, pids_path=folder.pids)
         self.log(f"bringup: roscore on 127.0.0.1:{port}, run folder {folder.root}")
         start_roscore(self.sup, port, cfg.startup_timeout_s)
         uri = env["ROS_MASTER_URI"]
@@ -365,7 +365,6 @@ class Bringup:
             "nodes to register",
         )
         self.sup.start_node("emulator")
-        self.sup.write_pids(folder.pids)
 
     def _node_registered(self, names: list[str], subscribers: list[str] = ()) -> bool:
         import rosgraph

@@ -122,6 +122,7 @@ class Supervisor:
     env: dict[str, str]
     log_dir: Path
     stop_timeout_s: float = 5.0
+    pids_path: Path | None = None  # rewritten at every start (a record even if startup fails)
     procs: dict[str, Managed] = field(default_factory=dict)
 
     def start(
@@ -145,6 +146,8 @@ class Supervisor:
         )
         m = Managed(name, proc, log_path, log, time.monotonic())
         self.procs[name] = m
+        if self.pids_path is not None:
+            self.write_pids(self.pids_path)
         return m
 
     def start_node(self, name: str, *ros_args: str) -> Managed:
