@@ -63,7 +63,8 @@ local_planner:                   # teb.py (TEB parameter names)
   acc_lim_x_mps2: 0.5
   acc_lim_y_mps2: 0.5
   acc_lim_theta_rps2: 1.0
-  min_obstacle_dist_m: 0.1       # base circles to static obstacles
+  min_obstacle_dist_m: 0.25      # base circles to static obstacles (the guidance cuts the
+                                 # band's corners: it chases a target D1 = 1 m ahead)
   dynamic_obstacle_dist_m: 0.3   # base circles / person to moving obstacles
   dynamic_obstacle_range_m: 5.0
   max_dynamic_obstacles: 4
@@ -74,6 +75,7 @@ local_planner:                   # teb.py (TEB parameter names)
   weight_optimaltime: 1.0
   weight_lateral: 5.0
   weight_shortest_path: 0.1
+  weight_viapoint: 2.0           # attraction to the (centred) global path
   weight_obstacle: 1000.0
   weight_dynamic_obstacle: 1000.0
   no_outer_iterations: 2

@@ -104,7 +104,7 @@ def test_band_keeps_its_clearance_from_a_static_box():
     robot, _, min_static, _ = _run(
         teb, cm, np.array([0.0, 0.0, 0.0]), np.array([6.0, 0.0, 0.0]), [], 90, cx, cr
     )
-    assert min_static >= 0.1 - 0.05  # min_obstacle_dist_m
+    assert min_static >= teb.p.min_obstacle_dist_m - 0.05
     assert np.linalg.norm(robot[:2] - [6.0, 0.0]) < 0.3
 
 

@@ -12,6 +12,8 @@ Jacobian), minimising
   (start) and, at the final goal, the stop;
 - smoothness: lateral motion in the pose's frame (the person is behind the handle, so the base
   should move along its x) and the segment lengths (shortest path);
+- via-points: each pose is drawn to the nearest point of the global path (TEB's
+  weight_viapoint), which the global planner keeps centred in the free space;
 - clearance: the base as circles (GuidedFootprint.base_circles) keeps ``min_obstacle_dist_m``
   from the costmap's obstacles (a distance field) and ``dynamic_obstacle_dist_m`` from moving
   obstacles predicted at constant velocity to the time of each pose, t_i = sum_{k<i} dT_k
@@ -55,7 +57,9 @@ class TebParams:
     acc_lim_x_mps2: float = param(0.5, lo=0.01, hi=20.0)
     acc_lim_y_mps2: float = param(0.5, lo=0.01, hi=20.0)
     acc_lim_theta_rps2: float = param(1.0, lo=0.01, hi=50.0)
-    min_obstacle_dist_m: float = param(0.10, lo=0.0, hi=5.0)  # from the base circles
+    # from the base circles; margin for the guidance, which chases a target D1 = 1 m ahead and
+    # so cuts the band's corners by ~0.1 m
+    min_obstacle_dist_m: float = param(0.25, lo=0.0, hi=5.0)
     dynamic_obstacle_dist_m: float = param(0.30, lo=0.0, hi=5.0)
     dynamic_obstacle_range_m: float = param(5.0, lo=0.0, hi=50.0)
     max_dynamic_obstacles: int = param(4, lo=0, hi=50)
@@ -66,6 +70,7 @@ class TebParams:
     weight_optimaltime: float = param(1.0, lo=0.0)
     weight_lateral: float = param(5.0, lo=0.0)
     weight_shortest_path: float = param(0.1, lo=0.0)
+    weight_viapoint: float = param(2.0, lo=0.0)  # attraction to the global path
     weight_obstacle: float = param(1000.0, lo=0.0)
     weight_dynamic_obstacle: float = param(1000.0, lo=0.0)
     no_outer_iterations: int = param(2, lo=1, hi=20)
@@ -211,6 +216,8 @@ class TebPlanner:
         self.person_radius_m = float(person_radius_m)
         self.person_lag_m = float(person_lag_m)  # D2 + D3: the person follows this far behind
         self.band: Band | None = None
+        self._via_path: np.ndarray | None = None
+        self._path_xy: np.ndarray | None = None
 
     def reset(self) -> None:
         self.band = None
@@ -303,6 +310,7 @@ class TebPlanner:
         start = np.asarray(start, dtype=float)
         path = np.asarray(path, dtype=float).reshape(-1, 3)
         b = self._warm(start, path)
+        self._via_path = np.vstack([start[None, :2], path[:, :2]])
         dyn = []
         if p.include_dynamic_obstacles and dynamic:
             near = sorted(dynamic, key=lambda o: math.hypot(o.x - start[0], o.y - start[1]))
@@ -334,6 +342,7 @@ class TebPlanner:
         zmap[free] = np.arange(free.sum())
         times = b.times
         self._poses_xy = b.poses[:, :2]
+        self._path_xy = self._via_path
         terms = self._terms(n, times, v0, distance_fn, dyn, stop_at_goal)
         rows_per = [len(t.idx) * t.q for t in terms]
         offsets = np.concatenate([[0], np.cumsum(rows_per)])
@@ -534,6 +543,21 @@ class TebPlanner:
             )
 
         terms.append(_Term(seg_idx[:, :6], 2, smooth_fn))
+
+        # via-points (TEB's weight_viapoint): each inner pose is drawn to the point of the
+        # global path closest to it at the start of this solve, so that the band stays near the
+        # planner's centred path instead of grazing corners at the minimum clearance
+        if p.weight_viapoint > 0.0 and self._path_xy is not None and n > 2:
+            P = self._poses_xy[1:-1]
+            d = np.linalg.norm(P[:, None, :] - self._path_xy[None, :, :], axis=2)
+            via = self._path_xy[np.argmin(d, axis=1)]
+            wv = math.sqrt(p.weight_viapoint)
+
+            def via_fn(L, vx, vy):
+                return wv * np.column_stack([L[:, 0] - vx, L[:, 1] - vy])
+
+            ii = np.arange(1, n - 1)
+            terms.append(_Term(Pi(ii)[:, :2], 2, via_fn, (via[:, 0], via[:, 1])))
 
         inner = np.arange(1, n - 1)
         cx, cr = self.cx, self.cr
