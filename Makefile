@@ -11,10 +11,11 @@ ARGS ?=
 
 export ROS_PACKAGE_PATH := $(CURDIR)
 
-.PHONY: help setup demo test test-cpp test-py lint format bench experiment clean
+.PHONY: help setup demo demo-controller test test-cpp test-py lint format bench experiment clean
 
 help:
 	@echo "make demo        run the default scenario headless and print a summary"
+	@echo "make demo-controller  the impedance controller alone in PyBullet"
 	@echo "make test        every test: lint, C++ (ctest) and pytest"
 	@echo "make bench       the benchmarks (JSON lines)"
 	@echo "make experiment  the paper's validation study (ARGS=... passes options)"
@@ -51,15 +52,21 @@ test-py: setup
 
 test: lint test-cpp test-py
 
+# The corridor with two 90 deg turns (paper Sec. III-C), one subject, through roscore and every
+# node; ARGS passes bringup options (scripts/bringup --help). The controller alone:
+# `make demo-controller`.
 demo: setup
+	PATH=$(CURDIR)/$(VENV)/bin:$$PATH $(PY) scripts/bringup --scenario corridor_two_turns --subject 1 --condition adaptive $(ARGS)
+
+demo-controller: setup
 	$(PY) -m adaptive_guide.demo_controller $(ARGS)
 
 bench: setup
 	$(PY) bench/run.py $(ARGS)
 
+# The paper's validation study and proof of concept, in-process (scripts/experiment --help).
 experiment: setup
-	@echo "The validation study needs the emulator and the guidance chain (issues 3-7)." >&2
-	@exit 2
+	$(PY) scripts/experiment $(ARGS)
 
 clean:
 	rm -rf build runs
