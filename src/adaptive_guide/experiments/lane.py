@@ -158,7 +158,7 @@ def run_trial(
     timeout_s: float | None = None,
     scenario_obj=None,
     on_tick: Callable[[float, dict], None] | None = None,
-    merge_scans: bool = True,
+    merge_scans: bool = False,
     human_pose: str = "legs_tracker",
 ) -> TrialResult:
     """One guided walk in-process. ``condition``: "adaptive" or "baseline" (k_y = 0, no shift).
@@ -232,8 +232,8 @@ def run_trial(
 
 
 def _track_scan(tracker, scan, sensors: dict, front) -> object:
-    """The legs tracker on one scan or, with ``front``, on the rear scan merged with the latest
-    front scan (both moved into base_link; stamp = the rear scan's)."""
+    """The legs tracker on one scan (as nodes/legs_tracker) or, with ``front``, on the rear scan
+    merged with the latest front scan (both moved into base_link; stamp = the rear scan's)."""
     if front is None:
         return tracker.process_scan(
             scan.stamp_s,
