@@ -86,13 +86,12 @@ def plan_trials(
     ]
 
 
-def _run_spec(spec: TrialSpec, config_path: str | None) -> tuple[TrialSpec, dict, dict]:
+def _run_spec(spec: TrialSpec, params: ExperimentParams) -> tuple[TrialSpec, dict, dict]:
     """Worker: one trial in this process (its own PyBullet client)."""
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     from adaptive_guide.experiments.lane import default_targets, run_trial
     from adaptive_guide.metrics import trace_to_arrays
 
-    params = load_experiment_params(config_path)
     res = run_trial(
         spec.scenario,
         spec.subject,
@@ -110,7 +109,7 @@ def run_trials(
     specs: Sequence[TrialSpec],
     out_dir: Path,
     jobs: int = 2,
-    config_path: str | Path | None = None,
+    params: ExperimentParams | None = None,
     progress: bool = True,
     desc: str = "trials",
 ) -> list[dict]:
@@ -120,7 +119,7 @@ def run_trials(
 
     out_dir = Path(out_dir)
     (out_dir / "trials").mkdir(parents=True, exist_ok=True)
-    cfg = None if config_path is None else str(config_path)
+    cfg = params or load_experiment_params()  # passed to the workers (picklable)
     reports: list[dict] = []
     bar = tqdm(total=len(specs), desc=desc, unit="trial", disable=not progress, dynamic_ncols=True)
 
@@ -260,7 +259,7 @@ def run_validation(
         short,
     )
     t0 = time.perf_counter()
-    reports = run_trials(specs, out_dir, jobs, config_path, progress, desc="validation")
+    reports = run_trials(specs, out_dir, jobs, params, progress, desc="validation")
     wall = time.perf_counter() - t0
     meta = {
         "scenario": v.scenario,
@@ -275,6 +274,7 @@ def run_validation(
         "drift_scale": specs[0].drift_scale if specs else None,
         "lane": "in_process",
         "short": short,
+        "impedance_axes": params.trial.impedance_axes,
     }
     exp = summarize(reports, meta)
     (Path(out_dir) / "experiment.json").write_text(json.dumps(exp, indent=2) + "\n")
@@ -308,7 +308,7 @@ def run_drift_sweep(
                 v.scenario, sc, short,
             )  # fmt: skip
             reports = run_trials(
-                specs, Path(out_dir) / f"drift_{sc:g}", jobs, config_path, progress,
+                specs, Path(out_dir) / f"drift_{sc:g}", jobs, params, progress,
                 desc=f"drift x{sc:g}",
             )  # fmt: skip
             exp = summarize(reports, {"drift_scale": sc})

@@ -53,6 +53,13 @@ def parse(argv: list[str]) -> argparse.Namespace:
     ap.add_argument("--drift-sweep", default=None, nargs="?", const="config",
                     help="also run the study at these drift scales (comma-separated; "
                     "no value: config's drift_sweep)")  # fmt: skip
+    ap.add_argument(
+        "--axes",
+        choices=("equilibrium_motion", "base"),
+        default=None,
+        help="impedance ellipsoid axes: the controller's eq. 6 (default) or frozen "
+        "along the base (workaround, docs/experiments.md)",
+    )
     ap.add_argument("--poc", action="store_true", help="also run the proof of concept")
     ap.add_argument("--poc-only", action="store_true", help="only the proof of concept")
     ap.add_argument(
@@ -78,6 +85,10 @@ def main(argv: list[str] | None = None) -> int:
     except ParamError as e:
         print(f"scripts/experiment: {e}", file=sys.stderr)
         return 2
+    if args.axes:
+        from dataclasses import replace
+
+        params = replace(params, trial=replace(params.trial, impedance_axes=args.axes))
     v = params.validation
     if args.subject_ids:
         subjects = [int(s) for s in args.subject_ids.split(",") if s.strip()]

@@ -48,6 +48,14 @@ class TrialParams:
     clearance_rate_hz: float = param(10.0, lo=0.1, hi=1000.0)
     person_radius_m: float = param(0.20, lo=0.0, hi=1.0)
     contact_m: float = param(0.0, lo=-1.0, hi=1.0)
+    # the impedance ellipsoid's axes: "equilibrium_motion" = the controller's own eq. 6
+    # (a_x from the equilibrium's motion in arm_link0), "base" = frozen at the initial basis,
+    # i.e. a_x along the base's x axis (workaround, docs/experiments.md)
+    impedance_axes: str = "equilibrium_motion"
+
+    def __post_init__(self) -> None:
+        if self.impedance_axes not in ("equilibrium_motion", "base"):
+            raise ValueError("impedance_axes must be 'equilibrium_motion' or 'base'")
 
 
 @dataclass(frozen=True)

@@ -200,6 +200,9 @@ def run_trial(
             seed=seed,
             walker_subject=drifted_subject(subject, drift_scale),
         )
+        if tp.impedance_axes == "base":
+            # U stays the initial identity basis of arm_link0: a_x along the base's x axis
+            emu.controller.set_min_axis_step(1.0)  # 1 m per 1 ms cycle: never
         if hasattr(source, "bind"):  # e.g. the planner takes the lasers' mounts
             source.bind(emu)
         with threadpool_limits(1):  # sklearn's DBSCAN threads cost 7x on ~100 points
@@ -381,7 +384,7 @@ def _run(emu, hg, ap, adm, tracker, source, nodes, tp, meta, timeout_s, on_tick,
             if hp is not None and h_fresh is not None:
                 tracked_err.append(math.hypot(hp[0] - h_fresh[0], hp[1] - h_fresh[1]))
             if on_tick is not None:
-                on_tick(t - t0, {"base": base, "guidance": out, "pull": pull})
+                on_tick(t - t0, {"base": base, "guidance": out, "pull": pull, "emu": emu})
         # physics (1 kHz) for one tick; the legs tracker on every scan cast meanwhile
         new_scans = emu.step(ts)
         odom_buf.add(emu.time, Pose2D(*emu.base_pose()))
@@ -415,6 +418,7 @@ def _run(emu, hg, ap, adm, tracker, source, nodes, tp, meta, timeout_s, on_tick,
     report["seed"] = int(meta["seed"])
     report["outcome"] = outcome
     report["human_pose_source"] = meta["human_pose"]
+    report["impedance_axes"] = tp.impedance_axes
     report["drift_scale"] = float(meta["drift_scale"])
     report["min_clearance_robot_m"] = float(min(clr_robot)) if clr_robot else float("nan")
     report["min_clearance_person_m"] = float(min(clr_person)) if clr_person else float("nan")

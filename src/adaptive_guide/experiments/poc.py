@@ -123,14 +123,13 @@ def poc_scenario(params: ExperimentParams):
     return scn
 
 
-def _run_poc_trial(subject: int, config_path: str | None) -> tuple[dict, dict, object]:
+def _run_poc_trial(subject: int, params: ExperimentParams) -> tuple[dict, dict, object]:
     import os
 
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     from adaptive_guide.experiments.lane import run_trial
     from adaptive_guide.metrics import trace_to_arrays
 
-    params = load_experiment_params(config_path)
     pc = params.poc
     scn = poc_scenario(params)
     goal = Pose2D(scn.goal.x_m, scn.goal.y_m, scn.goal.yaw_rad)
@@ -168,7 +167,7 @@ def run_poc(
     subjects = list(subjects or params.poc.subjects)
     out = Path(out_dir) / "poc"
     (out / "trials").mkdir(parents=True, exist_ok=True)
-    cfg = None if config_path is None else str(config_path)
+    cfg = params  # passed to the workers (picklable)
     results: list[tuple[dict, dict, object]] = []
     t0 = time.perf_counter()
     bar = tqdm(total=len(subjects), desc="proof of concept", unit="trial", disable=not progress)
