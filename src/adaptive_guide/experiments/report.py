@@ -33,7 +33,8 @@ def validation_section(exp: dict) -> list[str]:
         f"{a.get('n', 0)} adaptive and {b.get('n', 0)} baseline trials on the predefined "
         f"trajectory {meta.get('trajectory_waypoints_m')} (corners rounded, r = "
         f"{meta.get('corner_radius_m')} m), scenario `{meta.get('scenario')}`, walker drift "
-        f"scale {meta.get('drift_scale')}, in the in-process lane; randomised order; "
+        f"scale {meta.get('drift_scale')}, impedance axes `{meta.get('impedance_axes')}`, "
+        "in the in-process lane; randomised order; "
         f"{meta.get('jobs')} processes; wall time {_f(meta.get('wall_time_s'), 1, ' s')} "
         f"(the trials' CPU time {_f(meta.get('cpu_time_s_total'), 1, ' s')}, i.e. "
         f"{_f((meta.get('cpu_time_s_total') or 0) / max(1, meta.get('jobs') or 1), 1, ' s')} "
@@ -130,6 +131,24 @@ def differences_section(exp: dict, sweep: Sequence[dict] | None) -> list[str]:
             + ("fewer subjects than the paper's 12." if n < 12 else "not every subject had a "
                "lower mean |p_y| with adaptive pulling.")
         )  # fmt: skip
+    axes = exp.get("meta", {}).get("impedance_axes")
+    if axes == "equilibrium_motion":
+        lines.append(
+            "- Impedance axes (eq. 6, a_x = x_d,t - x_d,t-1 in arm_link0): with the adaptive "
+            "shift on, the equilibrium barely moves in the arm's frame except sideways (the "
+            "shift's jitter), so the controller turns a_x sideways: the 1000 N/m spring acts "
+            "laterally and k_ŷ (~10 N/m) along the path (measured: the stiffest axis is 90° "
+            "from the path on a straight line; 0° without the shift). Part of our adaptive "
+            "condition's low |p_y| and its lag (p_sat_x ~0.2-0.3 m, α_B ~0.5) come from that, "
+            "not from eq. 17. The `base` axes run (`--axes base`) shows the study without it."
+        )
+    elif axes == "base":
+        lines.append(
+            "- Impedance axes frozen along the base (`--axes base`, a workaround): a_x along "
+            "base_link's x, so k_x pulls along the path and k_ŷ acts sideways as the paper "
+            "intends, instead of eq. 6 on the equilibrium's motion in arm_link0 (which turns "
+            "a_x sideways when the adaptive shift moves the equilibrium)."
+        )
     if len(lines) == 2:
         lines.append("- Our figures agree with the paper's within the table's precision.")
     lines.append("")
