@@ -5,7 +5,7 @@ odom_frame: odom
 base_frame: base_link
 targets_frame: odom              # X_B_targets frame (the human guidance works in odom)
 use_map: true                    # a /map, when one arrives, is the static layer and global frame
-map_wait_s: 3.0                  # no /map by then: a lasers-only costmap window in odom
+map_wait_s: 10.0                 # no /map by then: a lasers-only costmap window in odom
 map_equals_odom_fallback: true   # no tf map -> odom (no localisation): map = odom (emulator)
 tf_timeout_s: 0.05
 scan_topics: [/scan_front, /scan_rear]

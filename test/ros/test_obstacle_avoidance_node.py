@@ -92,7 +92,12 @@ def test_map_goal_in_targets_out_and_status(ros_client, node_procs, tmp_path):
     try:
         node_procs("map_publisher", "_map_file:=corridor_two_turns", "_frame_id:=map")
         node_procs("obstacle_avoidance", f"_config_file:={_config(tmp_path)}")
-        _wait(lambda: got["costmap"], 30.0, "the first costmap")
+        # the costmap on the static map (not a lasers-only window in odom)
+        _wait(
+            lambda: got["costmap"] and got["costmap"][-1].header.frame_id == "map",
+            30.0,
+            "the costmap on /map",
+        )
         _wait(lambda: pub_goal.get_num_connections() > 0, 10.0, "the goal subscriber")
 
         def goal(x, y, frame="map"):
@@ -165,12 +170,14 @@ def test_map_goal_in_targets_out_and_status(ros_client, node_procs, tmp_path):
             ((40.0, 3.0), "off the map"),
         ):
             goal(*args)
+            # (a status of the previous goal may still arrive after the clear: match the text)
             s = _wait(
-                lambda: (s := last_status()) is not None and s.status == ABORTED and s,
+                lambda w=words: (
+                    (s := last_status()) is not None and s.status == ABORTED and w in s.text and s
+                ),
                 10.0,
-                f"ABORTED for {args}",
+                f"ABORTED ({words}) for {args}",
             )
-            assert words in s.text, s.text
     finally:
         stop.set()
         th.join(timeout=2.0)
@@ -186,7 +193,7 @@ def test_scans_block_the_corridor_then_clear_it(ros_client, node_procs, tmp_path
     import tf2_ros
     from actionlib_msgs.msg import GoalStatusArray
     from geometry_msgs.msg import PoseStamped, TransformStamped
-    from nav_msgs.msg import Odometry, Path
+    from nav_msgs.msg import OccupancyGrid, Odometry, Path
     from sensor_msgs.msg import LaserScan
 
     got = {"status": [], "targets": []}
@@ -254,7 +261,16 @@ def test_scans_block_the_corridor_then_clear_it(ros_client, node_procs, tmp_path
         node_procs("map_publisher", "_map_file:=corridor_two_turns", "_frame_id:=map")
         node_procs("obstacle_avoidance", f"_config_file:={_config(tmp_path)}")
         _wait(lambda: pub_goal.get_num_connections() > 0, 20.0, "the goal subscriber")
-        time.sleep(4.0)  # the map is in and the wall marked
+
+        def costmap_on_map() -> bool:
+            try:
+                m = rospy.wait_for_message("/obstacle_avoidance/costmap", OccupancyGrid, 5.0)
+            except rospy.ROSException:
+                return False
+            return m.header.frame_id == "map"
+
+        _wait(costmap_on_map, 30.0, "the costmap on /map")
+        time.sleep(1.0)  # the wall marked
         goal(6.0, 0.0)
         s = _wait(
             lambda: (s := last_status()) is not None and s.status == ABORTED and s,

@@ -51,7 +51,7 @@ class NavigationParams:
     base_frame: str = "base_link"
     targets_frame: str = "odom"  # X_B_targets for the human guidance (it works in odom)
     use_map: bool = True  # use /map when one arrives (its frame is then the global frame)
-    map_wait_s: float = param(3.0, lo=0.0, hi=600.0)  # no /map by then: lasers-only window
+    map_wait_s: float = param(10.0, lo=0.0, hi=600.0)  # no /map by then: lasers-only window
     # no tf map -> odom (no localisation running): treat map as odom (the emulator's case)
     map_equals_odom_fallback: bool = True
     tf_timeout_s: float = param(0.05, lo=0.0, hi=5.0)
