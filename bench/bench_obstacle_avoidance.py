@@ -133,7 +133,7 @@ def bench_local() -> None:
     nav.teb.plan = timed
     # the pedestrian: crosses leg 1 at x = 5 (southwards, 0.8 m/s), given to the planner as a
     # tracked moving obstacle (the tracker is benchmarked with the scans in the sim test)
-    for _ in range(400):
+    for _ in range(700):
         y = 1.1 - 0.8 * max(t - 4.0, 0.0)
         nav.tracker.moving_obstacles = lambda now, y=y: (
             [DynamicObstacle(5.0, y, 0.0, -0.8, 0.3)] if -1.1 < y < 1.1 else []
