@@ -138,14 +138,13 @@ class LockstepReplayer:
     """
 
     def __init__(self, scan_topic: str = BAG_SCAN_TOPIC, timeout_s: float = 2.0):
-        import threading
-
         import rospy
         from geometry_msgs.msg import PoseArray, PoseStamped
         from sensor_msgs.msg import LaserScan
 
         self.timeout_s = timeout_s
-        self._cond = threading.Condition()
+        # filled by the subscriber threads (single dict stores are atomic under the GIL);
+        # step() polls them: a Condition shared with rospy's threads missed wake-ups here
         self._legs: dict[float, tuple[float, object]] = {}  # stamp -> (receipt time, msg)
         self._poses: dict[float, object] = {}
         self.pub = rospy.Publisher(scan_topic, LaserScan, queue_size=100)
@@ -160,14 +159,10 @@ class LockstepReplayer:
     def _on_legs(self, msg) -> None:
         import time
 
-        t = time.perf_counter()
-        with self._cond:
-            self._legs[msg.header.stamp.to_sec()] = (t, msg)
-            self._cond.notify_all()
+        self._legs[msg.header.stamp.to_sec()] = (time.perf_counter(), msg)
 
     def _on_pose(self, msg) -> None:
-        with self._cond:
-            self._poses[msg.header.stamp.to_sec()] = msg
+        self._poses[msg.header.stamp.to_sec()] = msg
 
     def close(self) -> None:
         self.pub.unregister()
@@ -196,21 +191,24 @@ class LockstepReplayer:
     def step(self, scan) -> tuple[np.ndarray | None, float | None]:
         """Publish one LaserScan; (Sigma_H or None, round-trip latency [s] or None on timeout).
 
-        The /human_pose of a scan is sent before its /legs by the node, on another connection;
-        it is waited for briefly after /legs arrived, only when /legs names the person's legs.
+        The node sends a scan's /human_pose before its /legs, on another connection: when
+        /legs names the person's legs, the pose is waited for too. The latency is taken at the
+        /legs callback, so the polling period does not enter it.
         """
         import time
 
         stamp = scan.header.stamp.to_sec()
-        with self._cond:
-            t0 = time.perf_counter()
-            self.pub.publish(scan)
-            ok = self._cond.wait_for(lambda: stamp in self._legs, timeout=self.timeout_s)
-            if not ok:
+        t0 = time.perf_counter()
+        deadline = t0 + self.timeout_s
+        self.pub.publish(scan)
+        while stamp not in self._legs:
+            if time.perf_counter() > deadline:
                 return None, None
-            t1, legs = self._legs.pop(stamp)
-            if legs.poses:
-                self._cond.wait_for(lambda: stamp in self._poses, timeout=self.timeout_s)
-            pose = self._poses.pop(stamp, None)
+            time.sleep(0.0002)
+        t1, legs = self._legs.pop(stamp)
+        if legs.poses:
+            while stamp not in self._poses and time.perf_counter() < deadline:
+                time.sleep(0.0002)
+        pose = self._poses.pop(stamp, None)
         xy = None if pose is None else np.array([pose.pose.position.x, pose.pose.position.y])
         return xy, t1 - t0
