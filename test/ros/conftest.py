@@ -136,12 +136,25 @@ def ros_client(ros_graph):
 def node_procs(ros_graph):
     """Nodes started in a test are stopped at its end."""
     started: list[subprocess.Popen] = []
+    names: set[str] = set()
 
     def start(name: str, *args: str, log_name: str | None = None) -> subprocess.Popen:
         p = ros_graph.start_node(name, *args, log_name=log_name)
         started.append(p)
+        names.add(name)
         return p
 
     yield start
     for p in reversed(started):
         _stop(p)
+    # a node's private parameters outlive it on the parameter server: clear them so that the
+    # next test's node of the same name starts from its own arguments
+    import rosgraph
+
+    master = rosgraph.Master("/conftest", master_uri=ros_graph.env["ROS_MASTER_URI"])
+    for name in names:
+        try:
+            if master.hasParam(f"/{name}"):
+                master.deleteParam(f"/{name}")
+        except Exception:  # the master is gone at session end: nothing to clear
+            pass
