@@ -24,6 +24,7 @@ arm:
   controller_config: config/cartesian_impedance_controller.yaml
   gravity_compensation: true   # as a Franka adds it below the user's torques
   joint_damping_nms_per_rad: 0.1
+  motion_axes_frame: odom      # a_x of eq. 6 measured in odom (the base moves arm_link0)
 rates:
   physics_rate_hz: 1000.0      # controller and physics (Franka 1 kHz)
   clock_rate_hz: 100.0        # 2x the guidance nodes' 50 Hz

@@ -122,6 +122,16 @@ PYBIND11_MODULE(impedance, m) {
           "Equilibrium X_d in arm_link0: position [m], quaternion (x, y, z, w). "
           "Returns False (and counts a rejection) on NaN/inf or a zero quaternion.")
       .def(
+          "set_motion_direction",
+          [](Ctrl& c, const py::object& a_x) { return c.setMotionDirection(vec<3>(a_x, "a_x")); },
+          py::arg("a_x"),
+          "The equilibrium's motion measured in an inertial frame (odom), in arm_link0 axes [m]: "
+          "from now on U follows these (eq. 6 where the path lives) instead of the motion of the "
+          "equilibrium in arm_link0, which moves with the base.")
+      .def("use_equilibrium_motion", &Ctrl::useEquilibriumMotion,
+           "Back to eq. 6 on the equilibrium in arm_link0 (the default).")
+      .def_property_readonly("external_motion_axes", &Ctrl::externalMotionAxes)
+      .def(
           "set_nullspace_posture",
           [](Ctrl& c, const py::object& q) { return c.setNullspacePosture(vec<7>(q, "q")); },
           py::arg("q"), "Posture [rad] the null-space torque pulls toward.")

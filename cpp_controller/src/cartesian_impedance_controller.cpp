@@ -194,6 +194,22 @@ bool CartesianImpedanceController::setEquilibrium(const Eigen::Vector3d& positio
   return true;
 }
 
+bool CartesianImpedanceController::setMotionDirection(const Eigen::Vector3d& a_x) {
+  if (!allFinite(a_x)) {
+    reject(Rejection::kNonFiniteEquilibrium);
+    return false;
+  }
+  external_axes_ = true;
+  pending_axis_ = a_x;
+  axis_pending_ = true;
+  return true;
+}
+
+void CartesianImpedanceController::useEquilibriumMotion() {
+  external_axes_ = false;
+  axis_pending_ = false;
+}
+
 bool CartesianImpedanceController::setNullspacePosture(const Vector7d& q_ns) {
   if (!allFinite(q_ns)) {
     reject(Rejection::kNonFiniteState);
@@ -295,7 +311,14 @@ void CartesianImpedanceController::filterTargets() {
 }
 
 void CartesianImpedanceController::shapeImpedance() {
-  axes_.update(position_d_ - position_d_prev_);  // eqs. 5-8, a_x = x_d,t - x_d,t-1 (eq. 6)
+  // eqs. 5-8 with a_x = x_d,t - x_d,t-1 (eq. 6): in the root frame, or as measured by the
+  // caller in an inertial frame (setMotionDirection)
+  if (!external_axes_) {
+    axes_.update(position_d_ - position_d_prev_);
+  } else if (axis_pending_) {
+    axes_.update(pending_axis_);
+    axis_pending_ = false;
+  }
   const Eigen::Matrix3d& U = axes_.basis();
   Eigen::Matrix3d block;
   shapeStiffness(U, k_t_d_, block);  // eq. 4 left, Sigma_k of eq. 9

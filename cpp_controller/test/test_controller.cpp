@@ -226,6 +226,29 @@ TEST(Tuning, AxesKeptWhenStillOrVertical) {
   EXPECT_TRUE(axes.basis().isApprox(U));
 }
 
+// On a mobile base the caller gives the equilibrium's motion in odom: U follows it, not the
+// (sideways) motion of the equilibrium in the moving root frame.
+TEST(Tuning, ExternalMotionDirectionOverridesRootFrameDifference) {
+  Ctrl c(urdf(), "arm_link0", "ee_link");
+  const Vec7 q = defaultPosture();
+  Eigen::Vector3d p;
+  Eigen::Quaterniond o;
+  c.forwardKinematics(q, p, o);
+  c.resetEquilibriumTo(q);
+  EXPECT_TRUE(c.setMotionDirection(Eigen::Vector3d(-0.01, 0.0, 0.0)));  // path along -x
+  c.setEquilibrium(p + Eigen::Vector3d(0.0, 0.002, 0.0), o);  // in arm_link0: a lateral shift
+  c.update(q, Vec7::Zero(), 1e-3);
+  EXPECT_LT((c.motionAxes().col(0) - Eigen::Vector3d(-1, 0, 0)).norm(), 1e-12);
+  c.setEquilibrium(p + Eigen::Vector3d(0.0, 0.004, 0.0), o);  // no new direction: U kept
+  c.update(q, Vec7::Zero(), 1e-3);
+  EXPECT_LT((c.motionAxes().col(0) - Eigen::Vector3d(-1, 0, 0)).norm(), 1e-12);
+  EXPECT_FALSE(c.setMotionDirection(Eigen::Vector3d(std::nan(""), 0, 0)));
+  c.useEquilibriumMotion();
+  c.setEquilibrium(p + Eigen::Vector3d(0.0, 0.006, 0.0), o);
+  c.update(q, Vec7::Zero(), 1e-3);
+  EXPECT_LT((c.motionAxes().col(0) - Eigen::Vector3d(0, 1, 0)).norm(), 1e-9);  // eq. 6 again
+}
+
 TEST(Tuning, StiffnessClampedAndFiltered) {
   Ctrl c(urdf(), "arm_link0", "ee_link");
   c.configure(0.1, 0.0, 1.0, std::numeric_limits<double>::infinity());

@@ -75,6 +75,18 @@ class CartesianImpedanceController {
   /// Non-finite values or a zero quaternion are rejected. Returns false if rejected.
   bool setEquilibrium(const Eigen::Vector3d& position, const Eigen::Quaterniond& orientation);
 
+  /// The equilibrium's motion a_x measured in an inertial frame (e.g. odom) and expressed in the
+  /// root frame [m]: eq. 6 where the path lives. On a mobile base the root frame moves, so the
+  /// root-frame difference x_d,t - x_d,t-1 mixes in the base's own motion (a handle held still
+  /// in the world, or carried along at a fixed offset, hardly moves in arm_link0 while the
+  /// lateral correction does). Once called, U follows these motions (each used by the next
+  /// update, with the same keep-the-last-U rule) instead of the root-frame difference.
+  /// Non-finite values are rejected. Returns false if rejected.
+  bool setMotionDirection(const Eigen::Vector3d& a_x);
+  /// Back to eq. 6 on the root-frame equilibrium (the default).
+  void useEquilibriumMotion();
+  bool externalMotionAxes() const { return external_axes_; }
+
   /// Joint posture the null-space torque pulls toward [rad] (default: the first q seen).
   bool setNullspacePosture(const Vector7d& q_ns);
 
@@ -168,6 +180,9 @@ class CartesianImpedanceController {
   bool have_equilibrium_ = false;
   bool have_posture_ = false;
   bool have_torque_ = false;
+  bool external_axes_ = false;
+  bool axis_pending_ = false;
+  Eigen::Vector3d pending_axis_ = Eigen::Vector3d::Zero();
 
   // impedance
   MotionAxes axes_;

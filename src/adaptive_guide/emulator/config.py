@@ -48,6 +48,14 @@ class ArmParams:
     gravity_compensation: bool = True
     # viscous joint friction [Nm s/rad] of the emulated joints (Panda: ~0.1-0.5 identified)
     joint_damping_nms_per_rad: float = param(0.1, lo=0.0, hi=10.0)
+    # where the impedance tuning measures the equilibrium's motion a_x (eq. 6): "odom" (the
+    # world, where the guided path lives; the arm base moves with the robot) or "arm_link0"
+    # (the controller's own frame, as on a fixed arm)
+    motion_axes_frame: str = "odom"
+
+    def __post_init__(self) -> None:
+        if self.motion_axes_frame not in ("odom", "arm_link0"):
+            raise ValueError("motion_axes_frame must be 'odom' or 'arm_link0'")
 
 
 @dataclass(frozen=True)

@@ -74,6 +74,7 @@ class Emulator:
         self.controller = make_controller(self.ctrl_params)
         self.controller.reset_equilibrium(rd.DEFAULT_ARM_POSTURE)
         self.controller.set_nullspace_posture(rd.DEFAULT_ARM_POSTURE)
+        self._last_equilibrium_odom: tuple[float, float, float] | None = None
         self._rot_stiffness = list(self.ctrl_params.rotational_stiffness_nm_per_rad)
         st = self.scenario.start
         self.base = BaseDrive(prm.base, st.x_m, st.y_m, st.yaw_rad)
@@ -172,7 +173,24 @@ class Emulator:
         ok = self.controller.set_equilibrium(list(pos), list(quat))
         if not ok:
             log.warning("equilibrium pose %s %s rejected (NaN/inf or zero quaternion)", pos, quat)
+        elif self.params.arm.motion_axes_frame == "odom":
+            self._motion_in_odom(pos)
         return ok
+
+    def _motion_in_odom(self, pos_arm0: tuple[float, float, float]) -> None:
+        """Eq. 6 measured in odom: the equilibrium's displacement since the last set-point, in
+        arm_link0 axes, for the controller's impedance tuning. In arm_link0, which the base
+        carries, a handle that follows the path at a fixed offset hardly moves, and what does
+        move is the lateral correction: a_x would turn sideways."""
+        f = self.arm0_frame()
+        pos_odom = f.to_parent(pos_arm0)
+        last = self._last_equilibrium_odom
+        self._last_equilibrium_odom = pos_odom
+        if last is None:
+            return
+        a = f.from_parent(pos_odom)
+        b = f.from_parent(last)
+        self.controller.set_motion_direction([a[0] - b[0], a[1] - b[1], a[2] - b[2]])
 
     def set_stiffness(
         self, translational: Sequence[float], rotational: Sequence[float] | None = None
