@@ -112,8 +112,18 @@ def differences_section(exp: dict, sweep: Sequence[dict] | None) -> list[str]:
             "pull, so even with k_y = 0 the handle's x spring (1000 N/m along the motion) "
             "keeps re-aligning it. Real blindfolded subjects also sway, hesitate at turns and "
             "walk beside the handle, which the model leaves out. We did not tune the walker "
-            "to the paper's number; the drift sweep below shows how the figure grows with "
+            "to the paper's number; the drift sweep below shows how the figure moves with "
             "the walker's drift."
+        )
+    if b is not None and b > 22.84 * 1.5:
+        lines.append(
+            f"- The baseline leaves the footprint more often than the paper's 22.84 % (ours "
+            f"{b:.2f} %). Almost all of it happens in and after the two 90° turns (Fig. 6b): "
+            "with k_y = 0 the handle gives no lateral guidance, the emulated person keeps "
+            "walking toward where the handle was, cuts the turn and overshoots the new "
+            "direction; the veering noise hardly matters (drift sweep below). Real subjects "
+            "feel the base turn through the handle and step after it; the paper's trajectory "
+            "may also turn less sharply than our 1 m-radius 90° corners."
         )
     if a is not None and a > 0.0:
         lines.append(
@@ -157,7 +167,14 @@ def differences_section(exp: dict, sweep: Sequence[dict] | None) -> list[str]:
             "### The walker's drift (veering) scale",
             "",
             "All three veering sources of the walker (initial heading error, per-step bias, "
-            "per-step variable error) multiplied by the scale; same subjects, seeds and order.",
+            "per-step variable error) multiplied by the scale; same subjects, seeds and order"
+            + (
+                f"; subjects {sweep[0]['subjects']} (with n subjects the smallest two-sided "
+                "sign-test p is 2 / 2^n)"
+                if sweep[0].get("subjects")
+                else ""
+            )
+            + ".",
             "",
             "| drift scale | outside walking, adaptive [%] | outside walking, baseline [%] "
             "| mean \\|p_y\\| adaptive [m] | mean \\|p_y\\| baseline [m] | sign test p |",
