@@ -275,6 +275,7 @@ def run_validation(
         "lane": "in_process",
         "short": short,
         "impedance_axes": params.trial.impedance_axes,
+        "motion_axes_frame": reports[0].get("motion_axes_frame") if reports else None,
     }
     exp = summarize(reports, meta)
     (Path(out_dir) / "experiment.json").write_text(json.dumps(exp, indent=2) + "\n")

@@ -419,6 +419,7 @@ def _run(emu, hg, ap, adm, tracker, source, nodes, tp, meta, timeout_s, on_tick,
     report["outcome"] = outcome
     report["human_pose_source"] = meta["human_pose"]
     report["impedance_axes"] = tp.impedance_axes
+    report["motion_axes_frame"] = getattr(nodes.emulator.arm, "motion_axes_frame", "arm_link0")
     report["drift_scale"] = float(meta["drift_scale"])
     report["min_clearance_robot_m"] = float(min(clr_robot)) if clr_robot else float("nan")
     report["min_clearance_person_m"] = float(min(clr_person)) if clr_person else float("nan")

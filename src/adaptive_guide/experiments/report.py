@@ -33,7 +33,8 @@ def validation_section(exp: dict) -> list[str]:
         f"{a.get('n', 0)} adaptive and {b.get('n', 0)} baseline trials on the predefined "
         f"trajectory {meta.get('trajectory_waypoints_m')} (corners rounded, r = "
         f"{meta.get('corner_radius_m')} m), scenario `{meta.get('scenario')}`, walker drift "
-        f"scale {meta.get('drift_scale')}, impedance axes `{meta.get('impedance_axes')}`, "
+        f"scale {meta.get('drift_scale')}, impedance axes `{meta.get('impedance_axes')}` "
+        f"(motion measured in `{meta.get('motion_axes_frame', 'arm_link0')}`), "
         "in the in-process lane; randomised order; "
         f"{meta.get('jobs')} processes; wall time {_f(meta.get('wall_time_s'), 1, ' s')} "
         f"(the trials' CPU time {_f(meta.get('cpu_time_s_total'), 1, ' s')}, i.e. "
@@ -142,7 +143,8 @@ def differences_section(exp: dict, sweep: Sequence[dict] | None) -> list[str]:
                "lower mean |p_y| with adaptive pulling.")
         )  # fmt: skip
     axes = exp.get("meta", {}).get("impedance_axes")
-    if axes == "equilibrium_motion":
+    frame = exp.get("meta", {}).get("motion_axes_frame", "arm_link0")
+    if axes == "equilibrium_motion" and frame == "arm_link0":
         lines.append(
             "- Impedance axes (eq. 6, a_x = x_d,t - x_d,t-1 in arm_link0): with the adaptive "
             "shift on, the equilibrium barely moves in the arm's frame except sideways (the "
@@ -151,6 +153,11 @@ def differences_section(exp: dict, sweep: Sequence[dict] | None) -> list[str]:
             "from the path on a straight line; 0° without the shift). Part of our adaptive "
             "condition's low |p_y| and its lag (p_sat_x ~0.2-0.3 m, α_B ~0.5) come from that, "
             "not from eq. 17. The `base` axes run (`--axes base`) shows the study without it."
+        )
+    elif axes == "equilibrium_motion":
+        lines.append(
+            f"- Impedance axes: eq. 6 on the equilibrium's motion measured in {frame} (the "
+            "emulator's `arm.motion_axes_frame`), so a_x follows the path."
         )
     elif axes == "base":
         lines.append(
