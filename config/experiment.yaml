@@ -31,5 +31,5 @@ poc:
   # a pedestrian crossing the third leg of the corridor (x = 11 m), added to the scenario
   pedestrian_waypoints_m: [[11.0, 7.0], [11.0, 5.0]]
   pedestrian_speed_mps: 0.8
-  pedestrian_start_delay_s: 25.0
+  pedestrian_start_delay_s: 33.0   # crosses x = 11 m while the robots are 1-3 m before it
   pedestrian_loop: false

@@ -121,6 +121,7 @@ def main(argv: list[str] | None = None) -> int:
                 else [float(s) for s in args.drift_sweep.split(",") if s.strip()]
             )  # fmt: skip
             scale0 = exp["meta"]["drift_scale"]
+            scales = sorted({*scales, scale0})  # the study itself is one row of the sweep
             sweep = batch.run_drift_sweep(
                 run_dir / "drift_sweep", scales, params, subjects=subjects, jobs=jobs,
                 short=args.short, config_path=args.config, progress=progress,

@@ -69,7 +69,7 @@ class PocParams:
     timeout_s: float = param(180.0, lo=1.0, hi=3600.0)
     pedestrian_waypoints_m: list[list[float]] = param([[11.0, 7.0], [11.0, 5.0]], lo=-1e4, hi=1e4)
     pedestrian_speed_mps: float = param(0.8, lo=0.0, hi=3.0)
-    pedestrian_start_delay_s: float = param(25.0, lo=0.0, hi=1e4)
+    pedestrian_start_delay_s: float = param(33.0, lo=0.0, hi=1e4)
     pedestrian_loop: bool = False
 
 

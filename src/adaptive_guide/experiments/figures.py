@@ -245,7 +245,7 @@ def fig7_poc(
             tg = np.asarray(tr.targets, float).reshape(-1, 2)
             if len(tg):
                 ax.plot(tg[:, 0], tg[:, 1], ".", color=COLORS["targets"], ms=3,
-                        label="$X_{B,targets}$ (last)")  # fmt: skip
+                        label="$X_{B,targets}$ (all sent)")  # fmt: skip
             ee = np.array([e for e in tr.ee_desired if e is not None], float).reshape(-1, 2)
             ax.plot(b[:, 0], b[:, 1], "-", color="black", lw=1.3, label="$X_B$")
             ax.plot(ee[:, 0], ee[:, 1], "--", color="red", lw=1, label=r"$\hat{X}_{EE,des}$")
