@@ -15,6 +15,23 @@ import numpy as np
 from adaptive_guide import robot_description as rd
 
 
+def enable_torque_control(pb, client: int, body: int, joints: list[int]) -> None:
+    """Switch PyBullet's default velocity motors off on ``joints`` and every link's damping to
+    zero, so that the commanded torques alone move the arm (the controller does the damping)."""
+    pb.setJointMotorControlArray(
+        body, joints, pb.VELOCITY_CONTROL, forces=[0.0] * len(joints), physicsClientId=client
+    )
+    for link in range(-1, pb.getNumJoints(body, physicsClientId=client)):
+        pb.changeDynamics(
+            body,
+            link,
+            linearDamping=0.0,
+            angularDamping=0.0,
+            jointDamping=0.0,
+            physicsClientId=client,
+        )
+
+
 @dataclass
 class ArmState:
     q: np.ndarray  # [rad]
@@ -55,23 +72,7 @@ class TorqueControlledArm:
         self.arm = [self.joint_index[n] for n in rd.ARM_JOINTS]
         self.ee = self.link_index[rd.EE_LINK]
         self.arm_base = self.link_index[rd.ARM_BASE_LINK]
-        # torque control: no velocity motors, no artificial damping (the controller damps)
-        pb.setJointMotorControlArray(
-            self.body,
-            self.arm,
-            pb.VELOCITY_CONTROL,
-            forces=[0.0] * 7,
-            physicsClientId=client,
-        )
-        for link in range(-1, pb.getNumJoints(self.body, physicsClientId=client)):
-            pb.changeDynamics(
-                self.body,
-                link,
-                linearDamping=0.0,
-                angularDamping=0.0,
-                jointDamping=0.0,
-                physicsClientId=client,
-            )
+        enable_torque_control(pb, client, self.body, self.arm)
         q0 = rd.DEFAULT_ARM_POSTURE if q0 is None else np.asarray(q0, dtype=float)
         for j, qj in zip(self.arm, q0, strict=True):
             pb.resetJointState(self.body, j, qj, 0.0, physicsClientId=client)

@@ -17,6 +17,7 @@ import numpy as np
 import pybullet as p
 
 from adaptive_guide import robot_description as rd
+from adaptive_guide.arm_sim import enable_torque_control
 from adaptive_guide.emulator.frames import YawFrame, quat_from_yaw, yaw_from_quat
 
 #: Collision filter groups. A PyBullet ray has group 1 and mask RAY_MASK: it hits a body if
@@ -60,19 +61,8 @@ class RobotSim:
         q0 = rd.DEFAULT_ARM_POSTURE if posture is None else np.asarray(posture, float)
         for j, qj in zip(self.arm, q0, strict=True):
             p.resetJointState(self.body, j, float(qj), 0.0, physicsClientId=client)
-        # torque control: switch off the default velocity motors and all damping
-        p.setJointMotorControlArray(
-            self.body, self.arm, p.VELOCITY_CONTROL, forces=[0.0] * 7, physicsClientId=client
-        )
+        enable_torque_control(p, client, self.body, self.arm)
         for link in range(-1, p.getNumJoints(self.body, physicsClientId=client)):
-            p.changeDynamics(
-                self.body,
-                link,
-                linearDamping=0.0,
-                angularDamping=0.0,
-                jointDamping=0.0,
-                physicsClientId=client,
-            )
             if link < self.link_index[rd.ARM_BASE_LINK]:
                 p.setCollisionFilterGroupMask(
                     self.body, link, GROUP_CHASSIS, 0, physicsClientId=client
