@@ -17,4 +17,7 @@ if(SKBUILD)
   set(ADAPTIVE_GUIDE_TESTS OFF)
 endif()
 
+if(ADAPTIVE_GUIDE_TESTS)
+  enable_testing()  # here, so that ctest finds the tests from the build folder's top
+endif()
 add_subdirectory(cpp_controller)

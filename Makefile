@@ -45,7 +45,7 @@ format: setup
 	clang-format -i $(CPP_FORMAT)
 
 test-cpp: setup
-	ctest --test-dir build/cpp --output-on-failure
+	ctest --test-dir build/cpp --output-on-failure --no-tests=error
 
 test-py: setup
 	$(VENV)/bin/pytest -q

@@ -31,14 +31,14 @@ if(SKBUILD)
 endif()
 
 if(ADAPTIVE_GUIDE_TESTS)
-  enable_testing()
   find_package(GTest REQUIRED)
   set(_urdf ${PROJECT_SOURCE_DIR}/urdf/adaptive_guide.urdf)
   add_executable(test_controller test/test_controller.cpp)
   target_link_libraries(test_controller PRIVATE adaptive_guide_controller GTest::gtest
                         GTest::gtest_main)
   target_compile_definitions(test_controller PRIVATE ADAPTIVE_GUIDE_URDF="${_urdf}")
-  add_test(NAME test_controller COMMAND test_controller)
+  include(GoogleTest)
+  gtest_discover_tests(test_controller)  # one ctest test per gtest case
 
   add_executable(bench_update bench/bench_update.cpp)
   target_link_libraries(bench_update PRIVATE adaptive_guide_controller)
