@@ -11,7 +11,6 @@ import json
 import math
 import os
 import signal
-import socket
 import subprocess
 import sys
 import tempfile
@@ -21,6 +20,7 @@ from pathlib import Path
 import pybullet as p
 import yaml
 
+from adaptive_guide.bringup.supervisor import free_port, ros_env
 from adaptive_guide.emulator import Emulator, EmulatorParams
 from adaptive_guide.robot_description import PACKAGE_ROOT
 
@@ -133,12 +133,6 @@ def publish_costs() -> None:
     p.disconnect(cid)
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def _stop(proc: subprocess.Popen) -> None:
     if proc.poll() is None:
         os.killpg(proc.pid, signal.SIGINT)
@@ -157,18 +151,9 @@ def _cpu_s(pid: int) -> float:
 def node_rtf(wall_s: float = 8.0) -> tuple[float, float] | None:
     """nodes/emulator with real_time_factor 0 under its own roscore; this process subscribes
     to every topic it publishes (so each is serialized and sent)."""
-    port = _free_port()
+    port = free_port()
     tmp = Path(tempfile.mkdtemp(prefix="bench_emulator_"))
-    env = dict(os.environ)
-    env.update(
-        ROS_MASTER_URI=f"http://127.0.0.1:{port}",
-        ROS_IP="127.0.0.1",
-        ROS_HOSTNAME="127.0.0.1",
-        ROS_PACKAGE_PATH=str(PACKAGE_ROOT),
-        ROS_LOG_DIR=str(tmp),
-        ROS_HOME=str(tmp),
-        PATH=f"{Path(sys.executable).parent}:{os.environ.get('PATH', '')}",
-    )
+    env = ros_env(port, tmp)
     cfg = yaml.safe_load((PACKAGE_ROOT / "config" / "emulator.yaml").read_text())
     cfg.update(real_time_factor=0.0, scenario="config/scenarios/corridor_two_turns.yaml")
     (tmp / "emulator.yaml").write_text(yaml.safe_dump(cfg))

@@ -17,7 +17,6 @@ from __future__ import annotations
 import json
 import os
 import signal
-import socket
 import subprocess
 import sys
 import tempfile
@@ -29,6 +28,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
+from adaptive_guide.bringup.supervisor import free_port, ros_env  # noqa: E402
 from adaptive_guide.legs import LegsTracker, LegsTrackerParams, Pose2D  # noqa: E402
 from adaptive_guide.legs.metrics import MATCH_THRESHOLD_M, clear_mot  # noqa: E402
 from adaptive_guide.params import load_yaml  # noqa: E402
@@ -45,12 +45,6 @@ PUBLISHED_MOTP_M = 0.09  # Leigh et al. 2015 on the whole sequence
 
 def emit(metric: str, value: float, unit: str, **extra) -> None:
     print(json.dumps({"bench": BENCH, "metric": metric, "value": value, "unit": unit, **extra}))
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def stop(proc: subprocess.Popen) -> None:
@@ -91,17 +85,7 @@ def run_core(scans, params) -> tuple[list, np.ndarray, np.ndarray]:
 def run_node(scans) -> tuple[list, np.ndarray, int]:
     port = free_port()
     logdir = Path(tempfile.mkdtemp(prefix="bench_legs_"))
-    env = dict(os.environ)
-    env.update(
-        ROS_MASTER_URI=f"http://127.0.0.1:{port}",
-        ROS_IP="127.0.0.1",
-        ROS_HOSTNAME="127.0.0.1",
-        ROS_PACKAGE_PATH=str(ROOT),
-        ROS_LOG_DIR=str(logdir),
-        ROS_HOME=str(logdir),
-        PATH=f"{Path(sys.executable).parent}:{env.get('PATH', '')}",
-        PYTHONUNBUFFERED="1",
-    )
+    env = ros_env(port, logdir)
     os.environ.update({k: env[k] for k in ("ROS_MASTER_URI", "ROS_IP", "ROS_HOSTNAME")})
     procs = []
     try:

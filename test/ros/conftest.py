@@ -13,14 +13,10 @@ from pathlib import Path
 
 import pytest
 
+from adaptive_guide.bringup.supervisor import free_port, ros_env
+
 ROOT = Path(__file__).resolve().parents[2]
 VENV_BIN = Path(sys.executable).parent
-
-
-def _free_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def _stop(proc: subprocess.Popen, timeout_s: float = 5.0) -> None:
@@ -43,17 +39,7 @@ class RosGraph:
     def __init__(self, port: int, log_dir: Path):
         self.port = port
         self.log_dir = log_dir
-        self.env = dict(os.environ)
-        self.env.update(
-            ROS_MASTER_URI=f"http://127.0.0.1:{port}",
-            ROS_IP="127.0.0.1",
-            ROS_HOSTNAME="127.0.0.1",
-            ROS_PACKAGE_PATH=str(ROOT),
-            ROS_LOG_DIR=str(log_dir),
-            ROS_HOME=str(log_dir),
-            PATH=f"{VENV_BIN}:{os.environ.get('PATH', '')}",
-            PYTHONUNBUFFERED="1",
-        )
+        self.env = ros_env(port, log_dir)
         self.procs: list[subprocess.Popen] = []
         self.core: subprocess.Popen | None = None
 
@@ -113,7 +99,7 @@ class RosGraph:
 @pytest.fixture(scope="session")
 def ros_graph(tmp_path_factory):
     """A roscore on a free port for the whole session; this process becomes a client of it."""
-    graph = RosGraph(_free_port(), tmp_path_factory.mktemp("ros"))
+    graph = RosGraph(free_port(), tmp_path_factory.mktemp("ros"))
     graph.start_core()
     os.environ.update(
         {k: graph.env[k] for k in ("ROS_MASTER_URI", "ROS_IP", "ROS_HOSTNAME", "ROS_LOG_DIR")}
