@@ -20,7 +20,7 @@ from pathlib import Path
 import pybullet as p
 import yaml
 
-from adaptive_guide.bringup.supervisor import free_port, ros_env
+from adaptive_guide.bringup.supervisor import free_port, ros_env, wait_for_master
 from adaptive_guide.emulator import Emulator, EmulatorParams
 from adaptive_guide.robot_description import PACKAGE_ROOT
 
@@ -167,7 +167,6 @@ def node_rtf(wall_s: float = 8.0) -> tuple[float, float] | None:
     node = None
     try:
         os.environ.update({k: env[k] for k in ("ROS_MASTER_URI", "ROS_IP", "ROS_HOSTNAME")})
-        import rosgraph
         import rospy
         from geometry_msgs.msg import PoseStamped, WrenchStamped
         from nav_msgs.msg import Odometry
@@ -175,16 +174,10 @@ def node_rtf(wall_s: float = 8.0) -> tuple[float, float] | None:
         from sensor_msgs.msg import JointState, LaserScan
         from tf2_msgs.msg import TFMessage
 
-        master = rosgraph.Master("/bench", master_uri=env["ROS_MASTER_URI"])
-        deadline = time.monotonic() + 30
-        while True:
-            try:
-                master.getParam("/run_id")
-                break
-            except Exception:
-                if time.monotonic() > deadline:
-                    return None
-                time.sleep(0.2)
+        try:
+            wait_for_master(env["ROS_MASTER_URI"], 30.0)
+        except RuntimeError:
+            return None
         rospy.init_node("bench_emulator", anonymous=True, disable_signals=True)
         clock = []
         rospy.Subscriber(

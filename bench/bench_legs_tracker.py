@@ -28,7 +28,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
-from adaptive_guide.bringup.supervisor import free_port, ros_env  # noqa: E402
+from adaptive_guide.bringup.supervisor import free_port, ros_env, wait_for_master  # noqa: E402
 from adaptive_guide.legs import LegsTracker, LegsTrackerParams, Pose2D  # noqa: E402
 from adaptive_guide.legs.metrics import MATCH_THRESHOLD_M, clear_mot  # noqa: E402
 from adaptive_guide.params import load_yaml  # noqa: E402
@@ -97,18 +97,7 @@ def run_node(scans) -> tuple[list, np.ndarray, int]:
             start_new_session=True,
         )
         procs.append(core)
-        import rosgraph
-
-        master = rosgraph.Master("/bench", master_uri=env["ROS_MASTER_URI"])
-        deadline = time.monotonic() + 30
-        while True:
-            try:
-                master.getParam("/run_id")
-                break
-            except Exception:
-                if time.monotonic() > deadline:
-                    raise RuntimeError("roscore did not come up") from None
-                time.sleep(0.2)
+        wait_for_master(env["ROS_MASTER_URI"], 30.0)
         node = subprocess.Popen(
             [sys.executable, str(ROOT / "nodes" / "legs_tracker"), f"_config_file:={CONFIG}"],
             env=env,

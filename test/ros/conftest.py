@@ -5,15 +5,13 @@ from __future__ import annotations
 
 import os
 import signal
-import socket
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
 
-from adaptive_guide.bringup.supervisor import free_port, ros_env
+from adaptive_guide.bringup.supervisor import free_port, ros_env, wait_for_master
 
 ROOT = Path(__file__).resolve().parents[2]
 VENV_BIN = Path(sys.executable).parent
@@ -52,26 +50,8 @@ class RosGraph:
             stderr=subprocess.STDOUT,
             start_new_session=True,
         )
-        deadline = time.monotonic() + 30.0
-        while time.monotonic() < deadline:
-            try:
-                with socket.create_connection(("127.0.0.1", self.port), timeout=0.5):
-                    break
-            except OSError:
-                time.sleep(0.2)
-        else:
-            raise RuntimeError(f"roscore did not come up on port {self.port}")
-        # the master answers before rosout and /run_id are ready
-        import rosgraph
-
-        master = rosgraph.Master("/conftest", master_uri=self.env["ROS_MASTER_URI"])
-        while time.monotonic() < deadline:
-            try:
-                master.getParam("/run_id")
-                return
-            except Exception:
-                time.sleep(0.2)
-        raise RuntimeError("roscore did not set /run_id")
+        # the master answers before rosout and /run_id are ready: wait for both
+        wait_for_master(self.env["ROS_MASTER_URI"], 30.0)
 
     def start_node(self, name: str, *args: str, log_name: str | None = None) -> subprocess.Popen:
         """Start nodes/<name> with ROS remapping/param args (e.g. "_rate_hz:=10")."""

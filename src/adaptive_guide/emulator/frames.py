@@ -5,7 +5,10 @@ from __future__ import annotations
 
 import math
 
+from adaptive_guide.geometry import quat_mul
+
 Quat = tuple[float, float, float, float]
+__all__ = ["Quat", "YawFrame", "quat_from_yaw", "quat_mul", "rot2", "yaw_from_quat"]
 
 
 def quat_from_yaw(yaw: float) -> Quat:
@@ -15,17 +18,6 @@ def quat_from_yaw(yaw: float) -> Quat:
 def yaw_from_quat(q: Quat) -> float:
     x, y, z, w = q
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-
-
-def quat_mul(a: Quat, b: Quat) -> Quat:
-    ax, ay, az, aw = a
-    bx, by, bz, bw = b
-    return (
-        aw * bx + ax * bw + ay * bz - az * by,
-        aw * by - ax * bz + ay * bw + az * bx,
-        aw * bz + ax * by - ay * bx + az * bw,
-        aw * bw - ax * bx - ay * by - az * bz,
-    )
 
 
 def rot2(x: float, y: float, yaw: float) -> tuple[float, float]:

@@ -29,6 +29,7 @@ from pathlib import Path
 
 import yaml
 
+from adaptive_guide.geometry import quat_mul
 from adaptive_guide.guidance.history import Pose2D, PoseHistory
 from adaptive_guide.params import param
 
@@ -92,18 +93,6 @@ class GuidanceOutput:
     human_des: Pose2D  # X_H_des (Σ_H_des: x along the motion, z up)
     human_z_m: float
     y_shift_m: float  # the shift actually applied
-
-
-def quat_multiply(a: Sequence[float], b: Sequence[float]) -> tuple[float, float, float, float]:
-    """Hamilton product a ⊗ b of (x, y, z, w) quaternions."""
-    ax, ay, az, aw = a
-    bx, by, bz, bw = b
-    return (
-        aw * bx + ax * bw + ay * bz - az * by,
-        aw * by - ax * bz + ay * bw + az * bx,
-        aw * bz + ax * by - ay * bx + az * bw,
-        aw * bw - ax * bx - ay * by - az * bz,
-    )
 
 
 def yaw_quaternion(yaw: float) -> tuple[float, float, float, float]:
@@ -208,7 +197,7 @@ class HumanGuidance:
         # lines 14-15: shift along the y axis of the motion frame of X_EE_des (module doc)
         y = min(max(y_adaptive_m, -p.max_y_shift_m), p.max_y_shift_m)
         ee_hat = Pose2D(ee.x - y * math.sin(ee.yaw), ee.y + y * math.cos(ee.yaw), ee.yaw)
-        q = quat_multiply(yaw_quaternion(ee.yaw), p.handle_quaternion_in_base_xyzw)
+        q = quat_mul(yaw_quaternion(ee.yaw), p.handle_quaternion_in_base_xyzw)
         # lines 16-22: the pose at D3 from X_EE_des in X_EE_des[0..t-1] (unshifted)
         self.ee_history.append(ee)
         h = self.ee_history.at_distance(p.human_distance_d3_m, ee.x, ee.y)
