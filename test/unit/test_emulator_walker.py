@@ -16,7 +16,8 @@ def test_gait_scales_with_speed_like_human_gait():
     wr = 0.0062
     f1, f2 = step_frequency_hz(0.6, wr), step_frequency_hz(1.2, wr)
     L1, L2 = step_length_m(0.6, wr), step_length_m(1.2, wr)
-    assert 1.1 < f1 < f2 < 2.2  # steps/s of adult gait
+    assert f1 > 1.1  # steps/s of adult gait
+    assert f1 < f2 < 2.2
     assert 0.4 < L1 < L2 < 0.8  # m
     assert L2 * f2 == pytest.approx(1.2)  # v = L f
     assert L2 / (60 * f2) == pytest.approx(wr)  # walk ratio kept

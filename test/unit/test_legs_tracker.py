@@ -156,7 +156,9 @@ def test_person_walking_away_is_let_go_and_no_pose_is_published():
     assert tr.status == Status.LOST
     first_lost = statuses.index(Status.LOST)
     # let go once beyond release_radius_m (1.2 m from the expected place) or out of the region
-    assert 1.0 + P.release_radius_m - 0.3 <= first_lost * DT <= 1.0 + P.release_radius_m + 1.2
+    t_lost_s = first_lost * DT
+    assert t_lost_s >= 1.0 + P.release_radius_m - 0.3
+    assert t_lost_s <= 1.0 + P.release_radius_m + 1.2
     assert all(o.person_xy is None for o in outs[first_lost:])
     assert sum("lost" in m for m in rec.info) == 1  # one log line
 

@@ -53,4 +53,5 @@ def test_costmap_message_uses_the_costmap_translation():
     msg = io.costmap_msg(cm, rospy.Time(1))
     v = np.array(msg.data).reshape(40, 40)
     assert v[10, 10] == 100 and v[10, 12] == 99 and v[39, 39] == 0
-    assert 1 <= v[10, 20] <= 98  # inflated, 0.5 m away
+    assert v[10, 20] >= 1  # inflated, 0.5 m away
+    assert v[10, 20] <= 98
