@@ -1,0 +1,139 @@
+"""Property tests of adaptive_guide.geometry on random poses (seeded, thousands of samples)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from adaptive_guide.geometry import (
+    TWO_PI,
+    Pose2D,
+    YawFrame,
+    quat_from_yaw,
+    quat_mul,
+    se2_apply,
+    se2_compose,
+    se2_inverse,
+    wrap_angle,
+    yaw_from_quat,
+)
+
+RNG = np.random.default_rng(20261215)
+N = 5000
+
+
+def _random_poses(n: int = N) -> np.ndarray:
+    xy = RNG.uniform(-50.0, 50.0, size=(n, 2))
+    yaw = RNG.uniform(-4.0 * math.pi, 4.0 * math.pi, size=(n, 1))
+    return np.hstack([xy, yaw])
+
+
+def _ang_err(a, b):
+    """Angular distance [rad] in [0, pi]."""
+    return np.abs(np.angle(np.exp(1j * (np.asarray(a) - np.asarray(b)))))
+
+
+def test_wrap_is_in_range_idempotent_and_equivalent():
+    a = np.concatenate(
+        [
+            RNG.uniform(-1e4, 1e4, N),
+            np.array([math.pi, -math.pi, 3 * math.pi, -3 * math.pi, 0.0, TWO_PI, -TWO_PI]),
+            np.nextafter(math.pi, 0.0) * np.ones(1),
+            np.nextafter(-math.pi, 0.0) * np.ones(1),
+        ]
+    )
+    w = wrap_angle(a)
+    assert np.all(w >= -math.pi) and np.all(w < math.pi)
+    np.testing.assert_array_equal(wrap_angle(w), w)  # exactly idempotent
+    assert np.max(_ang_err(w, a)) < 1e-9  # the same angle
+    # the float path agrees with the array path bit for bit
+    for v in a[:500]:
+        assert wrap_angle(float(v)) == float(wrap_angle(np.array([v]))[0])
+    assert wrap_angle(math.pi) == -math.pi and wrap_angle(-math.pi) == -math.pi
+    assert wrap_angle(np.nextafter(math.pi, 0.0)) == np.nextafter(math.pi, 0.0)
+    assert isinstance(wrap_angle(1.0), float)
+
+
+def test_compose_with_inverse_is_identity():
+    a = _random_poses()
+    for ident in (se2_compose(a, se2_inverse(a)), se2_compose(se2_inverse(a), a)):
+        assert np.max(np.abs(ident[:, :2])) < 1e-9
+        assert np.max(_ang_err(ident[:, 2], 0.0)) < 1e-12
+
+
+def test_compose_is_associative_and_matches_matrices():
+    a, b, c = _random_poses(), _random_poses(), _random_poses()
+    left = se2_compose(se2_compose(a, b), c)
+    right = se2_compose(a, se2_compose(b, c))
+    assert np.max(np.abs(left[:, :2] - right[:, :2])) < 1e-9
+    assert np.max(_ang_err(left[:, 2], right[:, 2])) < 1e-12
+
+    def mat(p):
+        cy, sy = math.cos(p[2]), math.sin(p[2])
+        return np.array([[cy, -sy, p[0]], [sy, cy, p[1]], [0.0, 0.0, 1.0]])
+
+    ab = se2_compose(a, b)
+    for i in range(200):
+        m = mat(a[i]) @ mat(b[i])
+        assert np.allclose(m[:2, 2], ab[i, :2], atol=1e-9)
+        assert _ang_err(math.atan2(m[1, 0], m[0, 0]), ab[i, 2]) < 1e-12
+
+
+def test_pose2d_methods_match_the_vectorised_functions():
+    a, b = _random_poses(300), _random_poses(300)
+    pts = RNG.uniform(-5.0, 5.0, size=(7, 2))
+    for pa, pb in zip(a, b, strict=True):
+        A, B = Pose2D(*pa), Pose2D(*pb)
+        assert np.allclose(A.compose(B), se2_compose(pa, pb), atol=1e-12)
+        assert np.allclose(A.inverse(), se2_inverse(pa), atol=1e-12)
+        assert np.allclose(A.apply(pts), se2_apply(pa, pts), atol=1e-12)
+        assert np.allclose(A.transform_point(*pts[0]), se2_apply(pa, pts[:1])[0], atol=1e-12)
+        # apply then inverse-apply is the identity on points
+        back = A.inverse().apply(A.apply(pts))
+        assert np.max(np.abs(back - pts)) < 1e-9
+        assert -math.pi <= A.compose(B).yaw < math.pi
+
+
+def test_apply_is_a_rigid_motion():
+    pose = _random_poses(1)[0]
+    pts = RNG.uniform(-5.0, 5.0, size=(50, 2))
+    out = se2_apply(pose, pts)
+    d_in = np.linalg.norm(pts[:, None] - pts[None], axis=-1)
+    d_out = np.linalg.norm(out[:, None] - out[None], axis=-1)
+    assert np.max(np.abs(d_in - d_out)) < 1e-9
+    assert np.allclose(se2_apply(pose, np.zeros((1, 2)))[0], pose[:2])
+
+
+@pytest.mark.parametrize("yaw", [*RNG.uniform(-3 * math.pi, 3 * math.pi, 200), math.pi, -math.pi])
+def test_yaw_quaternion_round_trip(yaw):
+    q = quat_from_yaw(yaw)
+    assert abs(math.fsum(v * v for v in q) - 1.0) < 1e-12
+    assert _ang_err(yaw_from_quat(q), yaw) < 1e-12
+    # a quaternion scaled by any positive factor has the same yaw
+    assert _ang_err(yaw_from_quat(tuple(3.0 * v for v in q)), yaw) < 1e-12
+
+
+def test_quat_mul_adds_yaws_and_has_identity():
+    for a, b in RNG.uniform(-math.pi, math.pi, size=(200, 2)):
+        q = quat_mul(quat_from_yaw(a), quat_from_yaw(b))
+        assert _ang_err(yaw_from_quat(q), a + b) < 1e-12
+    q = (0.1, -0.3, 0.5, 0.8)
+    assert np.allclose(quat_mul((0.0, 0.0, 0.0, 1.0), q), q)
+    assert np.allclose(quat_mul(q, (0.0, 0.0, 0.0, 1.0)), q)
+
+
+def test_yaw_frame_round_trips_and_composes():
+    for p in _random_poses(200):
+        f = YawFrame(p[0], p[1], 0.3, p[2])
+        pt = tuple(RNG.uniform(-3.0, 3.0, 3))
+        assert np.allclose(f.from_parent(f.to_parent(pt)), pt, atol=1e-9)
+        q = quat_from_yaw(0.4)
+        assert np.allclose(f.quat_from_parent(f.quat_to_parent(q)), q, atol=1e-12)
+        child = YawFrame(0.5, -0.2, 0.1, 1.0)
+        both = f.compose(child)
+        assert np.allclose(both.to_parent(pt), f.to_parent(child.to_parent(pt)), atol=1e-9)
+        planar = f.compose(child).planar()
+        ref = Pose2D(*p).compose(child.planar())
+        assert np.allclose(planar, ref, atol=1e-9)
