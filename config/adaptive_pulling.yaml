@@ -12,5 +12,7 @@ rate_hz: 50.0
 human_timeout_s: 0.5           # /human_pose older than this: person lost -> alpha_B = 0
 desired_timeout_s: 0.5         # /human_guidance/human_desired_pose older than this: alpha_B = 0
 odom_timeout_s: 0.5
+odom_buffer_s: 2.0             # /odom kept for the base pose at a /human_pose stamp (base_link -> odom)
+odom_stamp_tolerance_s: 0.2    # a stamp up to this beyond the buffered span: the nearest end's pose
 odom_frame: odom
 base_frame: base_link

@@ -37,22 +37,24 @@ from threadpoolctl import threadpool_limits
 
 from adaptive_guide import robot_description as rd
 from adaptive_guide.bringup.clearance import ClearanceModel
-from adaptive_guide.experiments.config import ExperimentParams, load_experiment_params
+from adaptive_guide.experiments.config import (
+    ExperimentParams,
+    TrialParams,
+    load_experiment_params,
+)
 from adaptive_guide.experiments.trajectory import predefined_targets
-from adaptive_guide.guidance.adaptive_pulling import AdaptivePulling, AdaptivePullingParams
-from adaptive_guide.guidance.base_admittance import (
-    BaseAdmittance,
-    BaseAdmittanceParams,
-    urdf_fixed_transform,
-    wrench_to_base,
+from adaptive_guide.geometry import Pose2D
+from adaptive_guide.guidance.adaptive_pulling import AdaptivePullingParams, PullingOutput
+from adaptive_guide.guidance.base_admittance import BaseAdmittanceParams
+from adaptive_guide.guidance.human_guidance import GuidanceOutput, HumanGuidanceParams
+from adaptive_guide.guidance.steps import (
+    AdaptivePullingStep,
+    ArmMount,
+    BaseAdmittanceStep,
+    HumanGuidanceStep,
+    VirtualTorquesStep,
 )
-from adaptive_guide.guidance.history import Pose2D, StampedPoseBuffer
-from adaptive_guide.guidance.human_guidance import HumanGuidance, HumanGuidanceParams
-from adaptive_guide.guidance.virtual_torques import (
-    VirtualTorquesParams,
-    target_in_base,
-    virtual_torques,
-)
+from adaptive_guide.guidance.virtual_torques import VirtualTorquesParams
 from adaptive_guide.metrics import RunTrace, compute_report
 from adaptive_guide.params import load_yaml
 
@@ -145,6 +147,19 @@ def drifted_subject(subject_id: int, drift_scale: float):
     )
 
 
+@dataclass(frozen=True)
+class TrialMeta:
+    """What a trial is (its report's identity keys) and how Σ_H is obtained."""
+
+    scenario: str
+    subject: int
+    condition: str
+    seed: int
+    drift_scale: float = 1.0
+    merge_scans: bool = False
+    human_pose: str = "legs_tracker"  # or "ground_truth" (the bringup's --human-pose)
+
+
 def run_trial(
     scenario: str = "open_lab",
     subject: int = 1,
@@ -170,68 +185,174 @@ def run_trial(
     """
     import pybullet as p
 
-    from adaptive_guide.emulator import Emulator
     from adaptive_guide.legs import LegsTracker
 
     wall0 = time.perf_counter()
     cpu0 = time.process_time()
     params = params or load_experiment_params()
     nodes = nodes or load_node_params()
-    tp = params.trial
-    if targets is None:
-        v = params.validation
-        targets = predefined_targets(v.waypoints_m, v.corner_radius_m, v.target_spacing_m)
-    source: TargetSource = (
-        targets if hasattr(targets, "update") else FixedTargets(targets)  # type: ignore[arg-type]
-    )
-    ap_params = replace(nodes.adaptive_pulling, mode=condition)
-    hg = HumanGuidance(nodes.human_guidance)
-    ap = AdaptivePulling(ap_params)
-    adm = BaseAdmittance(nodes.base_admittance)
-    tracker = LegsTracker(nodes.legs_tracker, warn=log.debug, info=log.debug)
-
+    meta = TrialMeta(scenario, subject, condition, seed, drift_scale, merge_scans, human_pose)
+    source = _target_source(targets, params)
     cid = p.connect(p.DIRECT)
     try:
-        emu = Emulator(
-            cid,
-            nodes.emulator,
-            scenario=scenario_obj if scenario_obj is not None else scenario,
-            subject_id=subject,
-            seed=seed,
-            walker_subject=drifted_subject(subject, drift_scale),
-        )
-        if tp.impedance_axes == "base":
-            # U stays the initial identity basis of arm_link0: a_x along the base's x axis
-            emu.controller.set_min_axis_step(1.0)  # 1 m per 1 ms cycle: never
+        emu = _make_emulator(cid, nodes, params.trial, meta, scenario_obj)
         if hasattr(source, "bind"):  # e.g. the planner takes the lasers' mounts
             source.bind(emu)
+        run = LaneRun(
+            emu=emu,
+            steps=LaneSteps(nodes, condition),
+            tracker=LegsTracker(nodes.legs_tracker, warn=log.debug, info=log.debug),
+            source=source,
+            nodes=nodes,
+            trial=params.trial,
+            meta=meta,
+            timeout_s=timeout_s if timeout_s is not None else params.trial.timeout_s,
+            on_tick=on_tick,
+            wall0=wall0,
+        )
         with threadpool_limits(1):  # sklearn's DBSCAN threads cost 7x on ~100 points
-            res = _run(
-                emu,
-                hg,
-                ap,
-                adm,
-                tracker,
-                source,
-                nodes,
-                tp,
-                dict(
-                    scenario=scenario,
-                    subject=subject,
-                    condition=condition,
-                    seed=seed,
-                    drift_scale=drift_scale,
-                    merge_scans=merge_scans,
-                    human_pose=human_pose,
-                ),
-                timeout_s if timeout_s is not None else tp.timeout_s,
-                on_tick,
-                wall0,
-            )
+            res = _run(run)
         res.report["cpu_time_s"] = time.process_time() - cpu0
         return res
     finally:
         p.disconnect(cid)
+
+
+def _target_source(targets, params: ExperimentParams) -> TargetSource:
+    """A TargetSource as given, or FixedTargets of a list (default: the validation study's)."""
+    if targets is None:
+        v = params.validation
+        targets = predefined_targets(v.waypoints_m, v.corner_radius_m, v.target_spacing_m)
+    return targets if hasattr(targets, "update") else FixedTargets(targets)
+
+
+def _make_emulator(cid: int, nodes: NodeParams, tp, meta: TrialMeta, scenario_obj):
+    from adaptive_guide.emulator import Emulator
+
+    emu = Emulator(
+        cid,
+        nodes.emulator,
+        scenario=scenario_obj if scenario_obj is not None else meta.scenario,
+        subject_id=meta.subject,
+        seed=meta.seed,
+        walker_subject=drifted_subject(meta.subject, meta.drift_scale),
+    )
+    if tp.impedance_axes == "base":
+        # U stays the initial identity basis of arm_link0: a_x along the base's x axis
+        emu.controller.set_min_axis_step(1.0)  # 1 m per 1 ms cycle: never
+    return emu
+
+
+class LaneSteps:
+    """The four nodes' per-cycle steps (:mod:`adaptive_guide.guidance.steps`) wired as the ROS
+    graph wires them, each run every 1 / rate_hz of its node on the lane's tick (t_s of
+    base_admittance); what a node publishes goes to its subscribers' ``on_*`` at once."""
+
+    def __init__(self, nodes: NodeParams, condition: str):
+        self.ts = nodes.base_admittance.sample_time_s  # the lane's tick: base_admittance's t_s
+        self.hg = HumanGuidanceStep(nodes.human_guidance)
+        self.ap = AdaptivePullingStep(replace(nodes.adaptive_pulling, mode=condition))
+        self.vt = VirtualTorquesStep(nodes.virtual_torques)
+        arm = ArmMount.from_urdf(rd.urdf_xml(), rd.BASE_LINK, rd.ARM_BASE_LINK)
+        self.adm = BaseAdmittanceStep(nodes.base_admittance, arm)
+        self.every_hg = self._every(nodes.human_guidance.rate_hz)
+        self.every_ap = self._every(nodes.adaptive_pulling.rate_hz)
+        self.every_vt = self._every(nodes.virtual_torques.rate_hz)
+        self.odom_frame = nodes.adaptive_pulling.odom_frame
+        self.base_frame = nodes.adaptive_pulling.base_frame
+        self.out: GuidanceOutput | None = None  # human_guidance's last output
+        self.pull: PullingOutput = self.ap.core.lost()  # adaptive_pulling's last output
+        self.hand_force: tuple[float, float, float] = (0.0, 0.0, 0.0)  # ee_wrench's force [N]
+        self.n_lost = 0  # adaptive_pulling cycles without a fresh Σ_H or Σ_H_des
+
+    def _every(self, rate_hz: float) -> int:
+        return max(1, round(1.0 / (rate_hz * self.ts)))
+
+    def on_odom(self, t: float, base: Pose2D) -> None:
+        """/odom (X_B) stamped ``t`` [s], to its subscribers (all nodes but base_admittance)."""
+        self.hg.on_odom(t, base)
+        self.ap.on_odom(t, t, base)
+        self.vt.on_odom(t, base)
+
+    def tick(self, k: int, t: float, emu) -> None:
+        """Tick ``k`` at sim time ``t`` [s]: the nodes due at this tick, in data order
+        (human_guidance uses the y_A_adaptive of the previous tick, as two ROS timers do)."""
+        if k % self.every_hg == 0:  # human_guidance (Alg. 1)
+            self.out = out = self.hg.step(t)
+            if out is not None:
+                e = out.ee_des_hat
+                emu.set_equilibrium((e.x, e.y, out.ee_z_m), out.ee_quaternion_xyzw, frame="odom")
+                self.ap.on_desired(t, out.human_des, self.odom_frame)
+                self.vt.on_target(t, out.base_target, self.odom_frame)
+        if k % self.every_ap == 0:  # adaptive_pulling (eqs. 13-17) on the tracker's Σ_H
+            self.pull = pull = self.ap.step(t)
+            self.n_lost += self.ap.missing is not None
+            emu.set_stiffness(list(pull.stiffness_n_per_m))
+            self.hg.on_y_adaptive(t, pull.y_adaptive_m)
+            self.vt.on_alpha(t, pull.alpha_b)
+        if k % self.every_vt == 0:  # virtual_torques (eqs. 18-24)
+            self.adm.on_virtual_torques(t, self.vt.step(t), self.base_frame)
+        # base_admittance (eq. 12), τ_ext: the hand's wrench (arm_link0 axes) at the handle
+        f, m = emu.ee_wrench()
+        ee_a, _ = emu.ee_pose()
+        self.hand_force = f
+        self.adm.on_ee_pose(ee_a, rd.ARM_BASE_LINK)
+        self.adm.on_wrench(t, f, m, rd.ARM_BASE_LINK)
+        v = self.adm.step(t)
+        emu.set_cmd_vel(float(v[0]), float(v[1]), float(v[2]))
+
+
+@dataclass
+class LaneRun:
+    """Everything one trial's loop needs (:func:`_run`)."""
+
+    emu: object  # adaptive_guide.emulator.Emulator
+    steps: LaneSteps
+    tracker: object  # adaptive_guide.legs.LegsTracker
+    source: TargetSource
+    nodes: NodeParams
+    trial: TrialParams
+    meta: TrialMeta
+    timeout_s: float
+    on_tick: Callable[[float, dict], None] | None = None
+    wall0: float = 0.0  # perf_counter at the trial's start
+
+
+class ScanFeed:
+    """nodes/legs_tracker in the lane: the tracker on every scan (or, ``merge_scans``, on each
+    rear scan merged with the latest front one); Σ_H goes to adaptive_pulling in base_link,
+    stamped with its scan, as /human_pose."""
+
+    def __init__(self, tracker, sensors: dict, merge_scans: bool):
+        self.tracker = tracker
+        self.sensors = sensors  # laser frame -> its mount in base_link (legs Pose2D)
+        self.merge_scans = merge_scans
+        self.last_front = None  # the latest front scan, merged into the next rear scan
+        self.n_scans = 0
+
+    def feed(self, scans: list, steps: LaneSteps) -> None:
+        for s in scans:
+            self.n_scans += 1
+            if self.merge_scans and s.frame_id != rd.REAR_LASER:
+                self.last_front = s
+                continue
+            res = _track_scan(
+                self.tracker, s, self.sensors, self.last_front if self.merge_scans else None
+            )
+            if res.person_xy is not None:
+                xy = (float(res.person_xy[0]), float(res.person_xy[1]))
+                steps.ap.on_human(s.stamp_s, s.stamp_s, xy, steps.base_frame)
+
+
+def _sensor_poses(emu) -> dict:
+    """The lasers' mounts in base_link as the legs tracker takes them."""
+    from adaptive_guide.legs import Pose2D as SensorPose
+
+    frames = emu.static_frames()
+    return {
+        name: SensorPose(frames[name].x, frames[name].y, frames[name].yaw)
+        for name in (rd.FRONT_LASER, rd.REAR_LASER)
+    }
 
 
 def _track_scan(tracker, scan, sensors: dict, front) -> object:
@@ -256,183 +377,149 @@ def _track_scan(tracker, scan, sensors: dict, front) -> object:
         pose = sensors[s.frame_id]
         if len(sp.points):
             pts.append(pose.apply(sp.points))
-        origins.append((pose.x_m, pose.y_m))
+        origins.append(pose.apply(np.zeros((1, 2)))[0])  # the sensor's origin in base_link
     cloud = np.vstack(pts) if pts else np.zeros((0, 2))
     # the rear scanner's origin: the side that sees the person behind the base
     return tracker.process_points(scan.stamp_s, cloud, np.asarray(origins[0]))
 
 
-def _run(emu, hg, ap, adm, tracker, source, nodes, tp, meta, timeout_s, on_tick, wall0):
-    from adaptive_guide.legs import Pose2D as SensorPose
+class Recorder:
+    """The trial's measurements: the RunTrace at ``record_rate_hz`` (ground-truth Σ_H) and the
+    clearance at ``clearance_rate_hz`` with the bringup's plan-view model, so both lanes
+    measure the same way."""
 
-    vt_p = nodes.virtual_torques
-    merge_scans = meta["merge_scans"]
-    ts = nodes.base_admittance.sample_time_s  # the lane's tick: base_admittance's period
-    every_hg = max(1, round(1.0 / (nodes.human_guidance.rate_hz * ts)))
-    every_ap = max(1, round(1.0 / (nodes.adaptive_pulling.rate_hz * ts)))
-    every_vt = max(1, round(1.0 / (vt_p.rate_hz * ts)))
-    every_rec = max(1, round(1.0 / (tp.record_rate_hz * ts)))
-    every_clr = max(1, round(1.0 / (tp.clearance_rate_hz * ts)))
-    human_timeout = nodes.adaptive_pulling.human_timeout_s
+    def __init__(self, emu, tp: TrialParams, ts: float):
+        self.emu = emu
+        self.every_rec = max(1, round(1.0 / (tp.record_rate_hz * ts)))
+        self.every_clr = max(1, round(1.0 / (tp.clearance_rate_hz * ts)))
+        self.clearance_model = ClearanceModel(emu.scenario, person_radius_m=tp.person_radius_m)
+        self.trace = RunTrace()
+        self.clr = {"robot": math.inf, "person": math.inf}
+        self.clr_robot: list[float] = []
+        self.clr_person: list[float] = []
+        self.tracked_err: list[float] = []  # |Σ_H tracked - ground truth| [m]
+        self.n_rec = 0
 
-    r_arm, o_arm = urdf_fixed_transform(rd.urdf_xml(), rd.BASE_LINK, rd.ARM_BASE_LINK)
-    frames = emu.static_frames()
-    sensors = {
-        rd.FRONT_LASER: SensorPose(
-            frames[rd.FRONT_LASER].x, frames[rd.FRONT_LASER].y, frames[rd.FRONT_LASER].yaw
-        ),
-        rd.REAR_LASER: SensorPose(
-            frames[rd.REAR_LASER].x, frames[rd.REAR_LASER].y, frames[rd.REAR_LASER].yaw
-        ),
-    }
-    # the bringup's plan-view clearance model, so both lanes measure clearance the same way
-    clearance = ClearanceModel(emu.scenario, person_radius_m=tp.person_radius_m)
-    last_front = None  # the latest front scan, merged into the next rear scan (tracker input)
+    def clearance(self, k: int, t: float, base: Pose2D) -> None:
+        if k % self.every_clr:
+            return
+        hp = self.emu.human_pose()
+        ee_xy = self.emu.ee_position_odom()[:2]
+        c = self.clearance_model.evaluate(t, tuple(base), ee_xy, None if hp is None else hp[:2])
+        self.clr = {"robot": min(c.base_m, c.arm_m), "person": c.person_m}
+        self.clr_robot.append(self.clr["robot"])
+        self.clr_person.append(self.clr["person"])
 
-    # settle: the walker grasps the handle; the base holds still, the arm at its default
-    pull = ap.lost()
-    emu.set_stiffness(list(pull.stiffness_n_per_m))
-    n_settle = int(round(tp.settle_s / ts))
-    for _ in range(n_settle):
-        emu.step(ts, cmd_vel=(0.0, 0.0, 0.0))
+    def record(self, k: int, t_rel: float, base: Pose2D, steps: LaneSteps, h_fresh) -> bool:
+        """One trace sample at tick ``k`` (if due and guidance has an output); True if taken."""
+        out, pull = steps.out, steps.pull
+        if k % self.every_rec or out is None:
+            return False
+        hp = self.emu.human_pose()
+        hd = out.human_des
+        self.trace.add(
+            t_rel,
+            tuple(base),
+            None if hp is None else (hp[0], hp[1]),
+            (hd.x, hd.y, hd.yaw),
+            (out.ee_des_hat.x, out.ee_des_hat.y),
+            float(np.linalg.norm(steps.hand_force)),
+            min(self.clr["robot"], self.clr["person"]),
+            p_sat=pull.p_sat if pull.valid else None,
+            k_y_n_per_m=pull.stiffness_n_per_m[1],
+            alpha_base=pull.alpha_b,
+        )
+        self.n_rec += 1
+        if hp is not None and h_fresh is not None:
+            self.tracked_err.append(math.hypot(hp[0] - h_fresh[0], hp[1] - h_fresh[1]))
+        return True
+
+
+def _settle(emu, steps: LaneSteps, tp: TrialParams) -> None:
+    """The walker grasps the handle; the base holds still, the arm at its default."""
+    emu.set_stiffness(list(steps.pull.stiffness_n_per_m))
+    for _ in range(int(round(tp.settle_s / steps.ts))):
+        emu.step(steps.ts, cmd_vel=(0.0, 0.0, 0.0))
+
+
+def _run(run: LaneRun) -> TrialResult:
+    """The trial's loop: per tick the target source, the nodes' steps, the measurements, then
+    1 / t_s of physics (1 kHz inside) and the legs tracker on the scans cast meanwhile."""
+    emu, st, tp = run.emu, run.steps, run.trial
+    rec = Recorder(emu, tp, st.ts)
+    feed = ScanFeed(run.tracker, _sensor_poses(emu), run.meta.merge_scans)
+    ground_truth = run.meta.human_pose == "ground_truth"
+    _settle(emu, st, tp)
     t0 = emu.time
-
-    odom_buf = StampedPoseBuffer(max_age_s=2.0)
-    odom_buf.add(emu.time, Pose2D(*emu.base_pose()))
-    human_odom: tuple[float, float] | None = None
-    human_stamp = -math.inf
-    trace = RunTrace()
-    out = None
-    tau_vir = (0.0, 0.0, 0.0)
-    goal = None
-    reached = False
-    outcome = "timeout"
-    ground_truth = meta["human_pose"] == "ground_truth"
-    clr = {"robot": math.inf, "person": math.inf}
-    n_lost = n_rec = n_scans = 0
-    tracked_err: list[float] = []
-    clr_robot: list[float] = []
-    clr_person: list[float] = []
-    max_steps = int(math.ceil(timeout_s / ts))
-    new_scans: list = []
-    for k in range(max_steps):
+    st.on_odom(emu.time, Pose2D(*emu.base_pose()))
+    goal, outcome, new_scans, k = None, "timeout", [], 0
+    for k in range(int(math.ceil(run.timeout_s / st.ts))):
         t = emu.time
         base = Pose2D(*emu.base_pose())
-        # X_B_targets (predefined: once; planner: at its own rate)
-        tg = source.update(t - t0, base, new_scans)
+        tg = run.source.update(t - t0, base, new_scans)  # predefined: once; planner: its rate
         if tg is not None:
-            hg.set_targets(tg)
+            st.hg.set_targets(tg)
             # every target ever sent (the predefined list once; the planner's bands over time)
-            trace.targets.extend((q.x, q.y) for q in tg)
-            goal = source.goal()
-        if getattr(source, "aborted", False):  # the planner gave up: nothing will move
+            rec.trace.targets.extend((q.x, q.y) for q in tg)
+            goal = run.source.goal()
+        if getattr(run.source, "aborted", False):  # the planner gave up: nothing will move
             outcome = "aborted"
             break
         if ground_truth:  # Σ_H from the emulator (the bringup's --human-pose ground_truth)
             hp = emu.human_pose()
-            human_odom, human_stamp = (None, -math.inf) if hp is None else (hp[:2], t)
-        h_fresh = human_odom if (t - human_stamp) <= human_timeout else None
-        if k % every_hg == 0:  # human_guidance (Alg. 1)
-            out = hg.update(base, pull.y_adaptive_m)
-            if out is not None:
-                e = out.ee_des_hat
-                emu.set_equilibrium((e.x, e.y, out.ee_z_m), out.ee_quaternion_xyzw, frame="odom")
-        if k % every_ap == 0:  # adaptive_pulling (eqs. 13-17) on the tracker's Σ_H
-            if out is None or h_fresh is None:
-                pull = ap.lost()
-                n_lost += 1
-            else:
-                hd = out.human_des
-                pull = ap.update(h_fresh, (hd.x, hd.y), hd.yaw)
-            emu.set_stiffness(list(pull.stiffness_n_per_m))
-        if k % every_vt == 0:  # virtual_torques (eqs. 18-24)
-            if out is None:
-                tau_vir = (0.0, 0.0, 0.0)
-            else:
-                tx, ty = target_in_base(base, out.base_target)
-                tau_vir = virtual_torques(tx, ty, pull.alpha_b, vt_p)
-        # base_admittance (eq. 12), τ_ext: the hand's wrench at the handle into base_link
-        f, m = emu.ee_wrench()
-        ee_a, _ = emu.ee_pose()
-        point = r_arm @ np.asarray(ee_a) + o_arm
-        tau_ext = wrench_to_base(f, m, r_arm, point)
-        v = adm.step(tau_vir, tau_ext)
-        emu.set_cmd_vel(float(v[0]), float(v[1]), float(v[2]))
-        if k % every_clr == 0:
-            hp = emu.human_pose()
-            ee_xy = emu.ee_position_odom()[:2]
-            c = clearance.evaluate(t, tuple(base), ee_xy, None if hp is None else hp[:2])
-            clr = {"robot": min(c.base_m, c.arm_m), "person": c.person_m}
-            clr_robot.append(clr["robot"])
-            clr_person.append(clr["person"])
-        if k % every_rec == 0 and out is not None:
-            hp = emu.human_pose()
-            hd = out.human_des
-            trace.add(
-                t - t0,
-                tuple(base),
-                None if hp is None else (hp[0], hp[1]),
-                (hd.x, hd.y, hd.yaw),
-                (out.ee_des_hat.x, out.ee_des_hat.y),
-                float(np.linalg.norm(f)),
-                min(clr["robot"], clr["person"]),
-                p_sat=pull.p_sat if pull.valid else None,
-                k_y_n_per_m=pull.stiffness_n_per_m[1],
-                alpha_base=pull.alpha_b,
-            )
-            n_rec += 1
-            if hp is not None and h_fresh is not None:
-                tracked_err.append(math.hypot(hp[0] - h_fresh[0], hp[1] - h_fresh[1]))
-            if on_tick is not None:
-                on_tick(t - t0, {"base": base, "guidance": out, "pull": pull, "emu": emu})
-        # physics (1 kHz) for one tick; the legs tracker on every scan cast meanwhile
-        new_scans = emu.step(ts)
-        odom_buf.add(emu.time, Pose2D(*emu.base_pose()))
-        for s in [] if ground_truth else new_scans:
-            n_scans += 1
-            if merge_scans and s.frame_id != rd.REAR_LASER:
-                last_front = s
-                continue
-            res = _track_scan(tracker, s, sensors, last_front if merge_scans else None)
-            if res.person_xy is not None:
-                b = odom_buf.at(s.stamp_s, tolerance_s=0.2)
-                if b is not None:
-                    c, sn = math.cos(b.yaw), math.sin(b.yaw)
-                    hx, hy = float(res.person_xy[0]), float(res.person_xy[1])
-                    human_odom = (b.x + c * hx - sn * hy, b.y + sn * hx + c * hy)
-                    human_stamp = s.stamp_s
-        if goal is not None:
-            bx, by, _ = emu.base_pose()
-            if math.hypot(bx - goal.x, by - goal.y) <= tp.goal_tolerance_m:
-                reached = True
-                outcome = "reached"
-                break
+            st.ap.on_human(t, t, None if hp is None else hp[:2], st.odom_frame)
+        h_fresh = st.ap.human.fresh(t)
+        st.tick(k, t, emu)
+        rec.clearance(k, t, base)
+        if rec.record(k, t - t0, base, st, h_fresh) and run.on_tick is not None:
+            run.on_tick(t - t0, {"base": base, "guidance": st.out, "pull": st.pull, "emu": emu})
+        new_scans = emu.step(st.ts)
+        st.on_odom(emu.time, Pose2D(*emu.base_pose()))  # /odom after each physics tick
+        if not ground_truth:
+            feed.feed(new_scans, st)
+        if goal is not None and _reached(emu, goal, tp):
+            outcome = "reached"
+            break
+    return _result(run, rec, outcome, k, t0, feed.n_scans)
+
+
+def _reached(emu, goal: Pose2D, tp: TrialParams) -> bool:
+    bx, by, _ = emu.base_pose()
+    return math.hypot(bx - goal.x, by - goal.y) <= tp.goal_tolerance_m
+
+
+def _result(run: LaneRun, rec: Recorder, outcome: str, k: int, t0: float, n_scans: int):
+    tp, meta, st = run.trial, run.meta, run.steps
     report = compute_report(
-        trace,
-        scenario=meta["scenario"],
-        subject=meta["subject"],
-        condition=meta["condition"],
-        reached=reached,
+        rec.trace,
+        scenario=meta.scenario,
+        subject=meta.subject,
+        condition=meta.condition,
+        reached=outcome == "reached",
         contact_m=tp.contact_m,
     )
-    report["seed"] = int(meta["seed"])
-    report["outcome"] = outcome
-    report["human_pose_source"] = meta["human_pose"]
-    report["impedance_axes"] = tp.impedance_axes
-    report["motion_axes_frame"] = getattr(nodes.emulator.arm, "motion_axes_frame", "arm_link0")
-    report["drift_scale"] = float(meta["drift_scale"])
-    report["min_clearance_robot_m"] = float(min(clr_robot)) if clr_robot else float("nan")
-    report["min_clearance_person_m"] = float(min(clr_person)) if clr_person else float("nan")
-    report["tracker_lost_pct"] = 100.0 * n_lost / max(1, k + 1) * every_ap
-    report["tracker_error_mean_m"] = float(np.mean(tracked_err)) if tracked_err else float("nan")
-    report["lane"] = "in_process"
+    motion_frame = getattr(run.nodes.emulator.arm, "motion_axes_frame", "arm_link0")
+    cr, cp, te = rec.clr_robot, rec.clr_person, rec.tracked_err
+    report.update(
+        seed=int(meta.seed),
+        outcome=outcome,
+        human_pose_source=meta.human_pose,
+        impedance_axes=tp.impedance_axes,
+        motion_axes_frame=motion_frame,
+        drift_scale=float(meta.drift_scale),
+        min_clearance_robot_m=float(min(cr)) if cr else float("nan"),
+        min_clearance_person_m=float(min(cp)) if cp else float("nan"),
+        tracker_lost_pct=100.0 * st.n_lost / max(1, k + 1) * st.every_ap,
+        tracker_error_mean_m=float(np.mean(te)) if te else float("nan"),
+        lane="in_process",
+    )
     extras = {
-        "wall_time_s": time.perf_counter() - wall0,
-        "sim_time_s": emu.time - t0,
+        "wall_time_s": time.perf_counter() - run.wall0,
+        "sim_time_s": run.emu.time - t0,
         "scans": n_scans,
     }
     report["wall_time_s"] = extras["wall_time_s"]
-    return TrialResult(report=report, trace=trace, extras=extras)
+    return TrialResult(report=report, trace=rec.trace, extras=extras)
 
 
 def default_targets(params: ExperimentParams | None = None, short: bool = False) -> list[Pose2D]:

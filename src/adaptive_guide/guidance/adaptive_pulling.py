@@ -42,6 +42,11 @@ class AdaptivePullingParams:
     human_timeout_s: float = param(0.5, lo=0.0, lo_open=True)
     desired_timeout_s: float = param(0.5, lo=0.0, lo_open=True)
     odom_timeout_s: float = param(0.5, lo=0.0, lo_open=True)
+    # /odom kept to look up the base pose at a /human_pose stamp (base_link -> odom); it must
+    # span the tracker's latency (a scan's stamp to its /human_pose: tens of ms)
+    odom_buffer_s: float = param(2.0, lo=0.0, hi=60.0, lo_open=True)
+    # a stamp up to this far beyond the buffered span takes the nearest end's pose [s]
+    odom_stamp_tolerance_s: float = param(0.2, lo=0.0, hi=5.0)
     odom_frame: str = param("odom")
     base_frame: str = param("base_link")
 

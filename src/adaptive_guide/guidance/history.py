@@ -22,15 +22,12 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from typing import NamedTuple
 
+# Pose2D is adaptive_guide.geometry's; re-exported here while other packages still import it
+# from this module (noted in /tmp/coord/requests.md; the lead removes the re-export).
+from adaptive_guide.geometry import Pose2D
 
-class Pose2D(NamedTuple):
-    """A planar pose: position [m] and yaw [rad] in one fixed frame (odom)."""
-
-    x: float
-    y: float
-    yaw: float
+__all__ = ["Pose2D", "PoseHistory", "StampedPoseBuffer", "wrap_angle"]
 
 
 def wrap_angle(a: float) -> float:
