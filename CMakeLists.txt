@@ -13,6 +13,14 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(ADAPTIVE_GUIDE_TESTS "Build the C++ tests and benchmark" ON)
+# The project's own targets (library, binding, tests, benchmark) build warning-free: every warning
+# is an error. Third-party headers (Eigen, KDL, urdfdom, pybind11) are SYSTEM includes, so their
+# warnings do not count. OFF only to try a newer compiler whose new warnings are not fixed yet.
+option(ADAPTIVE_GUIDE_WERROR "Treat warnings in the project's own code as errors" ON)
+set(ADAPTIVE_GUIDE_WARNINGS -Wall -Wextra)
+if(ADAPTIVE_GUIDE_WERROR)
+  list(APPEND ADAPTIVE_GUIDE_WARNINGS -Werror)
+endif()
 if(SKBUILD)
   set(ADAPTIVE_GUIDE_TESTS OFF)
 endif()

@@ -13,12 +13,14 @@ find_package(urdfdom_headers REQUIRED PATHS /usr/share/urdfdom_headers/cmake NO_
 message(STATUS "adaptive_guide: Eigen ${Eigen3_DIR}, KDL ${orocos_kdl_DIR}, urdfdom ${urdfdom_DIR}")
 
 add_library(adaptive_guide_controller STATIC src/cartesian_impedance_controller.cpp)
-target_include_directories(adaptive_guide_controller
-  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include ${orocos_kdl_INCLUDE_DIRS} ${kdl_parser_INCLUDE_DIRS}
-         ${urdfdom_INCLUDE_DIRS} ${urdfdom_headers_INCLUDE_DIRS})
+target_include_directories(adaptive_guide_controller PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# third-party headers: SYSTEM, so that -Werror applies to our code only
+target_include_directories(adaptive_guide_controller SYSTEM
+  PUBLIC ${orocos_kdl_INCLUDE_DIRS} ${kdl_parser_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS}
+         ${urdfdom_headers_INCLUDE_DIRS})
 target_link_libraries(adaptive_guide_controller
   PUBLIC Eigen3::Eigen ${orocos_kdl_LIBRARIES} ${kdl_parser_LIBRARIES} ${urdfdom_LIBRARIES})
-target_compile_options(adaptive_guide_controller PRIVATE -Wall -Wextra)
+target_compile_options(adaptive_guide_controller PRIVATE ${ADAPTIVE_GUIDE_WARNINGS})
 
 if(SKBUILD)
   find_package(Python COMPONENTS Interpreter Development.Module REQUIRED)
@@ -27,6 +29,7 @@ if(SKBUILD)
   find_package(pybind11 2.12 CONFIG REQUIRED)
   pybind11_add_module(impedance python/binding.cpp)
   target_link_libraries(impedance PRIVATE adaptive_guide_controller)
+  target_compile_options(impedance PRIVATE ${ADAPTIVE_GUIDE_WARNINGS})
   install(TARGETS impedance LIBRARY DESTINATION adaptive_guide)
 endif()
 
@@ -37,10 +40,12 @@ if(ADAPTIVE_GUIDE_TESTS)
   target_link_libraries(test_controller PRIVATE adaptive_guide_controller GTest::gtest
                         GTest::gtest_main)
   target_compile_definitions(test_controller PRIVATE ADAPTIVE_GUIDE_URDF="${_urdf}")
+  target_compile_options(test_controller PRIVATE ${ADAPTIVE_GUIDE_WARNINGS})
   include(GoogleTest)
   gtest_discover_tests(test_controller)  # one ctest test per gtest case
 
   add_executable(bench_update bench/bench_update.cpp)
   target_link_libraries(bench_update PRIVATE adaptive_guide_controller)
   target_compile_definitions(bench_update PRIVATE ADAPTIVE_GUIDE_URDF="${_urdf}")
+  target_compile_options(bench_update PRIVATE ${ADAPTIVE_GUIDE_WARNINGS})
 endif()

@@ -65,6 +65,10 @@ const char* rejectionName(Ctrl::Rejection r) {
       return "non_finite_stiffness";
     case Ctrl::Rejection::kNonFiniteOutput:
       return "non_finite_output";
+    case Ctrl::Rejection::kNonFiniteMotionDirection:
+      return "non_finite_motion_direction";
+    case Ctrl::Rejection::kNonFinitePosture:
+      return "non_finite_posture";
   }
   return "unknown";
 }

@@ -196,7 +196,7 @@ bool CartesianImpedanceController::setEquilibrium(const Eigen::Vector3d& positio
 
 bool CartesianImpedanceController::setMotionDirection(const Eigen::Vector3d& a_x) {
   if (!allFinite(a_x)) {
-    reject(Rejection::kNonFiniteEquilibrium);
+    reject(Rejection::kNonFiniteMotionDirection);
     return false;
   }
   external_axes_ = true;
@@ -212,7 +212,7 @@ void CartesianImpedanceController::useEquilibriumMotion() {
 
 bool CartesianImpedanceController::setNullspacePosture(const Vector7d& q_ns) {
   if (!allFinite(q_ns)) {
-    reject(Rejection::kNonFiniteState);
+    reject(Rejection::kNonFinitePosture);
     return false;
   }
   q_ns_ = q_ns;

@@ -7,11 +7,14 @@
 #include <cstdlib>
 #include <fstream>
 #include <limits>
+#include <memory>
 #include <new>
 #include <random>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <utility>
 
 #include "adaptive_guide/cartesian_impedance_controller.hpp"
 
@@ -25,6 +28,7 @@ std::atomic<long> g_allocations{0};
 extern "C" void* __libc_malloc(size_t);
 extern "C" void* __libc_calloc(size_t, size_t);
 extern "C" void* __libc_realloc(void*, size_t);
+extern "C" void __libc_free(void*);
 extern "C" void* malloc(size_t n) {
   if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
   return __libc_malloc(n);
@@ -43,8 +47,10 @@ void* operator new(size_t n) {
   if (!p) throw std::bad_alloc();
   return p;
 }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, size_t) noexcept { std::free(p); }
+// the pair of __libc_malloc above (std::free here would be a new/free mismatch to GCC's
+// -Wmismatched-new-delete once a new and a delete are inlined into the same function)
+void operator delete(void* p) noexcept { __libc_free(p); }
+void operator delete(void* p, size_t) noexcept { __libc_free(p); }
 
 namespace {
 
@@ -111,6 +117,23 @@ TEST(Construction, JointsAndLimitsFromUrdf) {
   EXPECT_DOUBLE_EQ(c.torqueLimits()[0], 87.0);
   EXPECT_DOUBLE_EQ(c.torqueLimits()[6], 12.0);
   EXPECT_DOUBLE_EQ(c.jointLowerLimits()[3], -3.0718);
+}
+
+// KDL's solvers hold a reference to the controller's chain: a copied or moved controller would
+// compute with the source's (possibly destroyed) chain, so neither is allowed.
+TEST(Construction, NeitherCopyableNorMovable) {
+  static_assert(!std::is_copy_constructible_v<Ctrl>, "a copy would share the source's chain");
+  static_assert(!std::is_copy_assignable_v<Ctrl>, "a copy would share the source's chain");
+  static_assert(!std::is_move_constructible_v<Ctrl>, "a move would dangle the KDL solvers");
+  static_assert(!std::is_move_assignable_v<Ctrl>, "a move would dangle the KDL solvers");
+  // held by pointer it can still be handed around: the solvers still see its own chain
+  auto owned = std::make_unique<Ctrl>(urdf(), "arm_link0", "ee_link");
+  std::unique_ptr<Ctrl> moved = std::move(owned);
+  Eigen::Vector3d p;
+  Eigen::Quaterniond o;
+  moved->forwardKinematics(defaultPosture(), p, o);
+  moved->update(defaultPosture(), Vec7::Zero(), 1e-3);
+  EXPECT_LT((p - moved->eePosition()).norm(), 1e-12);  // KDL's FK == the update's own pass
 }
 
 TEST(Construction, BadConfigurationNamed) {
@@ -353,6 +376,47 @@ TEST(Safety, NonFiniteInputsRejectedAndCounted) {
   EXPECT_TRUE(tau.allFinite());
   EXPECT_EQ(c.rejectedCount(), 7u);
   EXPECT_EQ(c.lastRejection(), Ctrl::Rejection::kNonFiniteState);
+}
+
+// Each setter reports its own rejection code; the rejected value changes nothing.
+TEST(Safety, EachSetterNamesItsRejection) {
+  Ctrl c(urdf(), "arm_link0", "ee_link");
+  c.configure(1.0, 20.0, 1.0, std::numeric_limits<double>::infinity());
+  const Vec7 q = defaultPosture();
+  Vec7 q_ns = q;
+  q_ns[2] += 0.3;
+  ASSERT_TRUE(c.setNullspacePosture(q_ns));
+  c.resetEquilibriumTo(q);
+  ASSERT_TRUE(c.setMotionDirection(Eigen::Vector3d(-0.01, 0.0, 0.0)));
+  const Vec7 tau0 = c.update(q, Vec7::Zero(), 1e-3);
+  const Eigen::Matrix3d U0 = c.motionAxes();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+
+  Vec7 bad = q;
+  bad[4] = nan;
+  EXPECT_FALSE(c.setNullspacePosture(bad));
+  EXPECT_EQ(c.lastRejection(), Ctrl::Rejection::kNonFinitePosture);
+  EXPECT_EQ(c.rejectedCount(), 1u);
+  EXPECT_FALSE(c.setMotionDirection(Eigen::Vector3d(0.0, inf, 0.0)));
+  EXPECT_EQ(c.lastRejection(), Ctrl::Rejection::kNonFiniteMotionDirection);
+  EXPECT_EQ(c.rejectedCount(), 2u);
+  Eigen::Vector3d p;
+  Eigen::Quaterniond o;
+  c.forwardKinematics(q, p, o);
+  EXPECT_FALSE(c.setEquilibrium(Eigen::Vector3d(nan, 0, 0), o));
+  EXPECT_EQ(c.lastRejection(), Ctrl::Rejection::kNonFiniteEquilibrium);
+  EXPECT_FALSE(c.setStiffness(Eigen::Vector3d(1, 1, 1), Eigen::Vector3d(nan, 1, 1)));
+  EXPECT_EQ(c.lastRejection(), Ctrl::Rejection::kNonFiniteStiffness);
+  EXPECT_FALSE(c.update(bad, Vec7::Zero(), 1e-3).hasNaN());
+  EXPECT_EQ(c.lastRejection(), Ctrl::Rejection::kNonFiniteState);
+  EXPECT_EQ(c.rejectedCount(), 5u);
+
+  // the posture and the axes are those set before the rejected calls: same torque, same U
+  const Vec7 tau = c.update(q, Vec7::Zero(), 1e-3);
+  EXPECT_LT((tau - tau0).norm(), 1e-9);
+  EXPECT_GT(tau.norm(), 0.1);  // the null-space pull toward q_ns is there to compare
+  EXPECT_LT((c.motionAxes() - U0).norm(), 1e-12);
 }
 
 TEST(Safety, TorqueRateAndEffortLimited) {

@@ -164,3 +164,24 @@ def test_nan_input_never_gives_nan_torque():
     assert c.rejected_count == 3
     assert c.last_rejection == "non_finite_state"
     np.testing.assert_allclose(c.update(q, np.zeros(7), 1e-3), tau0, atol=1e-12)
+
+
+def test_each_setter_names_its_rejection():
+    """set_motion_direction and set_nullspace_posture report their own code, not another's."""
+    c = CartesianImpedanceController(rd.urdf_xml(), rd.ARM_BASE_LINK, rd.EE_LINK)
+    q = rd.DEFAULT_ARM_POSTURE
+    assert c.last_rejection == "none"
+    assert not c.set_motion_direction([math.nan, 0.0, 0.0])
+    assert c.last_rejection == "non_finite_motion_direction"
+    bad = q.copy()
+    bad[3] = math.inf
+    assert not c.set_nullspace_posture(bad)
+    assert c.last_rejection == "non_finite_posture"
+    p, _ = c.forward_kinematics(q)
+    assert not c.set_equilibrium(p, [0.0, 0.0, 0.0, 0.0])
+    assert c.last_rejection == "non_finite_equilibrium"
+    assert not c.set_stiffness([1.0, 1.0, 1.0], [1.0, math.nan, 1.0])
+    assert c.last_rejection == "non_finite_stiffness"
+    assert c.rejected_count == 4
+    assert c.set_motion_direction([-0.01, 0.0, 0.0]) and c.set_nullspace_posture(q)
+    assert c.rejected_count == 4

@@ -38,10 +38,12 @@ class CartesianImpedanceController {
   /// Why the last rejected input was rejected.
   enum class Rejection : std::uint8_t {
     kNone = 0,
-    kNonFiniteState,        ///< q, dq or dt not finite, or dt <= 0: torque held
-    kNonFiniteEquilibrium,  ///< set_equilibrium with NaN/inf or a zero quaternion: ignored
-    kNonFiniteStiffness,    ///< set_stiffness with NaN/inf: ignored
-    kNonFiniteOutput,       ///< the law produced NaN (e.g. singular numerics): torque held
+    kNonFiniteState,            ///< q, dq or dt not finite, or dt <= 0: torque held
+    kNonFiniteEquilibrium,      ///< set_equilibrium with NaN/inf or a zero quaternion: ignored
+    kNonFiniteStiffness,        ///< set_stiffness with NaN/inf: ignored
+    kNonFiniteOutput,           ///< the law produced NaN (e.g. singular numerics): torque held
+    kNonFiniteMotionDirection,  ///< setMotionDirection with NaN/inf: ignored (U kept)
+    kNonFinitePosture,          ///< setNullspacePosture with NaN/inf: ignored (posture kept)
   };
 
   /// @param urdf_xml the robot description (URDF XML text)
@@ -51,6 +53,14 @@ class CartesianImpedanceController {
   ///         does not have exactly 7 movable joints; the message names the culprit.
   CartesianImpedanceController(const std::string& urdf_xml, const std::string& root_link,
                                const std::string& tip_link);
+
+  // KDL's solvers (fk_, jac_, dyn_) keep a reference to chain_: a copy or a move would leave
+  // them pointing into the source object, so the controller stays where it was built (hold it
+  // by pointer, e.g. std::unique_ptr, to pass it around).
+  CartesianImpedanceController(const CartesianImpedanceController&) = delete;
+  CartesianImpedanceController& operator=(const CartesianImpedanceController&) = delete;
+  CartesianImpedanceController(CartesianImpedanceController&&) = delete;
+  CartesianImpedanceController& operator=(CartesianImpedanceController&&) = delete;
 
   /// @param filter_gain first-order filter gain per update() toward the targets, in (0, 1];
   ///        1.0 applies targets at once (franka_ros uses 0.005 at 1 kHz)
@@ -81,13 +91,16 @@ class CartesianImpedanceController {
   /// in the world, or carried along at a fixed offset, hardly moves in arm_link0 while the
   /// lateral correction does). Once called, U follows these motions (each used by the next
   /// update, with the same keep-the-last-U rule) instead of the root-frame difference.
-  /// Non-finite values are rejected. Returns false if rejected.
+  /// Non-finite values are rejected (Rejection::kNonFiniteMotionDirection, the axes stay).
+  /// Returns false if rejected.
   bool setMotionDirection(const Eigen::Vector3d& a_x);
   /// Back to eq. 6 on the root-frame equilibrium (the default).
   void useEquilibriumMotion();
   bool externalMotionAxes() const { return external_axes_; }
 
   /// Joint posture the null-space torque pulls toward [rad] (default: the first q seen).
+  /// Non-finite values are rejected (Rejection::kNonFinitePosture, the posture stays).
+  /// Returns false if rejected.
   bool setNullspacePosture(const Vector7d& q_ns);
 
   /// Minimum horizontal motion of the equilibrium per cycle to re-orient the axes [m].
