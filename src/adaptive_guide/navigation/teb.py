@@ -199,6 +199,140 @@ def _levenberg_marquardt(fun, jac, z0, lb, ub, max_iter: int):
     return z, cost, nfev
 
 
+#: forward-difference step of the blockwise Jacobian (in the variables' units: m, rad, s)
+FD_STEP = 1e-6
+#: bounds of every dT_i, as multiples of dt_ref_s (keeps the band's times positive)
+DT_LOWER_FACTOR = 0.02
+DT_UPPER_FACTOR = 20.0
+
+
+class _TermContext:
+    """What every penalty term of one solve shares: n poses, the index helpers into the
+    variables F = (x_0, y_0, th_0, ..., x_n-1, y_n-1, th_n-1, dT_0, ..., dT_n-2), the
+    penalty epsilon and the square roots of the weights (the residuals are squared)."""
+
+    def __init__(self, n: int, eps: float, sw: dict[str, float]):
+        self.n = n
+        self.nP = 3 * n
+        self.eps = eps
+        self.sw = sw
+        self.seg = np.arange(n - 1)
+        self.inner = np.arange(1, n - 1)
+        #: per segment i: (s_i, s_i+1, dT_i)
+        self.seg_idx = np.hstack([self.Pi(self.seg), self.Pi(self.seg + 1), self.Ti(self.seg)])
+
+    @staticmethod
+    def Pi(i: np.ndarray) -> np.ndarray:  # noqa: N802 - the paper's P_i
+        """Variable indices (m, 3) of poses i."""
+        return np.stack([3 * i, 3 * i + 1, 3 * i + 2], axis=1)
+
+    def Ti(self, i: np.ndarray) -> np.ndarray:  # noqa: N802 - the paper's dT_i
+        """Variable indices (m, 1) of the time intervals i."""
+        return (self.nP + i)[:, None]
+
+
+def _local_velocity(L: np.ndarray):
+    """(vx, vy, omega) of segment (s_i, s_i+1, dT_i) in the frame of pose i.
+    L: x0 y0 th0 x1 y1 th1 T."""
+    dx, dy = L[:, 3] - L[:, 0], L[:, 4] - L[:, 1]
+    c, s = np.cos(L[:, 2]), np.sin(L[:, 2])
+    T = L[:, 6]
+    return (c * dx + s * dy) / T, (-s * dx + c * dy) / T, wrap(L[:, 5] - L[:, 2]) / T
+
+
+def _to_frame(a: np.ndarray, th: np.ndarray):
+    """World vectors a (m, 2) in the frames yawed by th (m,): (x components, y components)."""
+    c, s = np.cos(th), np.sin(th)
+    return c * a[:, 0] + s * a[:, 1], -s * a[:, 0] + c * a[:, 1]
+
+
+class _Problem:
+    """The least-squares problem of one inner solve: the variables F = (poses, dT), the free
+    ones z = F[free] (s_0 and s_n-1 stay fixed), the residual blocks and the sparsity pattern
+    of their Jacobian (fixed within the solve; its CSR order is computed once)."""
+
+    def __init__(self, b: Band, terms: list[_Term], dense: bool):
+        n = len(b.poses)
+        self.nP = nP = 3 * n
+        self.terms = terms
+        self.dense = dense  # LM: ~300 x 100, a dense J^T J beats sparse products here
+        self.F0 = np.concatenate([b.poses.ravel(), b.dts])
+        free = np.ones(self.F0.size, dtype=bool)
+        free[0:3] = False
+        free[nP - 3 : nP] = False
+        self.free = free
+        self.zmap = np.full(self.F0.size, -1, dtype=np.int64)
+        self.zmap[free] = np.arange(free.sum())
+        self.nz = int(free.sum())
+        self._sparsity()
+
+    def _sparsity(self) -> None:
+        """Rows/cols of every term's block (m rows x q residuals x k locals) and the CSR
+        order of the entries."""
+        rows_per = [len(t.idx) * t.q for t in self.terms]
+        offsets = np.concatenate([[0], np.cumsum(rows_per)])
+        Rs, Cs, self.masks = [], [], []
+        for ti, t in enumerate(self.terms):
+            m, k = t.idx.shape
+            rows = offsets[ti] + np.arange(m)[:, None, None] * t.q + np.arange(t.q)[None, :, None]
+            cols = np.broadcast_to(self.zmap[t.idx][:, None, :], (m, t.q, k))
+            rows = np.broadcast_to(rows, (m, t.q, k))
+            mk = cols >= 0
+            Rs.append(rows[mk])
+            Cs.append(cols[mk])
+            self.masks.append(mk)
+        self.R = np.concatenate(Rs)
+        self.C = np.concatenate(Cs)
+        self.nres = int(offsets[-1])
+        order = csr_matrix(
+            (np.arange(1, len(self.R) + 1, dtype=np.float64), (self.R, self.C)),
+            shape=(self.nres, self.nz),
+        )
+        self.perm = order.data.astype(np.int64) - 1
+        self.indices, self.indptr = order.indices.copy(), order.indptr.copy()
+
+    def full(self, z: np.ndarray) -> np.ndarray:
+        F = self.F0.copy()
+        F[self.free] = z
+        return F
+
+    def fun(self, z: np.ndarray) -> np.ndarray:
+        F = self.full(z)
+        return np.concatenate([t.fn(F[t.idx], *t.aux).ravel() for t in self.terms])
+
+    def jac(self, z: np.ndarray):
+        """Forward differences of each block, all locals perturbed in one batched call."""
+        F = self.full(z)
+        h = FD_STEP
+        vals = []
+        for t, mk in zip(self.terms, self.masks, strict=True):
+            L = F[t.idx]
+            m, k = L.shape
+            St = np.tile(L, (k + 1, 1)).reshape(k + 1, m, k)
+            St[np.arange(1, k + 1), :, np.arange(k)] += h
+            aux = [np.tile(a, (k + 1,) + (1,) * (a.ndim - 1)) for a in t.aux]
+            f = t.fn(St.reshape(-1, k), *aux).reshape(k + 1, m, t.q)
+            D = ((f[1:] - f[0]) / h).transpose(1, 2, 0)  # (m, q, k)
+            vals.append(D[mk])
+        data = np.concatenate(vals)
+        if self.dense:
+            J = np.zeros((self.nres, self.nz))
+            J[self.R, self.C] = data
+            return J
+        return csr_matrix((data[self.perm], self.indices, self.indptr), shape=(self.nres, self.nz))
+
+    def start_and_bounds(self, dt_ref_s: float):
+        """(z0, lower, upper): the free variables' start, dT_i within [0.02, 20] dt_ref."""
+        nz, nP, zmap = self.nz, self.nP, self.zmap
+        lb = np.full(nz, -np.inf)
+        ub = np.full(nz, np.inf)
+        tz = zmap[nP:][zmap[nP:] >= 0]
+        lb[tz] = DT_LOWER_FACTOR * dt_ref_s
+        ub[tz] = DT_UPPER_FACTOR * dt_ref_s
+        z0 = np.clip(self.F0[self.free], lb + 1e-9, ub - 1e-9)
+        return z0, lb, ub
+
+
 class TebPlanner:
     """Warm-started timed elastic band (see the module doc)."""
 
@@ -331,88 +465,20 @@ class TebPlanner:
         return b
 
     def _solve(self, b: Band, v0: np.ndarray, distance_fn, dyn, stop_at_goal):
+        """One inner solve (``no_inner_iterations``) of the band's least-squares problem with the
+        moving obstacles' times t_i frozen (TEB's inner loop). Returns (band, nfev)."""
         p = self.p
         n = len(b.poses)
-        F0 = np.concatenate([b.poses.ravel(), b.dts])
-        nP = 3 * n
-        free = np.ones(F0.size, dtype=bool)
-        free[0:3] = False
-        free[nP - 3 : nP] = False
-        zmap = np.full(F0.size, -1, dtype=np.int64)
-        zmap[free] = np.arange(free.sum())
-        times = b.times
         self._poses_xy = b.poses[:, :2]
         self._path_xy = self._via_path
-        terms = self._terms(n, times, v0, distance_fn, dyn, stop_at_goal)
-        rows_per = [len(t.idx) * t.q for t in terms]
-        offsets = np.concatenate([[0], np.cumsum(rows_per)])
-
-        # sparse pattern of every term (fixed within this solve)
-        # sparse pattern of every term's block (m rows x q residuals x k locals), fixed within
-        # this solve; the CSR order of the entries is computed once
-        Rs, Cs, masks = [], [], []
-        for ti, t in enumerate(terms):
-            m, k = t.idx.shape
-            rows = offsets[ti] + np.arange(m)[:, None, None] * t.q + np.arange(t.q)[None, :, None]
-            cols = np.broadcast_to(zmap[t.idx][:, None, :], (m, t.q, k))
-            rows = np.broadcast_to(rows, (m, t.q, k))
-            mk = cols >= 0
-            Rs.append(rows[mk])
-            Cs.append(cols[mk])
-            masks.append(mk)
-        R = np.concatenate(Rs)
-        C = np.concatenate(Cs)
-        nz = int(free.sum())
-        nres = int(offsets[-1])
-        order = csr_matrix((np.arange(1, len(R) + 1, dtype=np.float64), (R, C)), shape=(nres, nz))
-        perm = order.data.astype(np.int64) - 1
-        indices, indptr = order.indices.copy(), order.indptr.copy()
-
-        def full(z):
-            F = F0.copy()
-            F[free] = z
-            return F
-
-        def fun(z):
-            F = full(z)
-            return np.concatenate([t.fn(F[t.idx], *t.aux).ravel() for t in terms])
-
-        h = 1e-6
-
-        dense = p.solver == "lm"
-
-        def jac(z):
-            # forward differences of each block, all locals perturbed in one batched call
-            F = full(z)
-            vals = []
-            for t, mk in zip(terms, masks, strict=True):
-                L = F[t.idx]
-                m, k = L.shape
-                St = np.tile(L, (k + 1, 1)).reshape(k + 1, m, k)
-                St[np.arange(1, k + 1), :, np.arange(k)] += h
-                aux = [np.tile(a, (k + 1,) + (1,) * (a.ndim - 1)) for a in t.aux]
-                f = t.fn(St.reshape(-1, k), *aux).reshape(k + 1, m, t.q)
-                D = ((f[1:] - f[0]) / h).transpose(1, 2, 0)  # (m, q, k)
-                vals.append(D[mk])
-            data = np.concatenate(vals)
-            if dense:  # LM: ~300 x 100, a dense J^T J beats sparse products here
-                J = np.zeros((nres, nz))
-                J[R, C] = data
-                return J
-            return csr_matrix((data[perm], indices, indptr), shape=(nres, nz))
-
-        z0 = F0[free]
-        lb = np.full(nz, -np.inf)
-        ub = np.full(nz, np.inf)
-        tz = zmap[nP:][zmap[nP:] >= 0]
-        lb[tz] = 0.02 * p.dt_ref_s
-        ub[tz] = 20.0 * p.dt_ref_s
-        z0 = np.clip(z0, lb + 1e-9, ub - 1e-9)
+        terms = self._terms(n, b.times, v0, distance_fn, dyn, stop_at_goal)
+        prob = _Problem(b, terms, dense=p.solver == "lm")
+        z0, lb, ub = prob.start_and_bounds(p.dt_ref_s)
         if p.solver == "trf":
             sol = least_squares(
-                fun,
+                prob.fun,
                 z0,
-                jac=jac,
+                jac=prob.jac,
                 bounds=(lb, ub),
                 method="trf",
                 tr_solver="lsmr",
@@ -420,52 +486,65 @@ class TebPlanner:
             )
             z, cost, nfev = sol.x, float(sol.cost), int(sol.nfev)
         else:
-            z, cost, nfev = _levenberg_marquardt(fun, jac, z0, lb, ub, p.no_inner_iterations)
-        F = full(z)
-        poses = F[:nP].reshape(n, 3)
-        poses[:, 2] = wrap(poses[:, 2])
-        return Band(poses, F[nP:].copy(), {"cost": cost}), nfev
-
-    def _terms(self, n, times, v0, distance_fn, dyn, stop_at_goal) -> list[_Term]:
-        p = self.p
-        eps = p.penalty_epsilon
-        nP = 3 * n
-        seg = np.arange(n - 1)
-        Pi = lambda i: np.stack([3 * i, 3 * i + 1, 3 * i + 2], axis=1)  # noqa: E731
-        Ti = lambda i: (nP + i)[:, None]  # noqa: E731
-        sw = {
-            k: math.sqrt(getattr(p, k))
-            for k in (
-                "weight_max_vel",
-                "weight_acc_lim",
-                "weight_optimaltime",
-                "weight_lateral",
-                "weight_shortest_path",
-                "weight_obstacle",
-                "weight_dynamic_obstacle",
+            z, cost, nfev = _levenberg_marquardt(
+                prob.fun, prob.jac, z0, lb, ub, p.no_inner_iterations
             )
-        }
-        terms: list[_Term] = []
+        F = prob.full(z)
+        poses = F[: prob.nP].reshape(n, 3)
+        poses[:, 2] = wrap(poses[:, 2])
+        return Band(poses, F[prob.nP :].copy(), {"cost": cost}), nfev
 
-        def local_vel(L):
-            # L: x0 y0 th0 x1 y1 th1 T
-            dx, dy = L[:, 3] - L[:, 0], L[:, 4] - L[:, 1]
-            c, s = np.cos(L[:, 2]), np.sin(L[:, 2])
-            T = L[:, 6]
-            return (c * dx + s * dy) / T, (-s * dx + c * dy) / T, wrap(L[:, 5] - L[:, 2]) / T
+    # ------------------------------------------------------------------ penalty terms
+    def _terms(self, n, times, v0, distance_fn, dyn, stop_at_goal) -> list[_Term]:
+        """Every residual block of the band (n poses, pose times ``times`` [s] frozen for the
+        moving obstacles), in a fixed order (the order of the rows of the Jacobian)."""
+        p = self.p
+        weights = (
+            "weight_max_vel",
+            "weight_acc_lim",
+            "weight_optimaltime",
+            "weight_lateral",
+            "weight_shortest_path",
+            "weight_obstacle",
+            "weight_dynamic_obstacle",
+        )
+        ctx = _TermContext(n, p.penalty_epsilon, {k: math.sqrt(getattr(p, k)) for k in weights})
+        return [
+            self._velocity_term(ctx),
+            *self._acceleration_terms(ctx, np.asarray(v0, dtype=float), stop_at_goal),
+            # TEB's time-optimal term: sum dT_i^2
+            _Term(ctx.Ti(ctx.seg), 1, lambda L: ctx.sw["weight_optimaltime"] * L),
+            self._smoothness_term(ctx),
+            *self._via_terms(ctx),
+            *self._static_obstacle_terms(ctx, distance_fn),
+            *self._dynamic_obstacle_terms(ctx, times, dyn),
+        ]
+
+    def _velocity_term(self, ctx: _TermContext) -> _Term:
+        """Velocity limits per axis in the frame of pose i (x forward/backward, y lateral, yaw):
+        penalty(|v| - v_max) over (s_i, s_i+1, dT_i)."""
+        p, eps, w = self.p, ctx.eps, ctx.sw["weight_max_vel"]
 
         def vel_fn(L):
-            vx, vy, w = local_vel(L)
-            return sw["weight_max_vel"] * np.column_stack(
+            vx, vy, om = _local_velocity(L)
+            return w * np.column_stack(
                 [
                     _pen_asym(vx, p.max_vel_x_mps, p.max_vel_x_backwards_mps, eps),
                     _pen_sym(vy, p.max_vel_y_mps, eps),
-                    _pen_sym(w, p.max_vel_theta_rps, eps),
+                    _pen_sym(om, p.max_vel_theta_rps, eps),
                 ]
             )
 
-        seg_idx = np.hstack([Pi(seg), Pi(seg + 1), Ti(seg)])
-        terms.append(_Term(seg_idx, 3, vel_fn))
+        return _Term(ctx.seg_idx, 3, vel_fn)
+
+    def _acceleration_terms(
+        self, ctx: _TermContext, v0w: np.ndarray, stop_at_goal: bool
+    ) -> list[_Term]:
+        """Acceleration limits (frame of the middle pose) over (s_i, s_i+1, s_i+2, dT_i,
+        dT_i+1); from the robot's current world velocity ``v0w`` (vx, vy, wz) at the start and,
+        at the final goal, to a stop."""
+        pen = self._acc_penalty(ctx)
+        terms: list[_Term] = []
 
         def acc_fn(L):
             # L: P_i, P_i+1, P_i+2, T_i, T_i+1 ; accelerations in the frame of pose i+1
@@ -474,35 +553,44 @@ class TebPlanner:
             vb = (L[:, 6:8] - L[:, 3:5]) / Tb[:, None]
             dt = 0.5 * (Ta + Tb)
             a = (vb - va) / dt[:, None]
-            c, s = np.cos(L[:, 5]), np.sin(L[:, 5])
-            ax, ay = c * a[:, 0] + s * a[:, 1], -s * a[:, 0] + c * a[:, 1]
+            ax, ay = _to_frame(a, L[:, 5])
             wa = wrap(L[:, 5] - L[:, 2]) / Ta
             wb = wrap(L[:, 8] - L[:, 5]) / Tb
-            al = (wb - wa) / dt
-            return sw["weight_acc_lim"] * np.column_stack(
-                [
-                    _pen_sym(ax, p.acc_lim_x_mps2, eps),
-                    _pen_sym(ay, p.acc_lim_y_mps2, eps),
-                    _pen_sym(al, p.acc_lim_theta_rps2, eps),
-                ]
-            )
+            return pen(ax, ay, (wb - wa) / dt)
 
+        n, Pi, Ti = ctx.n, ctx.Pi, ctx.Ti
         if n >= 3:
             i = np.arange(n - 2)
             terms.append(
                 _Term(np.hstack([Pi(i), Pi(i + 1), Pi(i + 2), Ti(i), Ti(i + 1)]), 3, acc_fn)
             )
 
-        v0w = np.asarray(v0, dtype=float)
-
         def acc_start_fn(L):
             T = L[:, 6]
             v = (L[:, 3:5] - L[:, 0:2]) / T[:, None]
             a = (v - v0w[:2]) / T[:, None]
-            c, s = np.cos(L[:, 2]), np.sin(L[:, 2])
-            ax, ay = c * a[:, 0] + s * a[:, 1], -s * a[:, 0] + c * a[:, 1]
-            al = (wrap(L[:, 5] - L[:, 2]) / T - v0w[2]) / T
-            return sw["weight_acc_lim"] * np.column_stack(
+            ax, ay = _to_frame(a, L[:, 2])
+            return pen(ax, ay, (wrap(L[:, 5] - L[:, 2]) / T - v0w[2]) / T)
+
+        terms.append(_Term(ctx.seg_idx[:1], 3, acc_start_fn))
+        if stop_at_goal:
+
+            def acc_goal_fn(L):
+                T = L[:, 6]
+                v = (L[:, 3:5] - L[:, 0:2]) / T[:, None]
+                a = -v / T[:, None]
+                ax, ay = _to_frame(a, L[:, 5])
+                return pen(ax, ay, -(wrap(L[:, 5] - L[:, 2]) / T) / T)
+
+            terms.append(_Term(ctx.seg_idx[-1:], 3, acc_goal_fn))
+        return terms
+
+    def _acc_penalty(self, ctx: _TermContext):
+        """(ax, ay, alpha) -> the weighted acceleration-limit residuals (m, 3)."""
+        p, eps, w = self.p, ctx.eps, ctx.sw["weight_acc_lim"]
+
+        def pen(ax, ay, al):
+            return w * np.column_stack(
                 [
                     _pen_sym(ax, p.acc_lim_x_mps2, eps),
                     _pen_sym(ay, p.acc_lim_y_mps2, eps),
@@ -510,107 +598,110 @@ class TebPlanner:
                 ]
             )
 
-        terms.append(_Term(seg_idx[:1], 3, acc_start_fn))
-        if stop_at_goal:
+        return pen
 
-            def acc_goal_fn(L):
-                T = L[:, 6]
-                v = (L[:, 3:5] - L[:, 0:2]) / T[:, None]
-                a = -v / T[:, None]
-                c, s = np.cos(L[:, 5]), np.sin(L[:, 5])
-                ax, ay = c * a[:, 0] + s * a[:, 1], -s * a[:, 0] + c * a[:, 1]
-                al = -(wrap(L[:, 5] - L[:, 2]) / T) / T
-                return sw["weight_acc_lim"] * np.column_stack(
-                    [
-                        _pen_sym(ax, p.acc_lim_x_mps2, eps),
-                        _pen_sym(ay, p.acc_lim_y_mps2, eps),
-                        _pen_sym(al, p.acc_lim_theta_rps2, eps),
-                    ]
-                )
-
-            terms.append(_Term(seg_idx[-1:], 3, acc_goal_fn))
-
-        terms.append(_Term(Ti(seg), 1, lambda L: sw["weight_optimaltime"] * L))
+    def _smoothness_term(self, ctx: _TermContext) -> _Term:
+        """Lateral motion in the pose's frame (the person is behind: the base should move along
+        its x) and the segment lengths (TEB's shortest path), over (s_i, s_i+1)."""
+        w_lat, w_len = ctx.sw["weight_lateral"], ctx.sw["weight_shortest_path"]
 
         def smooth_fn(L):
             dx, dy = L[:, 3] - L[:, 0], L[:, 4] - L[:, 1]
             c, s = np.cos(L[:, 2]), np.sin(L[:, 2])
-            return np.column_stack(
-                [
-                    sw["weight_lateral"] * (-s * dx + c * dy),
-                    sw["weight_shortest_path"] * np.hypot(dx, dy),
-                ]
-            )
+            return np.column_stack([w_lat * (-s * dx + c * dy), w_len * np.hypot(dx, dy)])
 
-        terms.append(_Term(seg_idx[:, :6], 2, smooth_fn))
+        return _Term(ctx.seg_idx[:, :6], 2, smooth_fn)
 
-        # via-points (TEB's weight_viapoint): each inner pose is drawn to the point of the
-        # global path closest to it at the start of this solve, so that the band stays near the
-        # planner's centred path instead of grazing corners at the minimum clearance
-        if p.weight_viapoint > 0.0 and self._path_xy is not None and n > 2:
-            P = self._poses_xy[1:-1]
-            d = np.linalg.norm(P[:, None, :] - self._path_xy[None, :, :], axis=2)
-            via = self._path_xy[np.argmin(d, axis=1)]
-            wv = math.sqrt(p.weight_viapoint)
+    def _via_terms(self, ctx: _TermContext) -> list[_Term]:
+        """Via-points (TEB's weight_viapoint): each inner pose is drawn to the point of the
+        global path closest to it at the start of this solve, so that the band stays near the
+        planner's centred path instead of grazing corners at the minimum clearance."""
+        p, n = self.p, ctx.n
+        if not (p.weight_viapoint > 0.0 and self._path_xy is not None and n > 2):
+            return []
+        P = self._poses_xy[1:-1]
+        d = np.linalg.norm(P[:, None, :] - self._path_xy[None, :, :], axis=2)
+        via = self._path_xy[np.argmin(d, axis=1)]
+        wv = math.sqrt(p.weight_viapoint)
 
-            def via_fn(L, vx, vy):
-                return wv * np.column_stack([L[:, 0] - vx, L[:, 1] - vy])
+        def via_fn(L, vx, vy):
+            return wv * np.column_stack([L[:, 0] - vx, L[:, 1] - vy])
 
-            ii = np.arange(1, n - 1)
-            terms.append(_Term(Pi(ii)[:, :2], 2, via_fn, (via[:, 0], via[:, 1])))
+        ii = np.arange(1, n - 1)
+        return [_Term(ctx.Pi(ii)[:, :2], 2, via_fn, (via[:, 0], via[:, 1]))]
 
-        inner = np.arange(1, n - 1)
-        cx, cr = self.cx, self.cr
-        nc = len(cx)
+    def _centres(self, L: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """World x, y (m, nc) of the base circles of the poses L[:, 0:3]."""
+        cx = self.cx
+        c, s = np.cos(L[:, 2]), np.sin(L[:, 2])
+        return (L[:, 0:1] + c[:, None] * cx[None, :]), (L[:, 1:2] + s[:, None] * cx[None, :])
 
-        def centres(L):
-            c, s = np.cos(L[:, 2]), np.sin(L[:, 2])
-            return (L[:, 0:1] + c[:, None] * cx[None, :]), (L[:, 1:2] + s[:, None] * cx[None, :])
+    def _static_obstacle_terms(self, ctx: _TermContext, distance_fn) -> list[_Term]:
+        """Clearance: the base circles of every inner pose keep ``min_obstacle_dist_m`` from
+        the costmap's obstacles (distance field, bilinear)."""
+        inner = ctx.inner
+        if not len(inner):
+            return []
+        cr, nc = self.cr, len(self.cx)
+        dmin = self.p.min_obstacle_dist_m + ctx.eps
+        w = ctx.sw["weight_obstacle"]
 
-        if len(inner):
-            dmin = p.min_obstacle_dist_m + eps
+        def obst_fn(L):
+            X, Y = self._centres(L)
+            d = distance_fn(np.column_stack([X.ravel(), Y.ravel()])).reshape(-1, nc) - cr
+            return w * np.maximum(dmin - d, 0.0)
 
-            def obst_fn(L):
-                X, Y = centres(L)
-                d = distance_fn(np.column_stack([X.ravel(), Y.ravel()])).reshape(-1, nc) - cr
-                return sw["weight_obstacle"] * np.maximum(dmin - d, 0.0)
+        return [_Term(ctx.Pi(inner), nc, obst_fn)]
 
-            terms.append(_Term(Pi(inner), nc, obst_fn))
+    def _dynamic_obstacle_terms(self, ctx: _TermContext, times, dyn) -> list[_Term]:
+        """Clearance from moving obstacles predicted at constant velocity to each inner pose's
+        time t_i = sum_{k<i} dT_k (TEB's include_dynamic_obstacles): the base circles keep
+        ``dynamic_obstacle_dist_m``, and so does the guided person (see _person_term)."""
+        inner = ctx.inner
+        if not (dyn and len(inner)):
+            return []
+        cr, nc = self.cr, len(self.cx)
+        obs = np.array([[o.x, o.y, o.vx, o.vy, o.radius] for o in dyn])
+        t_in = times[inner]
+        ox = obs[None, :, 0] + obs[None, :, 2] * t_in[:, None]  # (m, M) predicted positions
+        oy = obs[None, :, 1] + obs[None, :, 3] * t_in[:, None]
+        ddmin = self.p.dynamic_obstacle_dist_m + ctx.eps
+        w = ctx.sw["weight_dynamic_obstacle"]
 
-        if dyn and len(inner):
-            obs = np.array([[o.x, o.y, o.vx, o.vy, o.radius] for o in dyn])
-            t_in = times[inner]
-            ox = obs[None, :, 0] + obs[None, :, 2] * t_in[:, None]  # (m, M) predicted positions
-            oy = obs[None, :, 1] + obs[None, :, 3] * t_in[:, None]
-            ddmin = p.dynamic_obstacle_dist_m + eps
+        def dyn_fn(L, ox, oy):
+            X, Y = self._centres(L)  # (m, nc)
+            dx = X[:, :, None] - ox[:, None, :]
+            dy = Y[:, :, None] - oy[:, None, :]
+            d = np.hypot(dx, dy) - cr - obs[None, None, :, 4]
+            pen = np.maximum(ddmin - d, 0.0).reshape(len(L), -1)
+            return w * pen
 
-            def dyn_fn(L, ox, oy):
-                X, Y = centres(L)  # (m, nc)
-                dx = X[:, :, None] - ox[:, None, :]
-                dy = Y[:, :, None] - oy[:, None, :]
-                d = np.hypot(dx, dy) - cr - obs[None, None, :, 4]
-                pen = np.maximum(ddmin - d, 0.0).reshape(len(L), -1)
-                return sw["weight_dynamic_obstacle"] * pen
-
-            terms.append(_Term(Pi(inner), nc * len(obs), dyn_fn, (ox, oy)))
-            # the person reaches band pose j when the base is person_lag_m of arc further on,
-            # at pose i: check the person's disc at P_j against the obstacles predicted at t_i
-            if self.person_radius_m > 0.0 and self.person_lag_m > 0.0:
-                arc = np.concatenate(
-                    [[0.0], np.cumsum(np.linalg.norm(np.diff(self._poses_xy, axis=0), axis=1))]
-                )
-                j = np.searchsorted(arc, arc[inner] - self.person_lag_m)
-                ok = (j >= 1) & (j <= n - 2)
-                if ok.any():
-                    pox, poy = ox[ok], oy[ok]
-                    pr = self.person_radius_m
-
-                    def person_fn(L, pox, poy):
-                        d = np.hypot(L[:, 0:1] - pox, L[:, 1:2] - poy) - pr - obs[None, :, 4]
-                        return sw["weight_dynamic_obstacle"] * np.maximum(ddmin - d, 0.0)
-
-                    terms.append(_Term(Pi(j[ok]), len(obs), person_fn, (pox, poy)))
+        terms = [_Term(ctx.Pi(inner), nc * len(obs), dyn_fn, (ox, oy))]
+        if self.person_radius_m > 0.0 and self.person_lag_m > 0.0:
+            terms.extend(self._person_term(ctx, obs, ox, oy, ddmin))
         return terms
+
+    def _person_term(self, ctx: _TermContext, obs, ox, oy, ddmin: float) -> list[_Term]:
+        """The person reaches band pose j when the base is person_lag_m (D2 + D3) of arc
+        further on, at pose i: the person's disc at P_j against the obstacles predicted at
+        t_i."""
+        inner, n = ctx.inner, ctx.n
+        arc = np.concatenate(
+            [[0.0], np.cumsum(np.linalg.norm(np.diff(self._poses_xy, axis=0), axis=1))]
+        )
+        j = np.searchsorted(arc, arc[inner] - self.person_lag_m)
+        ok = (j >= 1) & (j <= n - 2)
+        if not ok.any():
+            return []
+        pox, poy = ox[ok], oy[ok]
+        pr = self.person_radius_m
+        w = ctx.sw["weight_dynamic_obstacle"]
+
+        def person_fn(L, pox, poy):
+            d = np.hypot(L[:, 0:1] - pox, L[:, 1:2] - poy) - pr - obs[None, :, 4]
+            return w * np.maximum(ddmin - d, 0.0)
+
+        return [_Term(ctx.Pi(j[ok]), len(obs), person_fn, (pox, poy))]
 
     # ------------------------------------------------------------------ diagnostics
     def evaluate(self, b: Band, distance_fn, dyn) -> dict:
