@@ -29,7 +29,8 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
 from adaptive_guide.bringup.supervisor import free_port, ros_env, wait_for_master  # noqa: E402
-from adaptive_guide.legs import LegsTracker, LegsTrackerParams, Pose2D  # noqa: E402
+from adaptive_guide.geometry import Pose2D  # noqa: E402
+from adaptive_guide.legs import LegsTracker, LegsTrackerParams  # noqa: E402
 from adaptive_guide.legs.metrics import MATCH_THRESHOLD_M, clear_mot  # noqa: E402
 from adaptive_guide.params import load_yaml  # noqa: E402
 from adaptive_guide.ros.legs_io import (  # noqa: E402

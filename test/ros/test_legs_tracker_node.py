@@ -8,7 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from adaptive_guide.legs import LegsTracker, LegsTrackerParams, Pose2D
+from adaptive_guide.geometry import Pose2D
+from adaptive_guide.legs import LegsTracker, LegsTrackerParams
 from adaptive_guide.legs.metrics import clear_mot
 from adaptive_guide.legs.synthetic import LaserModel, Scene, cast
 from adaptive_guide.params import load_yaml
@@ -74,10 +75,10 @@ def test_robot_rear_laser_with_tf_person_behind(ros_client, node_procs):
     t = TransformStamped()
     t.header.stamp = rospy.Time.now()
     t.header.frame_id, t.child_frame_id = "base_link", "rear_laser"
-    t.transform.translation.x, t.transform.translation.y = rear.x_m, rear.y_m
+    t.transform.translation.x, t.transform.translation.y = rear.x, rear.y
     t.transform.translation.z = 0.28
-    t.transform.rotation.z = math.sin(rear.yaw_rad / 2)
-    t.transform.rotation.w = math.cos(rear.yaw_rad / 2)
+    t.transform.rotation.z = math.sin(rear.yaw / 2)
+    t.transform.rotation.w = math.cos(rear.yaw / 2)
     bc.sendTransform(t)
 
     statuses: list[str] = []

@@ -12,7 +12,7 @@ import pytest
 from adaptive_guide import robot_description as rd
 from adaptive_guide.emulator import Emulator, EmulatorParams
 from adaptive_guide.emulator.config import LidarParams
-from adaptive_guide.emulator.scenario import Pose2D, Scenario, Wall
+from adaptive_guide.emulator.scenario import PoseSpec, Scenario, Wall
 
 pytestmark = pytest.mark.sim
 
@@ -27,7 +27,7 @@ def params(**lidar) -> EmulatorParams:
 
 def test_base_follows_cmd_vel_within_limits_and_stops_on_timeout(bullet):
     pb, cid = bullet
-    emu = Emulator(cid, params(), Scenario(start=Pose2D(1.0, 2.0, 0.5)), subject_id=0)
+    emu = Emulator(cid, params(), Scenario(start=PoseSpec(1.0, 2.0, 0.5)), subject_id=0)
     lim = emu.params.base
     for _ in range(150):  # 1.5 s at 0.6 m/s forward, 0.3 m/s left, 0.4 rad/s
         emu.step(0.01, cmd_vel=(0.6, 0.3, 0.4))

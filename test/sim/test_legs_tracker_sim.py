@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from adaptive_guide.emulator import Emulator, EmulatorParams
-from adaptive_guide.legs import LegsTracker, LegsTrackerParams, Pose2D, Status
+from adaptive_guide.legs import LegsTracker, LegsTrackerParams, Status
 from adaptive_guide.params import load_yaml
 from adaptive_guide.robot_description import PACKAGE_ROOT
 
@@ -25,7 +25,7 @@ def run(bullet, scenario: str, subject: int, duration_s: float, cmd, let_go_s: f
     """Drive with cmd(t) -> (vx, vy, wz); per chunk: (t, status, estimate, truth) in base_link."""
     _, cid = bullet
     emu = Emulator(cid, EmulatorParams(), scenario=scenario, subject_id=subject, seed=0)
-    lasers = {k: Pose2D(f.x, f.y, f.yaw) for k, f in emu.static_frames().items()}
+    lasers = {k: f.planar() for k, f in emu.static_frames().items()}
     info: list[str] = []
     tracker = LegsTracker(P, info=info.append)
     rows = []

@@ -1,4 +1,5 @@
-"""Yaw frames and quaternions (pure)."""
+"""The emulator's frames in the geometry vocabulary (pure): arm_link0 of the URDF, a scenario
+pose, and the old emulator.frames module as a plain re-export."""
 
 from __future__ import annotations
 
@@ -6,17 +7,12 @@ import math
 
 import pytest
 
-from adaptive_guide.emulator.frames import YawFrame, quat_from_yaw, quat_mul, yaw_from_quat
+from adaptive_guide.emulator import frames
+from adaptive_guide.emulator.scenario import PoseSpec
+from adaptive_guide.geometry import Pose2D, YawFrame, quat_from_yaw, yaw_from_quat
 
 
-def test_yaw_quaternion_round_trip_and_composition():
-    for yaw in (-3.0, -1.0, 0.0, 0.5, 3.1):
-        assert yaw_from_quat(quat_from_yaw(yaw)) == pytest.approx(yaw)
-    q = quat_mul(quat_from_yaw(0.4), quat_from_yaw(0.3))
-    assert yaw_from_quat(q) == pytest.approx(0.7)
-
-
-def test_frame_maps_points_both_ways_and_composes():
+def test_arm_frame_maps_points_both_ways_and_composes():
     arm0 = YawFrame(-0.2, 0.0, 0.581, math.pi)  # arm_link0 in base_link (URDF)
     p = (0.6, 0.1, 0.36)
     b = arm0.to_parent(p)
@@ -25,5 +21,22 @@ def test_frame_maps_points_both_ways_and_composes():
     base = YawFrame(1.0, 2.0, 0.0, math.pi / 2)  # base_link in odom
     both = base.compose(arm0)
     assert both.to_parent(p) == pytest.approx(base.to_parent(arm0.to_parent(p)))
+    assert both.yaw == pytest.approx(-math.pi / 2)  # 3 pi / 2 wrapped into [-pi, pi)
     q = arm0.quat_to_parent(quat_from_yaw(0.2))
     assert yaw_from_quat(arm0.quat_from_parent(q)) == pytest.approx(0.2)
+
+
+def test_scenario_pose_spec_gives_a_geometry_pose():
+    spec = PoseSpec(1.5, -2.0, 0.25)
+    pose = spec.pose()
+    assert isinstance(pose, Pose2D) and pose == (1.5, -2.0, 0.25)
+    assert pose.transform_point(1.0, 0.0) == pytest.approx(
+        (1.5 + math.cos(0.25), -2.0 + math.sin(0.25))
+    )
+
+
+def test_frames_module_is_only_a_re_export_of_geometry():
+    from adaptive_guide import geometry
+
+    for name in frames.__all__:
+        assert getattr(frames, name) is getattr(geometry, name)

@@ -2,7 +2,8 @@
 
 import numpy as np
 
-from adaptive_guide.legs import LegsTrackerParams, Pose2D, leg_clusters, ranges_to_points
+from adaptive_guide.geometry import Pose2D
+from adaptive_guide.legs import LegsTrackerParams, leg_clusters, ranges_to_points
 from adaptive_guide.legs.synthetic import LaserModel, Scene, cast
 
 P = LegsTrackerParams()
@@ -18,7 +19,7 @@ def clusters_of(scene: Scene, sensor: Pose2D | None = None):
     pts = sensor.apply(sp.points)
     return leg_clusters(
         pts,
-        np.array([sensor.x_m, sensor.y_m]),
+        np.array([sensor.x, sensor.y]),
         P.dbscan_eps_m,
         P.dbscan_min_samples,
         P.leg_min_width_m,

@@ -4,7 +4,8 @@ import math
 
 import numpy as np
 
-from adaptive_guide.legs import Pose2D, passthrough_mask, ranges_to_points
+from adaptive_guide.geometry import Pose2D
+from adaptive_guide.legs import passthrough_mask, ranges_to_points
 
 
 def test_bad_ranges_are_dropped_and_counted():

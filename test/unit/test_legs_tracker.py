@@ -7,7 +7,8 @@ import math
 
 import numpy as np
 
-from adaptive_guide.legs import LegsTracker, LegsTrackerParams, Pose2D, Status
+from adaptive_guide.geometry import Pose2D
+from adaptive_guide.legs import LegsTracker, LegsTrackerParams, Status
 from adaptive_guide.legs.synthetic import LaserModel, Scene, cast
 from adaptive_guide.params import load_yaml
 from adaptive_guide.robot_description import PACKAGE_ROOT

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 
 from adaptive_guide.emulator.config import BaseParams
+from adaptive_guide.geometry import wrap_angle
 
 
 def _ramp(current: float, target: float, max_step: float) -> float:
@@ -84,7 +85,7 @@ class BaseDrive:
         c, s = math.cos(yaw_mid), math.sin(yaw_mid)
         self.x += (c * self.vx - s * self.vy) * dt_s
         self.y += (s * self.vx + c * self.vy) * dt_s
-        self.yaw = math.remainder(self.yaw + self.wz * dt_s, math.tau)
+        self.yaw = wrap_angle(self.yaw + self.wz * dt_s)
 
     def world_velocity(self) -> tuple[float, float, float]:
         """(vx, vy, wz) of base_link expressed in odom."""

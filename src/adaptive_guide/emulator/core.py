@@ -20,7 +20,6 @@ import pybullet as p
 from adaptive_guide import robot_description as rd
 from adaptive_guide.emulator.base_drive import BaseDrive
 from adaptive_guide.emulator.config import EmulatorParams
-from adaptive_guide.emulator.frames import Quat, YawFrame
 from adaptive_guide.emulator.lidar import Lidar2D, ScanData
 from adaptive_guide.emulator.pedestrian import Pedestrian
 from adaptive_guide.emulator.robot import RobotSim
@@ -28,6 +27,7 @@ from adaptive_guide.emulator.scenario import Scenario, load_scenario
 from adaptive_guide.emulator.subjects import Subject, subject
 from adaptive_guide.emulator.walker import Walker
 from adaptive_guide.emulator.world import World
+from adaptive_guide.geometry import Quat, YawFrame, rot2
 from adaptive_guide.impedance_config import ImpedanceControllerParams, make_controller
 from adaptive_guide.params import load_yaml
 
@@ -65,8 +65,21 @@ class Emulator:
         self.steps = 0
         p.setGravity(0.0, 0.0, -9.81, physicsClientId=client)
         p.setTimeStep(self.dt, physicsClientId=client)
-        # --- robot and its controller (1 kHz, in the physics loop)
-        self.robot = RobotSim(client)
+        # the order of the set-up fixes the PyBullet body ids (the scans' hit_ids) and the
+        # draws from the seeded generators: keep it for bit-identical trajectories
+        self._init_robot()
+        self.world = World(client, self.scenario)
+        self._init_scanners()
+        self._init_pedestrians()
+        self._init_walker(prm.subject_id if subject_id is None else subject_id, walker_subject)
+        self._update_legs()
+
+    # ================================================================ set-up helpers
+    def _init_robot(self) -> None:
+        """The robot at the scenario's start, its controller (1 kHz, in the physics loop) at
+        the default posture with the equilibrium there, and the base driver."""
+        prm = self.params
+        self.robot = RobotSim(self.cid)
         ctrl_path = Path(prm.arm.controller_config)
         if not ctrl_path.is_absolute():
             ctrl_path = rd.PACKAGE_ROOT / ctrl_path
@@ -85,24 +98,24 @@ class Emulator:
         self._f_ee_arm = (0.0, 0.0, 0.0)
         self._gravity_comp = prm.arm.gravity_compensation
         self._joint_damping = prm.arm.joint_damping_nms_per_rad
-        # --- world, scanners
-        self.world = World(client, self.scenario)
+
+    def _init_scanners(self) -> None:
+        """The two scanners (one noise generator seeded by the seed) and their schedule."""
+        lidar = self.params.lidar
         rng = np.random.default_rng([self.seed, 17])
         self.lidars = {
-            SCAN_FRONT: Lidar2D(
-                client, prm.lidar, rd.FRONT_LASER, self.robot.frames[rd.FRONT_LASER], rng
-            ),
-            SCAN_REAR: Lidar2D(
-                client, prm.lidar, rd.REAR_LASER, self.robot.frames[rd.REAR_LASER], rng
-            ),
+            name: Lidar2D(self.cid, lidar, frame, self.robot.frames[frame], rng)
+            for name, frame in ((SCAN_FRONT, rd.FRONT_LASER), (SCAN_REAR, rd.REAR_LASER))
         }
-        self._scan_period = 1.0 / prm.lidar.rate_hz
+        self._scan_period = 1.0 / lidar.rate_hz
         # the rear scanner is half a period out of phase, as two free-running devices are
         self._next_scan = {SCAN_FRONT: self._scan_period, SCAN_REAR: 1.5 * self._scan_period}
         self.last_scans: dict[str, ScanData] = {}
         self._new_scans: list[ScanData] = []
-        # --- pedestrians
-        self.pedestrians = []
+
+    def _init_pedestrians(self) -> None:
+        """The scenario's pedestrians, each with two leg bodies in the world."""
+        self.pedestrians: list[tuple[Pedestrian, tuple[int, int]]] = []
         for spec in self.scenario.pedestrians:
             ped = Pedestrian(
                 [tuple(w) for w in spec.waypoints_m],
@@ -114,28 +127,25 @@ class Emulator:
             )
             legs = (self.world.add_leg(spec.leg_radius_m), self.world.add_leg(spec.leg_radius_m))
             self.pedestrians.append((ped, legs))
-        # --- walker, placed so that its relaxed hand is at the handle
-        sid = prm.subject_id if subject_id is None else subject_id
+
+    def _init_walker(self, sid: int, walker_subject: Subject | None) -> None:
+        """The walker (subject ``sid``, or ``walker_subject``; none for 0) and its leg bodies."""
         self.walker: Walker | None = None
         self._walker_legs: tuple[int, int] | None = None
         if walker_subject is not None or sid:
             subj = walker_subject or subject(sid)
-            self.walker = self._place_walker(subj, prm.walker_holds_handle)
+            self.walker = self._place_walker(subj, self.params.walker_holds_handle)
             self._walker_legs = (
                 self.world.add_leg(subj.leg_radius_m),
                 self.world.add_leg(subj.leg_radius_m),
             )
-        self._update_legs()
-        self.cmd_log: list[str] = []
 
-    # ================================================================ set-up helpers
     def _place_walker(self, subj: Subject, holding: bool) -> Walker:
+        """The walker placed so that its relaxed hand is at the handle."""
         ee = self.ee_position_odom()
         yaw = self.base.yaw
-        c, s = math.cos(yaw), math.sin(yaw)
-        x = ee[0] - (c * subj.hand_reach_m - s * subj.hand_lateral_m)
-        y = ee[1] - (s * subj.hand_reach_m + c * subj.hand_lateral_m)
-        w = Walker(subj, x, y, yaw, seed=self.seed, holding=holding)
+        rx, ry = rot2(subj.hand_reach_m, subj.hand_lateral_m, yaw)
+        w = Walker(subj, ee[0] - rx, ee[1] - ry, yaw, seed=self.seed, holding=holding)
         # the person holds the handle where it is: their relaxed hand height is the handle's
         w.hand_height_m = ee[2]
         return w
@@ -361,8 +371,3 @@ class Emulator:
                 for pt in p.getClosestPoints(leg, ob, max_distance_m, physicsClientId=self.cid):
                     best = min(best, pt[8])
         return best
-
-
-def _rot(x: float, y: float, yaw: float) -> tuple[float, float]:
-    c, s = math.cos(yaw), math.sin(yaw)
-    return c * x - s * y, s * x + c * y

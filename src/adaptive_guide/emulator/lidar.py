@@ -10,8 +10,8 @@ import numpy as np
 import pybullet as p
 
 from adaptive_guide.emulator.config import LidarParams
-from adaptive_guide.emulator.frames import YawFrame
 from adaptive_guide.emulator.robot import RAY_MASK
+from adaptive_guide.geometry import YawFrame
 
 
 @dataclass

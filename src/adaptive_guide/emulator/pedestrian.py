@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 
 from adaptive_guide.emulator.gait import leg_offsets, step_length_m
+from adaptive_guide.geometry import wrap_angle
 
 
 class Pedestrian:
@@ -61,7 +62,7 @@ class Pedestrian:
                 x, y, h = self._at(r)
             else:
                 x, y, h = self._at(self.length - r)
-                h = math.remainder(h + math.pi, math.tau)
+                h = wrap_angle(h + math.pi)
             return x, y, h, self.speed if t_s > self.delay else 0.0
         moving = self.delay < t_s and walked < self.length
         x, y, h = self._at(walked)

@@ -11,14 +11,12 @@ damping is zero, so the joints move only under the applied torques.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pybullet as p
 
 from adaptive_guide import robot_description as rd
 from adaptive_guide.arm_sim import enable_torque_control
-from adaptive_guide.emulator.frames import YawFrame, quat_from_yaw, yaw_from_quat
+from adaptive_guide.geometry import YawFrame, quat_from_yaw, yaw_from_quat
 
 #: Collision filter groups. A PyBullet ray has group 1 and mask RAY_MASK: it hits a body if
 #: body.group & RAY_MASK and body.mask & 1. Obstacles and legs: group VISIBLE, mask RAY_ONLY
@@ -94,11 +92,3 @@ class RobotSim:
         p.setJointMotorControlArray(
             self.body, self.arm, p.TORQUE_CONTROL, forces=tau, physicsClientId=self.cid
         )
-
-    def frame_in_odom(self, name: str, x: float, y: float, yaw: float) -> YawFrame:
-        """A static robot frame in odom for the base at (x, y, yaw)."""
-        return YawFrame(x, y, 0.0, yaw).compose(self.frames[name])
-
-
-def wrap(a: float) -> float:
-    return math.remainder(a, math.tau)

@@ -11,6 +11,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from adaptive_guide.geometry import Pose2D
 from adaptive_guide.params import ParamError, load_yaml, param
 from adaptive_guide.robot_description import PACKAGE_ROOT
 
@@ -18,10 +19,18 @@ SCENARIO_DIR = PACKAGE_ROOT / "config" / "scenarios"
 
 
 @dataclass(frozen=True)
-class Pose2D:
+class PoseSpec:
+    """A validated planar pose of a scenario file (keys ``x_m``, ``y_m``, ``yaw_rad``); the
+    geometry type is :meth:`pose`."""
+
     x_m: float = param(0.0, lo=-1e4, hi=1e4)
     y_m: float = param(0.0, lo=-1e4, hi=1e4)
     yaw_rad: float = param(0.0, lo=-2 * math.pi, hi=2 * math.pi)
+
+    def pose(self) -> Pose2D:
+        """The pose as :class:`adaptive_guide.geometry.Pose2D` (x [m], y [m], yaw [rad], the
+        yaw as written: not wrapped)."""
+        return Pose2D(self.x_m, self.y_m, self.yaw_rad)
 
 
 @dataclass(frozen=True)
@@ -71,8 +80,8 @@ class Scenario:
 
     name: str = "unnamed"
     description: str = ""
-    start: Pose2D = field(default_factory=Pose2D)
-    goal: Pose2D = field(default_factory=Pose2D)
+    start: PoseSpec = field(default_factory=PoseSpec)
+    goal: PoseSpec = field(default_factory=PoseSpec)
     walls: list[Wall] = field(default_factory=list)
     boxes: list[Box] = field(default_factory=list)
     pedestrians: list[PedestrianSpec] = field(default_factory=list)
@@ -98,8 +107,3 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         known = ", ".join(sorted(f.stem for f in SCENARIO_DIR.glob("*.yaml")))
         raise ParamError(f"{path}: no such scenario file (known: {known})")
     return load_yaml(Scenario, path, strict=False)
-
-
-def empty_scenario() -> Scenario:
-    """No obstacles, start at the origin (for tests)."""
-    return Scenario(name="empty")

@@ -22,6 +22,7 @@ import random
 
 from adaptive_guide.emulator.gait import leg_offsets, step_frequency_hz, step_length_m
 from adaptive_guide.emulator.subjects import Subject
+from adaptive_guide.geometry import wrap_angle
 
 #: the hand lets go of nothing, but the force it transmits is bounded [N]
 MAX_HAND_FORCE_N = 200.0
@@ -124,7 +125,7 @@ class Walker:
             self.steps += 1
             self.theta += s.step_bias_rad + self.rng.gauss(0.0, s.step_sigma_rad)
         self.phase = new_phase
-        self.theta = math.remainder(self.theta, math.tau)
+        self.theta = wrap_angle(self.theta)
 
     # ------------------------------------------------------------------ legs
     def forward_speed(self) -> float:

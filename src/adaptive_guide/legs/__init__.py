@@ -3,7 +3,8 @@
 from adaptive_guide.legs.clustering import LegCluster, leg_clusters
 from adaptive_guide.legs.config import LegsTrackerParams
 from adaptive_guide.legs.filter import ConstantVelocityFilter
-from adaptive_guide.legs.passthrough import Pose2D, passthrough_mask, ranges_to_points
+from adaptive_guide.legs.passthrough import SensorPose as Pose2D  # deprecated alias, see there
+from adaptive_guide.legs.passthrough import passthrough_mask, ranges_to_points
 from adaptive_guide.legs.tracking import LegsTracker, Status, TrackerOutput
 
 __all__ = [

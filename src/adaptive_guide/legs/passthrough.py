@@ -11,24 +11,27 @@ from dataclasses import dataclass
 
 import numpy as np
 
-TWO_PI = 2.0 * math.pi
+from adaptive_guide.geometry import TWO_PI, Pose2D
 
 
-@dataclass(frozen=True)
-class Pose2D:
-    """A planar transform: a point p in the child frame is R(yaw) p + (x, y) in the parent."""
+class SensorPose(Pose2D):
+    """Deprecated: :class:`adaptive_guide.geometry.Pose2D` plus the old read-only names
+    ``x_m``, ``y_m``, ``yaw_rad``, exported as ``adaptive_guide.legs.Pose2D`` only while
+    experiments/lane.py reads ``pose.x_m``; the legs code takes any geometry Pose2D."""
 
-    x_m: float = 0.0
-    y_m: float = 0.0
-    yaw_rad: float = 0.0
+    __slots__ = ()
 
-    def apply(self, points: np.ndarray) -> np.ndarray:
-        """points (N, 2) in the child frame -> (N, 2) in the parent frame [m]."""
-        c, s = math.cos(self.yaw_rad), math.sin(self.yaw_rad)
-        out = points @ np.array([[c, s], [-s, c]])
-        out[:, 0] += self.x_m
-        out[:, 1] += self.y_m
-        return out
+    @property
+    def x_m(self) -> float:
+        return self.x
+
+    @property
+    def y_m(self) -> float:
+        return self.y
+
+    @property
+    def yaw_rad(self) -> float:
+        return self.yaw
 
 
 @dataclass
@@ -76,7 +79,8 @@ def passthrough_mask(
 ) -> np.ndarray:
     """Points (N, 2) in the base frame inside the region: range from the base origin in
     [min, max] and bearing in the counter-clockwise window [min_angle, max_angle] (which may
-    cross +-pi)."""
+    cross +-pi). The bearing is measured from min_angle into [0, 2 pi) (not an angle wrap:
+    a window test)."""
     x, y = points_base[:, 0], points_base[:, 1]
     rng = np.hypot(x, y)
     width = max_angle_rad - min_angle_rad

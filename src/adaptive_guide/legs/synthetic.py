@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from adaptive_guide.legs.passthrough import Pose2D
+from adaptive_guide.geometry import Pose2D
 
 LEG_RADIUS_M = 0.06
 
@@ -69,9 +69,9 @@ def cast(
 ) -> np.ndarray:
     """Ranges [m] of the laser at ``sensor`` (pose in the scene's frame) looking at ``scene``."""
     laser = laser or LaserModel()
-    a = sensor.yaw_rad + laser.angle_min_rad + laser.angle_increment_rad * np.arange(laser.n_beams)
+    a = sensor.yaw + laser.angle_min_rad + laser.angle_increment_rad * np.arange(laser.n_beams)
     d = np.column_stack((np.cos(a), np.sin(a)))
-    o = np.array([sensor.x_m, sensor.y_m])
+    o = np.array([sensor.x, sensor.y])
     r = np.full(len(a), np.inf)
     for cx, cy, rad in scene.circles:
         oc = o - (cx, cy)

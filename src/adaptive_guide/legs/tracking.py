@@ -25,10 +25,11 @@ from enum import StrEnum
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
+from adaptive_guide.geometry import TWO_PI, Pose2D
 from adaptive_guide.legs.clustering import LegCluster, leg_clusters
 from adaptive_guide.legs.config import LegsTrackerParams
 from adaptive_guide.legs.filter import ConstantVelocityFilter
-from adaptive_guide.legs.passthrough import Pose2D, passthrough_mask, ranges_to_points
+from adaptive_guide.legs.passthrough import passthrough_mask, ranges_to_points
 
 _LOG = logging.getLogger("adaptive_guide.legs")
 
@@ -119,9 +120,8 @@ class LegsTracker:
         pts = sensor_in_base.apply(sp.points) if len(sp.points) else sp.points
         n = sp.n_beams
         covers = self._covers(sensor_in_base, angle_min_rad, angle_increment_rad, n, range_max_m)
-        return self.process_points(
-            stamp_s, pts, np.array([sensor_in_base.x_m, sensor_in_base.y_m]), covers
-        )
+        origin = np.array([sensor_in_base.x, sensor_in_base.y])
+        return self.process_points(stamp_s, pts, origin, covers)
 
     def _covers(
         self, sensor: Pose2D, angle_min: float, angle_inc: float, n: int, range_max: float
@@ -132,14 +132,16 @@ class LegsTracker:
         if n == 0 or not (math.isfinite(angle_min) and math.isfinite(angle_inc)):
             return True  # a bad scan: judged as one that saw nothing
         target = self.kf.position if self.legs is not None else self.expected
-        dx, dy = target[0] - sensor.x_m, target[1] - sensor.y_m
-        c, s = math.cos(sensor.yaw_rad), math.sin(sensor.yaw_rad)
+        dx, dy = target[0] - sensor.x, target[1] - sensor.y
+        c, s = math.cos(sensor.yaw), math.sin(sensor.yaw)
         bearing = math.atan2(-s * dx + c * dy, c * dx + s * dy)
         lo, hi = sorted((angle_min, angle_min + angle_inc * (n - 1)))
         span = hi - lo
-        rel = (bearing - lo) % (2 * math.pi)
+        # the bearing measured counter-clockwise from the first beam, in [0, 2 pi): a window
+        # test (not an angle wrap, which would split the window at +-pi)
+        rel = (bearing - lo) % TWO_PI
         in_range = not math.isfinite(range_max) or range_max <= 0 or math.hypot(dx, dy) < range_max
-        return (rel <= span or span >= 2 * math.pi - 1e-6) and in_range
+        return (rel <= span or span >= TWO_PI - 1e-6) and in_range
 
     def process_points(
         self,

@@ -1,15 +1,13 @@
-"""ROS glue of the legs tracker: LaserScan -> arrays, tf2 -> planar sensor pose, outputs ->
-PoseStamped / PoseArray, and the reader of the annotated real bag (../shared/data/legs/)."""
+"""ROS glue of the legs tracker: LaserScan -> arrays, outputs -> PoseStamped / PoseArray, and
+the reader of the annotated real bag (../shared/data/legs/). The sensor's planar pose from tf2
+is :func:`adaptive_guide.ros.geometry_msgs_io.pose2d_of_transform`."""
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-
-from adaptive_guide.legs.passthrough import Pose2D
 
 
 @dataclass
@@ -54,14 +52,6 @@ def arrays_to_scan(s: ScanArrays, seq: int = 0):
     msg.range_max = s.range_max_m
     msg.ranges = [float(r) for r in s.ranges]
     return msg
-
-
-def transform_to_pose2d(tf_stamped) -> Pose2D:
-    """geometry_msgs/TransformStamped (sensor frame in base frame) -> planar Pose2D; the laser
-    is assumed level (its scan plane parallel to the ground), so roll and pitch are dropped."""
-    t, q = tf_stamped.transform.translation, tf_stamped.transform.rotation
-    yaw = math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-    return Pose2D(float(t.x), float(t.y), yaw)
 
 
 def person_pose_msg(xy: np.ndarray, stamp, frame_id: str):
