@@ -15,7 +15,7 @@ validation:
   drift_sweep: [1.0, 2.0, 4.0]       # --drift-sweep: the study again at these scales
 short_waypoints_m: [[0.0, 0.0], [2.5, 0.0], [2.5, 2.0]]   # --short (CI): one 90 deg turn
 trial:
-  goal_tolerance_m: 0.15             # reached: the base within this of the last target
+  # reached: config/goal_region.yaml (validation_radius_base_m, radius_person_m), the ROS lane's judge
   timeout_s: 120.0                   # a trial that has not reached the goal by then stops
   settle_s: 0.5                      # the run starts after the walker has grasped the handle
   record_rate_hz: 50.0               # trace samples (the guidance nodes' rate)

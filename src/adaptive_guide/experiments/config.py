@@ -39,9 +39,9 @@ class ValidationParams:
 
 @dataclass(frozen=True)
 class TrialParams:
-    """How one trial is run and measured."""
+    """How one trial is run and measured. Its end (the goal region) is config/goal_region.yaml's,
+    shared with the ROS lane (adaptive_guide.evaluation.judge)."""
 
-    goal_tolerance_m: float = param(0.15, lo=0.0, hi=2.0, lo_open=True)
     timeout_s: float = param(120.0, lo=1.0, hi=3600.0)
     settle_s: float = param(0.5, lo=0.0, hi=10.0)
     record_rate_hz: float = param(50.0, lo=1.0, hi=1000.0)

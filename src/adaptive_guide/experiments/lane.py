@@ -36,7 +36,16 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from adaptive_guide import robot_description as rd
-from adaptive_guide.bringup.clearance import ClearanceModel
+from adaptive_guide.evaluation.clearance import ClearanceModel
+from adaptive_guide.evaluation.judge import (
+    REACHED,
+    TIMEOUT,
+    GoalJudge,
+    GoalRegion,
+    load_goal_region,
+)
+from adaptive_guide.evaluation.report import compute_report
+from adaptive_guide.evaluation.trace import RunTrace
 from adaptive_guide.experiments.config import (
     ExperimentParams,
     TrialParams,
@@ -55,7 +64,6 @@ from adaptive_guide.guidance.steps import (
     VirtualTorquesStep,
 )
 from adaptive_guide.guidance.virtual_torques import VirtualTorquesParams
-from adaptive_guide.metrics import RunTrace, compute_report
 from adaptive_guide.params import load_yaml
 
 log = logging.getLogger("adaptive_guide.experiments")
@@ -102,7 +110,8 @@ class TargetSource(Protocol):
         """New X_B_targets (odom), or None to keep the last ones."""
 
     def goal(self) -> Pose2D:
-        """X_B_goal: the trial has reached it when the base is within the goal tolerance."""
+        """X_B_goal: the trial has reached it when the base and the person are in the goal
+        region around it (evaluation.judge.GoalJudge)."""
 
 
 class FixedTargets:
@@ -175,13 +184,15 @@ def run_trial(
     on_tick: Callable[[float, dict], None] | None = None,
     merge_scans: bool = False,
     human_pose: str = "legs_tracker",
+    goal_region: GoalRegion | None = None,
 ) -> TrialResult:
     """One guided walk in-process. ``condition``: "adaptive" or "baseline" (k_y = 0, no shift).
 
     targets: X_B_targets in odom (default: the predefined trajectory of config/experiment.yaml)
     or a TargetSource (the obstacle avoidance planner). scenario_obj: a Scenario overriding the
-    name (e.g. with an added pedestrian). Returns the report, the trace and extras
-    (``wall_time_s``, ``targets``, ``tracker_lost_pct``, ...).
+    name (e.g. with an added pedestrian). goal_region: the end of the trial, as the ROS lane's
+    (config/goal_region.yaml; default its "validation" radii). Returns the report, the trace
+    and extras (``wall_time_s``, ``sim_time_s``, ``scans``).
     """
     import pybullet as p
 
@@ -209,6 +220,7 @@ def run_trial(
             timeout_s=timeout_s if timeout_s is not None else params.trial.timeout_s,
             on_tick=on_tick,
             wall0=wall0,
+            goal_region=goal_region or load_goal_region("validation"),
         )
         with threadpool_limits(1):  # sklearn's DBSCAN threads cost 7x on ~100 points
             res = _run(run)
@@ -316,6 +328,7 @@ class LaneRun:
     timeout_s: float
     on_tick: Callable[[float, dict], None] | None = None
     wall0: float = 0.0  # perf_counter at the trial's start
+    goal_region: GoalRegion = field(default_factory=lambda: load_goal_region("validation"))
 
 
 class ScanFeed:
@@ -452,7 +465,8 @@ def _run(run: LaneRun) -> TrialResult:
     _settle(emu, st, tp)
     t0 = emu.time
     st.on_odom(emu.time, Pose2D(*emu.base_pose()))
-    goal, outcome, new_scans, k = None, "timeout", [], 0
+    judge: GoalJudge | None = None  # once the source has a goal
+    outcome, new_scans, k = TIMEOUT, [], 0
     for k in range(int(math.ceil(run.timeout_s / st.ts))):
         t = emu.time
         base = Pose2D(*emu.base_pose())
@@ -462,8 +476,9 @@ def _run(run: LaneRun) -> TrialResult:
             # every target ever sent (the predefined list once; the planner's bands over time)
             rec.trace.targets.extend((q.x, q.y) for q in tg)
             goal = run.source.goal()
+            judge = GoalJudge((goal.x, goal.y), run.goal_region)
         if getattr(run.source, "aborted", False):  # the planner gave up: nothing will move
-            outcome = "aborted"
+            outcome = _verdict(judge, t, emu, run.source) or "aborted"
             break
         if ground_truth:  # Σ_H from the emulator (the bringup's --human-pose ground_truth)
             hp = emu.human_pose()
@@ -477,15 +492,28 @@ def _run(run: LaneRun) -> TrialResult:
         st.on_odom(emu.time, Pose2D(*emu.base_pose()))  # /odom after each physics tick
         if not ground_truth:
             feed.feed(new_scans, st)
-        if goal is not None and _reached(emu, goal, tp):
-            outcome = "reached"
+        verdict = _verdict(judge, emu.time, emu, run.source)
+        if verdict is not None:
+            outcome = verdict
             break
     return _result(run, rec, outcome, k, t0, feed.n_scans)
 
 
-def _reached(emu, goal: Pose2D, tp: TrialParams) -> bool:
+def _verdict(judge: GoalJudge | None, t: float, emu, source) -> str | None:
+    """The shared judge (both lanes): the outcome once the run is over (the base and the
+    ground-truth Σ_H in the goal region: "reached"; the planner aborted: "aborted"), else None."""
+    if judge is None:
+        return None
     bx, by, _ = emu.base_pose()
-    return math.hypot(bx - goal.x, by - goal.y) <= tp.goal_tolerance_m
+    hp = emu.human_pose()
+    v = judge.step(
+        t,
+        (bx, by),
+        None if hp is None else hp[:2],
+        planner_aborted=bool(getattr(source, "aborted", False)),
+        planner_text=str(getattr(source, "text", "")),
+    )
+    return None if v is None else v.outcome
 
 
 def _result(run: LaneRun, rec: Recorder, outcome: str, k: int, t0: float, n_scans: int):
@@ -495,7 +523,7 @@ def _result(run: LaneRun, rec: Recorder, outcome: str, k: int, t0: float, n_scan
         scenario=meta.scenario,
         subject=meta.subject,
         condition=meta.condition,
-        reached=outcome == "reached",
+        reached=outcome == REACHED,
         contact_m=tp.contact_m,
     )
     motion_frame = getattr(run.nodes.emulator.arm, "motion_axes_frame", "arm_link0")
