@@ -27,7 +27,11 @@ from scipy.spatial import cKDTree
 from adaptive_guide.navigation.map_io import OccupancyMap
 from adaptive_guide.params import param
 
+# costmap_2d's cost values (costmap_2d/cost_values.h)
 FREE = 0
+#: the highest cost of a traversable cell (costmap_2d's MAX_NON_OBSTACLE): inflation costs are
+#: 1..MAX_NON_OBSTACLE, the global planner scales cost_factor by cost / MAX_NON_OBSTACLE
+MAX_NON_OBSTACLE = 252
 INSCRIBED = 253
 LETHAL = 254
 UNKNOWN = 255
@@ -200,10 +204,6 @@ class Costmap:
             self.marks[old] = False
             self._dirty = True
 
-    def clear_obstacles(self) -> None:
-        self.marks[:] = False
-        self._dirty = True
-
     # ------------------------------------------------------------------ master grid
     def update(self) -> None:
         """Recompute the master grid, the distance field and the obstacle KD-tree if dirty."""
@@ -264,7 +264,7 @@ class Costmap:
         """int8 nav_msgs/OccupancyGrid values (costmap_2d's translation: 254 -> 100,
         253 -> 99, 1..252 -> 1..98, 255 -> -1)."""
         c = self.cost.astype(np.int16)
-        out = np.rint(1.0 + 97.0 * (c - 1) / 251.0).astype(np.int16)
+        out = np.rint(1.0 + 97.0 * (c - 1) / (MAX_NON_OBSTACLE - 1)).astype(np.int16)
         out[c == 0] = 0
         out[c == INSCRIBED] = 99
         out[c == LETHAL] = 100
@@ -277,7 +277,9 @@ def inflate(dist_m: np.ndarray, inscribed_m: float, radius_m: float, scaling: fl
     cost = np.zeros(dist_m.shape, dtype=np.uint8)
     band = (dist_m > inscribed_m) & (dist_m <= max(radius_m, inscribed_m))
     cost[band] = np.clip(
-        np.floor((INSCRIBED - 1) * np.exp(-scaling * (dist_m[band] - inscribed_m))), 1, 252
+        np.floor(MAX_NON_OBSTACLE * np.exp(-scaling * (dist_m[band] - inscribed_m))),
+        1,
+        MAX_NON_OBSTACLE,
     ).astype(np.uint8)
     cost[dist_m <= inscribed_m] = INSCRIBED
     cost[dist_m <= 0.0] = LETHAL

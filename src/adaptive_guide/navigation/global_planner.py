@@ -23,7 +23,7 @@ import numpy as np
 from scipy.sparse import coo_matrix, csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from adaptive_guide.navigation.costmap import INSCRIBED, UNKNOWN
+from adaptive_guide.navigation.costmap import INSCRIBED, MAX_NON_OBSTACLE, UNKNOWN
 from adaptive_guide.params import param
 
 SQRT2 = math.sqrt(2.0)
@@ -32,7 +32,7 @@ SQRT2 = math.sqrt(2.0)
 @dataclass(frozen=True)
 class GlobalPlannerParams:
     neutral_cost: float = param(1.0, lo=0.01, hi=100.0)  # per metre of free space
-    cost_factor: float = param(3.0, lo=0.0, hi=100.0)  # extra per metre at cost 252
+    cost_factor: float = param(3.0, lo=0.0, hi=100.0)  # extra per metre at cost MAX_NON_OBSTACLE
     allow_unknown: bool = True
     unknown_cost: float = param(2.0, lo=0.0, hi=100.0)  # per metre, added like cost_factor
 
@@ -54,7 +54,7 @@ class GridPath:
 def cell_weights(cost: np.ndarray, p: GlobalPlannerParams) -> np.ndarray:
     """Per-cell traversal weight c (inf where not traversable), flattened row-major."""
     c = cost.astype(np.float64).ravel()
-    w = p.neutral_cost + p.cost_factor * c / 252.0
+    w = p.neutral_cost + p.cost_factor * c / MAX_NON_OBSTACLE
     unk = c == UNKNOWN
     w[unk] = (p.neutral_cost + p.unknown_cost) if p.allow_unknown else np.inf
     w[(c >= INSCRIBED) & ~unk] = np.inf

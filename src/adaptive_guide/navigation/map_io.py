@@ -174,33 +174,6 @@ def save_map(m: OccupancyMap, yaml_path: str | Path) -> Path:
     return path
 
 
-def map_from_boxes(
-    size_x_m: float,
-    size_y_m: float,
-    resolution_m: float,
-    boxes: list[tuple[float, float, float, float]],
-    origin: tuple[float, float] = (0.0, 0.0),
-    free: list[tuple[float, float, float, float]] | None = None,
-    frame_id: str = "map",
-) -> OccupancyMap:
-    """A map from geometry: ``boxes`` (x0, y0, x1, y1) [m] occupied; everything else free,
-    except that when ``free`` is given the map starts occupied and only ``free`` boxes are
-    carved out (then ``boxes`` are added back as obstacles)."""
-    w = int(round(size_x_m / resolution_m))
-    h = int(round(size_y_m / resolution_m))
-    xs = origin[0] + (np.arange(w) + 0.5) * resolution_m
-    ys = origin[1] + (np.arange(h) + 0.5) * resolution_m
-    X, Y = np.meshgrid(xs, ys)
-    data = np.zeros((h, w), dtype=np.int8)
-    if free is not None:
-        data[:] = 100
-        for x0, y0, x1, y1 in free:
-            data[(X >= x0) & (X <= x1) & (Y >= y0) & (Y <= y1)] = 0
-    for x0, y0, x1, y1 in boxes:
-        data[(X >= x0) & (X <= x1) & (Y >= y0) & (Y <= y1)] = 100
-    return OccupancyMap(data, resolution_m, origin[0], origin[1], frame_id)
-
-
 def map_from_geometry(
     walls: list[tuple[float, float, float, float, float]],
     boxes: list[tuple[float, float, float, float, float]],

@@ -25,7 +25,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from adaptive_guide.navigation.costmap import INSCRIBED, LETHAL, Costmap, CostmapParams
+from adaptive_guide.navigation.costmap import (
+    INSCRIBED,
+    LETHAL,
+    MAX_NON_OBSTACLE,
+    Costmap,
+    CostmapParams,
+)
 from adaptive_guide.navigation.footprint import (
     FootprintParams,
     GuidedFootprint,
@@ -40,7 +46,17 @@ from adaptive_guide.params import param
 
 log = logging.getLogger("adaptive_guide.navigation")
 
-PENDING, ACTIVE, PREEMPTED, SUCCEEDED, ABORTED = 0, 1, 2, 3, 4
+# actionlib_msgs/GoalStatus codes the planner reports (it has no cancel: a new goal pre-empts)
+ACTIVE, SUCCEEDED, ABORTED = 1, 3, 4
+
+#: the base's past path kept for the trailing points (>= D2 + D3 with margin) [m]
+HISTORY_LENGTH_M = 3.0
+#: laser points straight behind the base count as the person from this far in front of the
+#: base's rear edge [m] (the person steps where the handle was)
+BEHIND_MARGIN_M = 0.1
+#: moving-obstacle candidates are laser points farther than this from static map obstacles
+#: [cells] (points on walls are not tracked)
+STATIC_NEIGHBOURHOOD_CELLS = 2
 
 
 @dataclass(frozen=True)
@@ -211,12 +227,6 @@ class NavigationPlanner:
         log.info("goal %d accepted: (%.2f, %.2f, %.2f)", self.goal_id, x, y, yaw)
         return self.status, self.text
 
-    def cancel(self) -> None:
-        if self.status == ACTIVE:
-            self.status, self.text = PREEMPTED, "goal cancelled"
-        self.goal = None
-        self.path = None
-
     def _abort(self, reason: str) -> tuple[int, str]:
         self.status, self.text = ABORTED, reason
         self.goal = None
@@ -236,7 +246,7 @@ class NavigationPlanner:
         the person are (Algorithm 1 puts X_EE_des and X_H_des on this history)."""
         if not self.history or np.hypot(*(robot[:2] - self.history[-1])) >= self.p.path_spacing_m:
             self.history.append(robot[:2].copy())
-            keep = int(3.0 / self.p.path_spacing_m) + 1
+            keep = int(HISTORY_LENGTH_M / self.p.path_spacing_m) + 1
             del self.history[:-keep]
 
     def trailing_points(self, robot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -266,7 +276,7 @@ class NavigationPlanner:
         near = (np.hypot(*(pts - person).T) <= r) | (np.hypot(*(pts - handle).T) <= r)
         # straight behind the base as well (the person steps where the handle was)
         hx = -self.p.footprint.handle_distance_m - 0.5 * self.p.footprint.person_distance_m
-        behind = (bx < -fp.half_length_m + 0.1) & (np.hypot(bx - hx, by) <= r)
+        behind = (bx < -fp.half_length_m + BEHIND_MARGIN_M) & (np.hypot(bx - hx, by) <= r)
         mask = body | near | behind
         if self.human is not None and self._now - self.human[0] <= self.p.human_pose_timeout_s:
             mask |= np.hypot(*(pts - self.human[1]).T) <= self.p.human_filter_radius_m
@@ -290,7 +300,7 @@ class NavigationPlanner:
         near_static = np.zeros(len(pts), dtype=bool)
         if len(pts):
             static = cm.static == LETHAL
-            grown = _dilate(static, 2)
+            grown = _dilate(static, STATIC_NEIGHBOURHOOD_CELLS)
             near_static[inb] = grown[cells[inb, 1], cells[inb, 0]]
         cand = ~own & ~near_static
         moving = np.zeros(len(pts), dtype=bool)
@@ -315,11 +325,12 @@ class NavigationPlanner:
         if not cm.in_bounds(np.array([start]))[0]:
             raise NoPathError("the robot is off the costmap")
         # the robot may stand closer to a wall than its inscribed radius: free its own disc
+        # (the highest traversable cost keeps the planner off such cells elsewhere)
         rr = int(math.ceil(self.fp.inscribed_radius_m / res))
         r0, r1 = max(0, start[1] - rr), min(cm.height, start[1] + rr + 1)
         c0, c1 = max(0, start[0] - rr), min(cm.width, start[0] + rr + 1)
         sub = cost[r0:r1, c0:c1]
-        sub[sub == INSCRIBED] = 252
+        sub[sub == INSCRIBED] = MAX_NON_OBSTACLE
         tree = cm.obstacle_tree
         for _attempt in range(self.p.max_repairs + 1):
             gp = self.grid.plan(cost, start, goal, res)
@@ -345,7 +356,7 @@ class NavigationPlanner:
                     cc = np.clip(rep[:, 0] + dc, 0, cm.width - 1)
                     rw = np.clip(rep[:, 1] + dr, 0, cm.height - 1)
                     cost[rw, cc] = np.maximum(cost[rw, cc], INSCRIBED)
-            cost[start[1], start[0]] = min(int(cost[start[1], start[0]]), 252)
+            cost[start[1], start[0]] = min(int(cost[start[1], start[0]]), MAX_NON_OBSTACLE)
         raise NoPathError("no path keeps the whole guided system (base, arm, person) clear")
 
     def _path_blocked(self, robot: np.ndarray) -> bool:
@@ -374,19 +385,31 @@ class NavigationPlanner:
         """One control cycle: robot pose (x, y, yaw) and world velocity (vx, vy, wz) in the
         global frame."""
         robot = np.asarray(robot, dtype=float)
-        empty = np.zeros((0, 3))
         self._now = now_s
         if np.all(np.isfinite(robot)):
             self._update_history(robot)
         if self.costmap is not None:
             self._process_scans(now_s, robot)
         if self.goal is None or self.status != ACTIVE:
-            return StepResult(self.status, self.text, empty, np.zeros(0), None)
+            return self._hold()
         if not np.all(np.isfinite(robot)):
-            return StepResult(
-                self.status, "robot pose not finite: holding", empty, np.zeros(0), None
-            )
-        # goal reached? (move_base's goal tolerance)
+            return self._hold("robot pose not finite: holding")
+        if self._goal_reached(robot):
+            return self._hold()
+        new_plan, failed = self._update_global_plan(now_s, robot)
+        if failed:
+            return self._hold()
+        self.text = f"goal {self.goal_id} active"
+        return self._local_plan(now_s, robot, robot_vel, new_plan)
+
+    def _hold(self, text: str | None = None) -> StepResult:
+        """No targets (hold position) with the current status; ``text`` for this cycle only."""
+        return StepResult(
+            self.status, self.text if text is None else text, np.zeros((0, 3)), np.zeros(0), None
+        )
+
+    def _goal_reached(self, robot: np.ndarray) -> bool:
+        """Within the goal tolerance (move_base's xy/yaw goal tolerance): SUCCEEDED."""
         dxy = float(np.linalg.norm(robot[:2] - self.goal[:2]))
         dyaw = abs(float(wrap(robot[2] - self.goal[2])))
         if dxy <= self.p.xy_goal_tolerance_m and dyaw <= self.p.yaw_goal_tolerance_rad:
@@ -395,35 +418,46 @@ class NavigationPlanner:
             self.goal = None
             self.path = None
             self.teb.reset()
-            return StepResult(self.status, self.text, empty, np.zeros(0), None)
-        new_plan = None
+            return True
+        return False
+
+    def _update_global_plan(
+        self, now_s: float, robot: np.ndarray
+    ) -> tuple[np.ndarray | None, bool]:
+        """Replan when there is no path, at planner_frequency_hz, or at once when the path is
+        blocked ahead. Returns (the new plan or None, failed: hold this cycle - replanning, or
+        ABORTED after planner_patience_s without a valid path)."""
         due = (
             self.p.planner_frequency_hz > 0.0
             and now_s - self.last_plan_s >= 1.0 / self.p.planner_frequency_hz
         )
         blocked = self._path_blocked(robot)
-        if self.path is None or due or blocked:
-            try:
-                self.path = self._plan_global(robot)
-                new_plan = self.path
+        if not (self.path is None or due or blocked):
+            return None, False
+        try:
+            self.path = self._plan_global(robot)
+        except NoPathError as e:
+            self.last_plan_s = now_s
+            if blocked:
+                self.path = None
+            else:  # a periodic replan failed but the current path is still clear: keep it
                 self.last_valid_plan_s = now_s
-                self.last_plan_s = now_s
-            except NoPathError as e:
-                self.last_plan_s = now_s
-                if blocked:
-                    self.path = None
-                else:  # a periodic replan failed but the current path is still clear: keep it
-                    self.last_valid_plan_s = now_s
-                if now_s - self.last_valid_plan_s >= self.p.planner_patience_s:
-                    self._abort(
-                        f"no path to the goal for {self.p.planner_patience_s:.1f} s: {e.reason}"
-                    )
-                    return StepResult(self.status, self.text, empty, np.zeros(0), None)
-                if self.path is None:
-                    self.text = f"replanning: {e.reason}"
-                    return StepResult(self.status, self.text, empty, np.zeros(0), None)
-        self.text = f"goal {self.goal_id} active"
-        # local plan over the next horizon_m of the global path
+            if now_s - self.last_valid_plan_s >= self.p.planner_patience_s:
+                self._abort(
+                    f"no path to the goal for {self.p.planner_patience_s:.1f} s: {e.reason}"
+                )
+                return None, True
+            if self.path is None:
+                self.text = f"replanning: {e.reason}"
+                return None, True
+            return None, False
+        self.last_valid_plan_s = now_s
+        self.last_plan_s = now_s
+        return self.path, False
+
+    def _local_segment(self, robot: np.ndarray) -> tuple[np.ndarray, bool]:
+        """The next horizon_m of the global path after the robot's nearest pose, and whether it
+        ends at the goal (the band then stops there)."""
         i0 = self._nearest(robot)
         seg = self.path[i0:]
         s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(seg[:, :2], axis=0), axis=1))])
@@ -431,7 +465,14 @@ class NavigationPlanner:
         local = seg[1 : k + 1] if k + 1 <= len(seg) else seg[1:]
         if len(local) == 0:
             local = seg[-1:]
-        at_goal = i0 + len(local) >= len(self.path)
+        return local, i0 + len(local) >= len(self.path)
+
+    def _local_plan(
+        self, now_s: float, robot: np.ndarray, robot_vel: np.ndarray, new_plan: np.ndarray | None
+    ) -> StepResult:
+        """The TEB over the next horizon_m (warm-started, moving obstacles predicted); its poses
+        are X_B_targets unless its base rectangle touches an obstacle cell (then: hold)."""
+        local, at_goal = self._local_segment(robot)
         dyn = self.tracker.moving_obstacles(now_s)
         band = self.teb.plan(
             robot,

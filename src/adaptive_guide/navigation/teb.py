@@ -199,6 +199,11 @@ def _levenberg_marquardt(fun, jac, z0, lb, ub, max_iter: int):
     return z, cost, nfev
 
 
+#: the last band warm-starts the next cycle unless the local goal moved farther than this [m]
+#: (a new goal or a replanned path: TEB's "goal changed" re-initialisation) ...
+REINIT_GOAL_SHIFT_M = 0.5
+#: ... or the robot is farther than this from the band's start [m] (it did not follow it)
+REINIT_START_SHIFT_M = 1.0
 #: forward-difference step of the blockwise Jacobian (in the variables' units: m, rad, s)
 FD_STEP = 1e-6
 #: bounds of every dT_i, as multiples of dt_ref_s (keeps the band's times positive)
@@ -384,8 +389,8 @@ class TebPlanner:
         if b is None or not np.all(np.isfinite(b.poses)):
             return self._init_band(start, path)
         if (
-            np.linalg.norm(b.poses[-1, :2] - goal[:2]) > 0.5
-            or np.linalg.norm(b.poses[0, :2] - start[:2]) > 1.0
+            np.linalg.norm(b.poses[-1, :2] - goal[:2]) > REINIT_GOAL_SHIFT_M
+            or np.linalg.norm(b.poses[0, :2] - start[:2]) > REINIT_START_SHIFT_M
         ):
             return self._init_band(start, path)
         # drop the poses the robot has passed (TEB's updateAndPruneTEB)
