@@ -156,7 +156,18 @@ class Emulator:
 
     def arm0_frame(self) -> YawFrame:
         """arm_link0 in odom."""
-        return self.base_frame().compose(self.arm0)
+        return self._in_odom(self.arm0)
+
+    def _in_odom(self, frame: YawFrame) -> YawFrame:
+        """A frame of the robot (given in base_link) in odom, its yaw left unwrapped.
+
+        Not ``base_frame().compose(frame)``: compose wraps the yaw into [-pi, pi), and cos/sin
+        of the wrapped angle differ in the last bit; the walker's discrete step events amplify
+        that into other trajectories (a validation trial's peak hand force moved by 5 %), so
+        the unwrapped sum keeps every figure of wave 1 bit-identical. rot2/cos/sin take any
+        angle, so nothing downstream needs the wrap."""
+        x, y, z = self.base_frame().to_parent((frame.x, frame.y, frame.z))
+        return YawFrame(x, y, z, self.base.yaw + frame.yaw)
 
     # ================================================================ inputs
     def set_cmd_vel(self, vx: float, vy: float, wz: float) -> str | None:
@@ -297,7 +308,8 @@ class Emulator:
     def _scan(self, name: str) -> None:
         self._sync_base()
         self._update_legs()
-        scan = self.lidars[name].scan(self.base_frame(), self.time)
+        lidar = self.lidars[name]
+        scan = lidar.scan(self._in_odom(lidar.mount), self.time)
         self.last_scans[name] = scan
         self._new_scans.append(scan)
 

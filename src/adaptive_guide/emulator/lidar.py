@@ -56,9 +56,9 @@ class Lidar2D:
         self.angle_max = float(self.angles[-1])
         self.period_s = 1.0 / params.rate_hz
 
-    def scan(self, base: YawFrame, stamp_s: float) -> ScanData:
-        """Cast the rays for the base at ``base`` (base_link in odom)."""
-        lf = base.compose(self.mount)
+    def scan(self, lf: YawFrame, stamp_s: float) -> ScanData:
+        """Cast the rays from the laser at ``lf`` (this laser's frame in odom, i.e. ``mount``
+        carried by the base)."""
         a = self.angles + lf.yaw
         n = a.size
         R = self.p.range_max_m
