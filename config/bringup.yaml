@@ -34,9 +34,8 @@ bag_topics:
   - /adaptive_pulling/y_adaptive
   - /base/virtual_torques
   - /tf_static
-# goal region (outcome "reached"): both the base and the person inside it
-goal_radius_base_m: 0.35       # base_link within this of X_B_goal
-goal_radius_person_m: 1.6      # Σ_H within this of X_B_goal (it walks D2 + D3 = 1.2 m behind)
+# the goal region (outcome "reached": base and person inside it) is config/goal_region.yaml,
+# the one file of both lanes (adaptive_guide.evaluation.judge)
 sample_rate_hz: 20.0           # RunTrace samples per sim second
 # clearance from the scenario geometry (base rectangle, arm segment, person disk)
 person_radius_m: 0.22          # half the shoulder width of the walker

@@ -1,4 +1,6 @@
-"""Unit tests of the bringup's ROS-free parts: config, run folder, clearance, judge, plots."""
+"""Unit tests of the bringup's ROS-free parts: config, run folder, planning, reporting, plots.
+
+The clearance model and the judge are adaptive_guide.evaluation's (test_evaluation_*.py)."""
 
 from __future__ import annotations
 
@@ -9,20 +11,13 @@ import math
 import numpy as np
 import pytest
 
-from adaptive_guide.bringup import judge
-from adaptive_guide.bringup.clearance import (
-    ClearanceModel,
-    ee_in_odom,
-    point_polygon_signed,
-    polygon_distance,
-    rectangle,
-    segment_polygon_distance,
-)
 from adaptive_guide.bringup.config import CONFIG_PATH, BringupParams
+from adaptive_guide.bringup.planning import densify, goal_of, patrol_goals, plan_nodes
+from adaptive_guide.bringup.reporting import finite_or_none, format_summary
 from adaptive_guide.bringup.run_folder import RunFolder, make_run_id
-from adaptive_guide.bringup.runner import densify, finite_or_none, format_summary, goal_of
-from adaptive_guide.emulator.scenario import Box, Scenario, Wall, load_scenario
-from adaptive_guide.metrics import RunTrace, compute_report
+from adaptive_guide.emulator.scenario import Scenario, load_scenario
+from adaptive_guide.evaluation.report import compute_report
+from adaptive_guide.evaluation.trace import RunTrace
 from adaptive_guide.params import ParamError, load_yaml
 
 
@@ -54,99 +49,6 @@ def test_run_id_and_folder_layout(tmp_path):
     (f.root / "x").write_text("1")
     with pytest.raises(FileExistsError):
         RunFolder.create(None, tmp_path / "r", rid)
-
-
-def test_polygon_distances():
-    a = rectangle(0.0, 0.0, 0.0, 2.0, 2.0)  # [-1, 1]^2
-    b = rectangle(3.0, 0.0, 0.0, 2.0, 2.0)  # [2, 4] x [-1, 1]
-    assert polygon_distance(a, b) == pytest.approx(1.0)
-    c = rectangle(1.5, 0.0, 0.0, 2.0, 2.0)  # overlaps a by 0.5 along x
-    assert polygon_distance(a, c) == pytest.approx(-0.5)
-    # a square rotated by 45 deg: its corner at sqrt(2) from its centre
-    d = rectangle(1.0 + math.sqrt(2.0) + 0.3, 0.0, math.pi / 4, 2.0, 2.0)
-    assert polygon_distance(a, d) == pytest.approx(0.3, abs=1e-9)
-    assert point_polygon_signed(np.array([0.0, 0.5]), a) == pytest.approx(-0.5)
-    assert point_polygon_signed(np.array([0.0, 3.0]), a) == pytest.approx(2.0)
-    # a segment crossing the square without an end inside it
-    assert segment_polygon_distance(np.array([-3.0, 0.0]), np.array([3.0, 0.0]), a) == 0.0
-    assert segment_polygon_distance(
-        np.array([-3.0, 2.0]), np.array([3.0, 2.0]), a
-    ) == pytest.approx(1.0)
-
-
-def _corridor() -> Scenario:
-    # corridor 2.4 m wide (walls 0.1 m thick, centred on y = +-1.2), one box at x = 3
-    return Scenario(
-        name="t",
-        walls=[
-            Wall(x0_m=-5.0, y0_m=-1.2, x1_m=10.0, y1_m=-1.2),
-            Wall(x0_m=-5.0, y0_m=1.2, x1_m=10.0, y1_m=1.2),
-        ],
-        boxes=[Box(x_m=3.0, y_m=0.9, size_x_m=0.5, size_y_m=0.4)],
-    )
-
-
-def test_clearance_of_base_arm_and_person_in_a_corridor():
-    m = ClearanceModel(_corridor(), person_radius_m=0.2, arm_radius_m=0.05)
-    # base centred: half width 0.3075 -> 1.2 - 0.05 - 0.3075 to the walls
-    c = m.evaluate(0.0, (0.0, 0.0, 0.0), ee_xy=(-0.8, 0.0), person_xy=(-1.2, 0.0))
-    assert c.base_m == pytest.approx(1.15 - 0.3075, abs=1e-9)
-    assert c.arm_m == pytest.approx(1.15 - 0.05, abs=1e-9)
-    assert c.person_m == pytest.approx(1.15 - 0.2, abs=1e-9)
-    # the person's disk into the south wall: contact
-    c = m.evaluate(0.0, (0.0, 0.0, 0.0), person_xy=(-1.2, -1.0))
-    assert c.person_m < 0.0 and c.min_m == c.person_m
-    assert math.isinf(c.arm_m)
-    # base front at x = 2.489, box's west face at 2.75 (the north wall is 0.3925 away)
-    c = m.evaluate(0.0, (2.0, 0.45, 0.0))
-    assert c.base_m == pytest.approx(2.75 - (2.0 + 0.489), abs=1e-9)
-
-
-def test_clearance_pedestrian_legs_move_with_time():
-    s = load_scenario("crossing_pedestrian")
-    m = ClearanceModel(s)
-    # the pedestrian stands at (5, -3) until 2 s: its legs 0.19 m from the base's side
-    early = m.evaluate(0.0, (5.0, -2.5, 0.0))
-    assert early.base_m < 0.2
-    # 3 m further north by then: the nearest obstacle is the south wall (face at y = -3.95)
-    later = m.evaluate(2.0 + 3.0 / 1.1, (5.0, -2.5, 0.0))
-    assert later.base_m == pytest.approx(3.95 - (2.5 + 0.3075), abs=1e-9)
-
-
-def test_ee_in_odom_matches_the_arm_mount():
-    # arm_link0 at (-0.2, 0) yawed by pi: an ee 0.6 m along arm x is 0.8 m behind base_link
-    assert ee_in_odom((0.0, 0.0, 0.0), (0.6, 0.0)) == pytest.approx((-0.8, 0.0))
-    x, y = ee_in_odom((1.0, 2.0, math.pi / 2), (0.6, 0.1))
-    assert (x, y) == pytest.approx((1.0 + 0.1, 2.0 - 0.8))
-
-
-def test_goal_region_needs_base_and_person():
-    g = (10.0, 2.0)
-    assert judge.in_goal_region((9.9, 2.0), (8.8, 2.0), g, 0.35, 1.6)
-    assert not judge.in_goal_region((9.9, 2.0), (8.0, 2.0), g, 0.35, 1.6)  # person 2 m away
-    assert not judge.in_goal_region((9.5, 2.0), (8.8, 2.0), g, 0.35, 1.6)  # base 0.5 m away
-    assert not judge.in_goal_region((10.0, 2.0), None, g, 0.35, 1.6)
-
-
-def test_stop_watch_finds_when_the_base_stopped_for_good():
-    w = judge.StopWatch(t_death_s=10.0, threshold_mps=0.02)
-    for t, v in [
-        (9.9, 0.5),
-        (10.0, 0.5),
-        (10.5, 0.3),
-        (11.0, 0.01),
-        (11.2, 0.05),
-        (11.5, 0.01),
-        (12.0, 0.0),
-    ]:
-        w.add(t, v)
-    assert w.stop_time_s() == pytest.approx(1.5)
-    s = w.summary()
-    assert s["base_stopped"] and s["speed_at_death_mps"] == 0.5 and s["watched_s"] == 2.0
-    moving = judge.StopWatch(t_death_s=0.0, threshold_mps=0.02)
-    moving.add(0.0, 0.4)
-    moving.add(1.0, 0.3)
-    assert moving.stop_time_s() is None and not moving.summary()["base_stopped"]
 
 
 def test_densify_and_goal_of_predefined_trajectory():
@@ -204,8 +106,6 @@ def test_report_json_has_the_interface_keys_and_no_nan(tmp_path):
 
 
 def test_patrol_goals_loop_the_reference_path():
-    from adaptive_guide.bringup.runner import patrol_goals
-
     s = Scenario(name="sq", reference_path_m=[[0.0, 0.0], [6.0, 0.0], [6.0, 6.0], [0.0, 6.0]])
     g = patrol_goals(s)
     assert [(x, y) for x, y, _ in g] == [(6.0, 0.0), (6.0, 6.0), (0.0, 6.0), (0.0, 0.0)]
@@ -213,24 +113,6 @@ def test_patrol_goals_loop_the_reference_path():
     assert [round(yaw / (math.pi / 2)) for *_, yaw in g] == [1, 2, -1, 0]
     with pytest.raises(ValueError, match="reference_path_m"):
         patrol_goals(Scenario(name="none"))
-
-
-def test_outside_footprint_after_entry_leaves_out_the_approach():
-    from adaptive_guide.bringup.runner import outside_footprint_after_entry_pct
-
-    tr = RunTrace()
-    # base drives 0 -> 4 m along x; the person 1.2 m behind, on the path, then 0.6 m aside
-    for i in range(41):
-        x = 0.1 * i
-        y_h = 0.0 if i < 30 else 0.6
-        tr.add(0.1 * i, (x, 0.0, 0.0), (x - 1.2, y_h), None, None, 0.0, 1.0)
-    full = compute_report(tr, scenario="s", subject=1, condition="adaptive", reached=True)
-    # the first samples (person behind the start pose, x < -0.49) are outside: counted by
-    # compute_report, not by the entry-based figure; the last 11 (0.6 m aside) by both
-    after = outside_footprint_after_entry_pct(tr)
-    assert full["outside_footprint_pct"] > after
-    entry = next(i for i in range(41) if 0.1 * i - 1.2 >= -0.49 - 0.01)
-    assert after == pytest.approx(100.0 * 11 / (41 - entry), abs=100.0 / (41 - entry))
 
 
 def test_plots_write_pngs_with_gaps_in_the_trace(tmp_path):
@@ -252,3 +134,38 @@ def test_plots_write_pngs_with_gaps_in_the_trace(tmp_path):
     for f in (xy, ts):
         data = f.read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000
+
+
+def test_plan_nodes_with_the_planner_and_with_a_predefined_trajectory(tmp_path):
+    s = load_scenario("corridor_two_turns")
+    cfg = BringupParams(condition="baseline", subject_id=4, seed=7)
+    specs, targets = plan_nodes(cfg, tmp_path / "scn.yaml", s, tmp_path)
+    names = [n.name for n in specs]
+    assert names == [
+        "legs_tracker", "map_publisher", "obstacle_avoidance", "human_guidance",
+        "adaptive_pulling", "virtual_torques", "base_admittance", "emulator",
+    ]  # fmt: skip
+    p = {n.name: n.params for n in specs}
+    assert targets is None and p["human_guidance"]["targets_file"] == ""
+    assert p["adaptive_pulling"]["mode"] == "baseline"
+    assert p["map_publisher"]["map_file"].endswith("maps/corridor_two_turns.yaml")
+    assert (p["emulator"]["subject_id"], p["emulator"]["seed"]) == (4, 7)
+    assert p["emulator"]["scenario"] == str(tmp_path / "scn.yaml")
+    # the reference trajectory, Σ_H from the ground truth: no tracker, no planner, no map
+    cfg = BringupParams(planner="reference", human_pose_source="ground_truth")
+    specs, targets = plan_nodes(cfg, tmp_path / "scn.yaml", s, tmp_path)
+    names = [n.name for n in specs]
+    assert names == [
+        "human_guidance",
+        "adaptive_pulling",
+        "virtual_torques",
+        "base_admittance",
+        "emulator",
+    ]
+    hg = specs[0].params
+    assert hg["targets_file"] == str(tmp_path / "targets.csv")
+    assert targets[0][:2] == pytest.approx(s.reference_path_m[0])
+    assert targets[-1][:2] == pytest.approx(s.reference_path_m[-1])
+    assert goal_of(s, targets)[:2] == pytest.approx(s.reference_path_m[-1])
+    with pytest.raises(FileNotFoundError, match="no targets file"):
+        plan_nodes(BringupParams(planner=str(tmp_path / "nope.csv")), tmp_path, s, tmp_path)

@@ -1,4 +1,4 @@
-"""Run metrics: swept footprint, lateral deviation, contact events."""
+"""Run metrics (adaptive_guide.evaluation): swept footprint, lateral deviation, contact events."""
 
 from __future__ import annotations
 
@@ -7,14 +7,10 @@ import math
 import numpy as np
 import pytest
 
-from adaptive_guide.metrics import (
-    RunTrace,
-    compute_report,
-    count_events,
-    lateral_deviation,
-    normalized_py_profile,
-    outside_footprint_pct,
-)
+from adaptive_guide.evaluation.deviation import lateral_deviation, normalized_py_profile
+from adaptive_guide.evaluation.footprint import outside_footprint_pct
+from adaptive_guide.evaluation.report import compute_report, count_events
+from adaptive_guide.evaluation.trace import RunTrace, trace_from_arrays, trace_to_arrays
 
 
 def straight_base(n=200, length=4.0):
@@ -108,8 +104,6 @@ def test_report_has_the_walking_figures_and_the_trace_round_trips():
     # the person is behind the start until x - 1.2 >= -0.489 (half the base length)
     assert r["outside_footprint_pct"] > r["outside_footprint_walking_pct"] == 0.0
     assert r["first_entry_s"] == pytest.approx(3.6, abs=0.15)
-    from adaptive_guide.metrics import trace_from_arrays, trace_to_arrays
-
     back = trace_from_arrays(trace_to_arrays(tr))
     assert back.base == tr.base and back.human == tr.human and back.ee_desired == tr.ee_desired
     assert back.targets == tr.targets and back.p_sat == tr.p_sat

@@ -16,7 +16,9 @@ PLANNER_REFERENCE = "reference"
 
 @dataclass(frozen=True)
 class BringupParams:
-    """config/bringup.yaml; every key is a scripts/bringup option too."""
+    """config/bringup.yaml (some keys are scripts/bringup options too). The goal region's radii
+    are not here: both lanes read them from config/goal_region.yaml
+    (:func:`adaptive_guide.evaluation.judge.load_goal_region`)."""
 
     scenario: str = "corridor_two_turns"
     subject_id: int = param(1, lo=0, hi=12)
@@ -31,8 +33,6 @@ class BringupParams:
     startup_timeout_s: float = param(60.0, lo=0.0, lo_open=True)
     record_bag: bool = True
     bag_topics: list[str] = param(["/odom"])
-    goal_radius_base_m: float = param(0.35, lo=0.0, lo_open=True)
-    goal_radius_person_m: float = param(1.6, lo=0.0, lo_open=True)
     sample_rate_hz: float = param(20.0, lo=1.0, hi=1000.0)
     person_radius_m: float = param(0.22, lo=0.0, hi=1.0)
     arm_radius_m: float = param(0.05, lo=0.0, hi=0.5)

@@ -9,7 +9,6 @@
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Any
 
@@ -21,9 +20,12 @@ import numpy as np
 from matplotlib.patches import Polygon
 
 from adaptive_guide import robot_description as rd
-from adaptive_guide.bringup.clearance import rectangle
 from adaptive_guide.emulator.scenario import Scenario
-from adaptive_guide.metrics import RunTrace, lateral_deviation, swept_footprint_mask
+from adaptive_guide.evaluation.deviation import abs_py_series
+from adaptive_guide.evaluation.footprint import swept_footprint_mask
+from adaptive_guide.evaluation.polygons import rectangle
+from adaptive_guide.evaluation.trace import RunTrace
+from adaptive_guide.geometry import yaw_from_quat
 
 DARK_YELLOW = "#c8a000"
 PURPLE = "#7b2f9e"
@@ -43,7 +45,8 @@ def _draw_map(ax, map_msg: Any) -> None:
     grid = np.asarray(map_msg.data, dtype=np.int16).reshape(h, w)
     img = np.where(grid > 50, 1.0, np.where(grid < 0, 0.3, 0.0))
     o = info.origin.position
-    yaw = 2.0 * math.atan2(info.origin.orientation.z, info.origin.orientation.w)
+    q = info.origin.orientation
+    yaw = yaw_from_quat((q.x, q.y, q.z, q.w))
     if abs(yaw) > 1e-3:
         return  # rotated maps are not drawn (the scenario's obstacles still are)
     ax.imshow(
@@ -156,11 +159,7 @@ def plot_timeseries(trace: RunTrace, path: Path, title: str | None = None) -> Pa
     b2.set_ylabel(r"$\alpha_B$", color="tab:green")
     b2.set_ylim(-0.05, 1.1)
     b.set_title(r"(b) $k_{\hat{y}}$ and $\alpha_B$")
-    py = [
-        abs(lateral_deviation(h, d)) if h is not None and d is not None else np.nan
-        for h, d in zip(trace.human, trace.human_desired, strict=True)
-    ]
-    c.plot(t, py, color=PURPLE)
+    c.plot(t, abs_py_series(trace), color=PURPLE)
     c.set_ylabel(r"$|p_y|$ [m]")
     c.set_xlabel("time since the goal [s]")
     c.set_title(r"(c) lateral deviation $|p_y|$ of $\Sigma_H$ from $\Sigma_{H\ des}$")

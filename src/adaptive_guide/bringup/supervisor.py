@@ -243,6 +243,25 @@ def set_params(master_uri: str, values: Mapping[str, Any]) -> None:
         master.setParam(name, value)
 
 
+def nodes_registered(
+    master_uri: str, publishers: Sequence[str], subscribers: Sequence[str] = ()
+) -> bool:
+    """Do the nodes ``publishers`` (names without the leading /) each publish something and
+    ``subscribers`` each subscribe to something on the master? False while it does not answer."""
+    import rosgraph
+
+    master = rosgraph.Master("/bringup", master_uri=master_uri)
+    try:
+        pubs, subs, _srvs = master.getSystemState()
+    except Exception:  # connection refused / master busy: not registered yet
+        return False
+    pub_nodes = {n for _t, ns in pubs for n in ns}
+    sub_nodes = {n for _t, ns in subs for n in ns}
+    return all(f"/{n}" in pub_nodes for n in publishers) and all(
+        f"/{n}" in sub_nodes for n in subscribers
+    )
+
+
 def start_roscore(sup: Supervisor, port: int, timeout_s: float) -> Managed:
     """``roscore -p port`` under ``sup``; returns once the master is ready."""
     core = sup.start("roscore", ["roscore", "-p", str(port)])

@@ -5,7 +5,10 @@ Samples are taken on /odom messages (sim-time stamps), decimated to ``sample_rat
 trace does not depend on how fast the graph runs. Ground truth for the metrics: /odom (perfect
 odometry in the emulator, odom = map), /ground_truth/human_pose, the handle from
 /cartesian_impedance_controller/ee_pose and ee_wrench; clearance from the scenario geometry
-(:mod:`adaptive_guide.bringup.clearance`), since the emulator publishes none.
+(:class:`adaptive_guide.evaluation.clearance.ClearanceModel`), since the emulator publishes none.
+The end of the walk is the :class:`adaptive_guide.evaluation.judge.GoalJudge`'s, the judge of
+the in-process lane too; the runner (:mod:`adaptive_guide.bringup.running`) builds both and
+gets this monitor through a factory, so the bringup package never imports this module.
 """
 
 from __future__ import annotations
@@ -21,21 +24,22 @@ from geometry_msgs.msg import PoseStamped, Twist, Vector3Stamped, WrenchStamped
 from nav_msgs.msg import OccupancyGrid, Odometry, Path
 from std_msgs.msg import Float64, String
 
-from adaptive_guide.bringup.clearance import ClearanceModel, ee_in_odom
-from adaptive_guide.bringup.config import BringupParams
-from adaptive_guide.bringup.judge import ABORTED, REACHED, in_goal_region
-from adaptive_guide.emulator.scenario import Scenario
-from adaptive_guide.metrics import RunTrace
-from adaptive_guide.ros.guidance_io import make_pose_stamped, yaw_from_quaternion
+from adaptive_guide.evaluation.clearance import ClearanceModel, ee_in_odom
+from adaptive_guide.evaluation.judge import ABORTED, GoalJudge
+from adaptive_guide.evaluation.trace import RunTrace
+from adaptive_guide.geometry import Pose2D
+from adaptive_guide.ros.geometry_msgs_io import pose2d_of_pose, quaternion_msg
 
 CTRL = "/cartesian_impedance_controller"
 STATUS_TOPIC = "/obstacle_avoidance/status"
 # actionlib_msgs/GoalStatus codes
-ACTIVE, SUCCEEDED, ABORTED_CODE, REJECTED = 1, 3, 4, 5
+SUCCEEDED, ABORTED_CODE, REJECTED = 3, 4, 5
 FRESH_S = 0.5  # an input older than this (sim time) is missing in a sample
 
 
 class _Latest:
+    """The latest value of an input and its time [s] (sim)."""
+
     __slots__ = ("t", "v")
 
     def __init__(self) -> None:
@@ -49,12 +53,9 @@ class _Latest:
         return self.v if self.v is not None and abs(now - self.t) <= max_age_s else None
 
 
-def _pose3(msg: PoseStamped) -> tuple[float, float, float] | None:
-    p, q = msg.pose.position, msg.pose.orientation
-    vals = (p.x, p.y, q.x, q.y, q.z, q.w)
-    if not all(math.isfinite(v) for v in vals):
-        return None
-    return (p.x, p.y, yaw_from_quaternion(q))
+def _pose3(msg: PoseStamped) -> Pose2D | None:
+    """Planar pose of a PoseStamped (None: NaN or a zero quaternion)."""
+    return pose2d_of_pose(msg.pose)
 
 
 class RunMonitor:
@@ -62,9 +63,10 @@ class RunMonitor:
 
     def __init__(
         self,
-        params: BringupParams,
-        scenario: Scenario,
         goal: tuple[float, float, float],
+        judge: GoalJudge,
+        clearance: ClearanceModel,
+        sample_rate_hz: float = 20.0,
         static_targets: Sequence[tuple[float, float, float]] | None = None,
         relay_ground_truth: bool = False,
         goal_frame: str = "odom",
@@ -72,8 +74,11 @@ class RunMonitor:
         patrol_switch_m: float = 1.5,
         patrol_stall_s: float = 120.0,
     ):
-        self.p = params
+        """Watch the run that sends ``goal`` (x [m], y [m], yaw [rad] in ``goal_frame``) and
+        ends by ``judge``; samples at ``sample_rate_hz`` (sim time) with ``clearance``."""
         self.goal = goal
+        self.judge = judge
+        self.sample_period_s = 1.0 / sample_rate_hz
         # patrol (benchmarks): cycle through these goals, the next one sent (pre-empting the
         # current one) once the base is within patrol_switch_m; the run ends at the timeout
         self.patrol = list(patrol or [])
@@ -83,8 +88,7 @@ class RunMonitor:
         self.patrol_stall_s = patrol_stall_s  # no goal for this long (sim): aborted
         self._last_goal_s: float | None = None
         self.goal_frame = goal_frame
-        self.uses_planner = params.uses_planner_node
-        self.model = ClearanceModel(scenario, params.person_radius_m, params.arm_radius_m)
+        self.model = clearance
         self.trace = RunTrace()
         if static_targets:
             self.trace.targets = [(t[0], t[1]) for t in static_targets]
@@ -103,7 +107,6 @@ class RunMonitor:
         self.speed_log: deque[tuple[float, float]] = deque(maxlen=20000)  # (t [s], |v| [m/s])
         self.sim_now_s = 0.0
         self.goal_sent_s: float | None = None
-        self.base_arrived_s: float | None = None
         self.outcome: str | None = None
         self.reason = ""
         self.planner_status: int | None = None
@@ -111,7 +114,9 @@ class RunMonitor:
         self._next_sample_s = -math.inf
         self._status_sub = None
         self._pub_human = None
+        self._start_node(relay_ground_truth)
 
+    def _start_node(self, relay_ground_truth: bool) -> None:
         rospy.init_node("bringup_monitor", disable_signals=True)
         self.pub_goal = rospy.Publisher(
             "/move_base_simple/goal", PoseStamped, queue_size=1, latch=True
@@ -171,9 +176,7 @@ class RunMonitor:
         if pose is None or base is None:
             return
         if msg.header.frame_id.lstrip("/") in ("base_link", ""):
-            x, y, yaw = base
-            c, s = math.cos(yaw), math.sin(yaw)
-            pose = (x + c * pose[0] - s * pose[1], y + s * pose[0] + c * pose[1], 0.0)
+            pose = (*Pose2D(*base).transform_point(pose.x, pose.y), 0.0)
         now = self._now()
         truth = self.last["human"].get(now, max_age_s=0.05)
         with self.lock:
@@ -240,10 +243,9 @@ class RunMonitor:
 
     def _on_odom(self, msg: Odometry) -> None:
         t = msg.header.stamp.to_sec() or self._now()
-        p, q = msg.pose.pose.position, msg.pose.pose.orientation
-        if not all(math.isfinite(v) for v in (p.x, p.y, q.z, q.w)):
+        base = pose2d_of_pose(msg.pose.pose)
+        if base is None:
             return
-        base = (p.x, p.y, yaw_from_quaternion(q))
         v = msg.twist.twist.linear
         self.speed_mps = math.hypot(v.x, v.y)
         self.sim_now_s = t
@@ -252,7 +254,7 @@ class RunMonitor:
         # the trace runs from the goal to the outcome (duration_s is the guided walk's)
         if self.goal_sent_s is None or self.outcome is not None or t < self._next_sample_s:
             return
-        self._next_sample_s = t + 1.0 / self.p.sample_rate_hz
+        self._next_sample_s = t + self.sample_period_s
         self._sample(t, base)
 
     # ------------------------------------------------------------------ sampling
@@ -281,46 +283,45 @@ class RunMonitor:
             )
         self._judge(t, base, human)
 
-    def _judge(self, t: float, base, human) -> None:
+    def _judge(self, t: float, base: Pose2D, human) -> None:
         if self.outcome is not None or self.goal_sent_s is None:
             return
-        gx, gy, _ = self.goal
         if self.patrol:
-            if self._last_goal_s is None:
-                self._last_goal_s = t
-            if t - self._last_goal_s > self.patrol_stall_s:
-                self.outcome = ABORTED
-                h = "none" if human is None else f"({human[0]:.2f}, {human[1]:.2f})"
-                self.reason = (
-                    f"patrol stalled: no goal for {self.patrol_stall_s:.0f} s after goal "
-                    f"{self.goals_reached} (base at ({base[0]:.2f}, {base[1]:.2f}, "
-                    f"{base[2]:.2f}), person at {h})"
-                )
-                return
-            if math.hypot(base[0] - gx, base[1] - gy) <= self.patrol_switch_m:
-                self._last_goal_s = t
-                self.goals_reached += 1
-                self.patrol_index = (self.patrol_index + 1) % len(self.patrol)
-                self.goal = self.patrol[self.patrol_index]
-                self.send_goal(reset_clock=False)
+            self._patrol_step(t, base, human)
             return
-        if self.uses_planner:
-            if self.planner_status in (ABORTED_CODE, REJECTED):
-                self.outcome = ABORTED
-                self.reason = f"obstacle_avoidance aborted: {self.planner_text}"
-                return
-            base_ok = self.planner_status == SUCCEEDED
-        else:
-            base_ok = math.hypot(base[0] - gx, base[1] - gy) <= self.p.goal_radius_base_m
-        if base_ok and self.base_arrived_s is None:
-            self.base_arrived_s = t
-        # the planner's success is the base's; the person must be in the goal region too
-        radius_base = math.inf if self.uses_planner else self.p.goal_radius_base_m
-        if base_ok and in_goal_region(
-            base[:2], human, (gx, gy), radius_base, self.p.goal_radius_person_m
-        ):
-            self.outcome = REACHED
-            self.reason = "base and person in the goal region"
+        status = self.planner_status
+        verdict = self.judge.step(
+            t,
+            base[:2],
+            human,
+            planner_aborted=status in (ABORTED_CODE, REJECTED),
+            planner_succeeded=status == SUCCEEDED,
+            planner_text=self.planner_text,
+        )
+        if verdict is not None:
+            self.outcome, self.reason = verdict.outcome, verdict.reason
+
+    def _patrol_step(self, t: float, base: Pose2D, human) -> None:
+        """Patrol: the next goal once the base is within patrol_switch_m of this one; aborted
+        when no goal was reached for patrol_stall_s."""
+        gx, gy, _ = self.goal
+        if self._last_goal_s is None:
+            self._last_goal_s = t
+        if t - self._last_goal_s > self.patrol_stall_s:
+            self.outcome = ABORTED
+            h = "none" if human is None else f"({human[0]:.2f}, {human[1]:.2f})"
+            self.reason = (
+                f"patrol stalled: no goal for {self.patrol_stall_s:.0f} s after goal "
+                f"{self.goals_reached} (base at ({base[0]:.2f}, {base[1]:.2f}, "
+                f"{base[2]:.2f}), person at {h})"
+            )
+            return
+        if math.hypot(base[0] - gx, base[1] - gy) <= self.patrol_switch_m:
+            self._last_goal_s = t
+            self.goals_reached += 1
+            self.patrol_index = (self.patrol_index + 1) % len(self.patrol)
+            self.goal = self.patrol[self.patrol_index]
+            self.send_goal(reset_clock=False)
 
     # ------------------------------------------------------------------ API
     def topic_types(self) -> dict[str, str]:
@@ -351,7 +352,10 @@ class RunMonitor:
     def send_goal(self, reset_clock: bool = True) -> None:
         """X_B_goal on /move_base_simple/goal (latched, so a late planner gets it too)."""
         gx, gy, gyaw = self.goal
-        msg = make_pose_stamped(self.goal_frame, rospy.Time.now(), gx, gy, 0.0, yaw=gyaw)
+        msg = PoseStamped()
+        msg.header.frame_id, msg.header.stamp = self.goal_frame, rospy.Time.now()
+        msg.pose.position.x, msg.pose.position.y = gx, gy
+        msg.pose.orientation = quaternion_msg(gyaw)
         if reset_clock or self.goal_sent_s is None:
             self.goal_sent_s = self._now()
         self.planner_status = None
@@ -377,7 +381,7 @@ class RunMonitor:
                 "message_counts": dict(self.counts),
                 "planner_status": self.planner_status,
                 "planner_text": self.planner_text,
-                "base_arrived_s": self.base_arrived_s,
+                "base_arrived_s": self.judge.base_arrived_s,
                 "goal_sent_s": self.goal_sent_s,
                 "goals_reached": self.goals_reached,
                 "tracking_error": dict(self.tracking_error),

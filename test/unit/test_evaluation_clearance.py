@@ -1,0 +1,103 @@
+"""The clearance and contact model (adaptive_guide.evaluation.clearance, .polygons) and the
+arm mount read from the URDF (.urdf_frames)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from adaptive_guide.emulator.scenario import Box, Scenario, Wall, load_scenario
+from adaptive_guide.evaluation.clearance import ClearanceModel, ee_in_odom
+from adaptive_guide.evaluation.polygons import (
+    point_polygon_signed,
+    polygon_distance,
+    rectangle,
+    segment_polygon_distance,
+)
+
+
+def test_polygon_distances():
+    a = rectangle(0.0, 0.0, 0.0, 2.0, 2.0)  # [-1, 1]^2
+    b = rectangle(3.0, 0.0, 0.0, 2.0, 2.0)  # [2, 4] x [-1, 1]
+    assert polygon_distance(a, b) == pytest.approx(1.0)
+    c = rectangle(1.5, 0.0, 0.0, 2.0, 2.0)  # overlaps a by 0.5 along x
+    assert polygon_distance(a, c) == pytest.approx(-0.5)
+    # a square rotated by 45 deg: its corner at sqrt(2) from its centre
+    d = rectangle(1.0 + math.sqrt(2.0) + 0.3, 0.0, math.pi / 4, 2.0, 2.0)
+    assert polygon_distance(a, d) == pytest.approx(0.3, abs=1e-9)
+    assert point_polygon_signed(np.array([0.0, 0.5]), a) == pytest.approx(-0.5)
+    assert point_polygon_signed(np.array([0.0, 3.0]), a) == pytest.approx(2.0)
+    # a segment crossing the square without an end inside it
+    assert segment_polygon_distance(np.array([-3.0, 0.0]), np.array([3.0, 0.0]), a) == 0.0
+    assert segment_polygon_distance(
+        np.array([-3.0, 2.0]), np.array([3.0, 2.0]), a
+    ) == pytest.approx(1.0)
+
+
+def _corridor() -> Scenario:
+    # corridor 2.4 m wide (walls 0.1 m thick, centred on y = +-1.2), one box at x = 3
+    return Scenario(
+        name="t",
+        walls=[
+            Wall(x0_m=-5.0, y0_m=-1.2, x1_m=10.0, y1_m=-1.2),
+            Wall(x0_m=-5.0, y0_m=1.2, x1_m=10.0, y1_m=1.2),
+        ],
+        boxes=[Box(x_m=3.0, y_m=0.9, size_x_m=0.5, size_y_m=0.4)],
+    )
+
+
+def test_clearance_of_base_arm_and_person_in_a_corridor():
+    m = ClearanceModel(_corridor(), person_radius_m=0.2, arm_radius_m=0.05)
+    # base centred: half width 0.3075 -> 1.2 - 0.05 - 0.3075 to the walls
+    c = m.evaluate(0.0, (0.0, 0.0, 0.0), ee_xy=(-0.8, 0.0), person_xy=(-1.2, 0.0))
+    assert c.base_m == pytest.approx(1.15 - 0.3075, abs=1e-9)
+    assert c.arm_m == pytest.approx(1.15 - 0.05, abs=1e-9)
+    assert c.person_m == pytest.approx(1.15 - 0.2, abs=1e-9)
+    # the person's disk into the south wall: contact
+    c = m.evaluate(0.0, (0.0, 0.0, 0.0), person_xy=(-1.2, -1.0))
+    assert c.person_m < 0.0 and c.min_m == c.person_m
+    assert math.isinf(c.arm_m)
+    # base front at x = 2.489, box's west face at 2.75 (the north wall is 0.3925 away)
+    c = m.evaluate(0.0, (2.0, 0.45, 0.0))
+    assert c.base_m == pytest.approx(2.75 - (2.0 + 0.489), abs=1e-9)
+
+
+def test_clearance_pedestrian_legs_move_with_time():
+    s = load_scenario("crossing_pedestrian")
+    m = ClearanceModel(s)
+    # the pedestrian stands at (5, -3) until 2 s: its legs 0.19 m from the base's side
+    early = m.evaluate(0.0, (5.0, -2.5, 0.0))
+    assert early.base_m < 0.2
+    # 3 m further north by then: the nearest obstacle is the south wall (face at y = -3.95)
+    later = m.evaluate(2.0 + 3.0 / 1.1, (5.0, -2.5, 0.0))
+    assert later.base_m == pytest.approx(3.95 - (2.5 + 0.3075), abs=1e-9)
+
+
+def test_ee_in_odom_matches_the_arm_mount():
+    # arm_link0 at (-0.2, 0) yawed by pi: an ee 0.6 m along arm x is 0.8 m behind base_link
+    assert ee_in_odom((0.0, 0.0, 0.0), (0.6, 0.0)) == pytest.approx((-0.8, 0.0))
+    x, y = ee_in_odom((1.0, 2.0, math.pi / 2), (0.6, 0.1))
+    assert (x, y) == pytest.approx((1.0 + 0.1, 2.0 - 0.8))
+
+
+def test_the_arm_mount_is_read_from_the_urdf():
+    from adaptive_guide import robot_description as rd
+    from adaptive_guide.evaluation.urdf_frames import ARM_BASE_IN_BASE, fixed_planar_pose
+
+    # urdf/adaptive_guide.urdf: arm_mount_joint x = -0.20 on the chassis, arm_base_joint yaw pi
+    assert ARM_BASE_IN_BASE.x == pytest.approx(-0.20, abs=1e-12)
+    assert ARM_BASE_IN_BASE.y == pytest.approx(0.0, abs=1e-12)
+    assert abs(ARM_BASE_IN_BASE.yaw) == pytest.approx(math.pi, abs=1e-12)
+    urdf = rd.urdf_xml().replace('xyz="-0.20 0 0.531"', 'xyz="-0.35 0.1 0.531"')
+    moved = fixed_planar_pose(rd.BASE_LINK, rd.ARM_BASE_LINK, urdf)
+    assert (moved.x, moved.y) == pytest.approx((-0.35, 0.1))
+    with pytest.raises(ValueError, match="not fixed below"):
+        fixed_planar_pose(rd.BASE_LINK, rd.EE_LINK)  # through the arm's revolute joints
+
+
+def test_rectangle_corners_turn_with_the_yaw():
+    r = rectangle(1.0, 2.0, math.pi / 2, 2.0, 1.0)
+    # counter-clockwise from (+x, +y) of the rectangle's frame: its x is odom's y
+    assert r == pytest.approx(np.array([[0.5, 3.0], [0.5, 1.0], [1.5, 1.0], [1.5, 3.0]]))
