@@ -1,7 +1,8 @@
 """Agreement of the two lanes: a trial through the full ROS graph (scripts/bringup) and the
 same trial in-process (:func:`~adaptive_guide.experiments.lane.run_trial`).
 
-The lanes share every core, the emulator and compute_report; they differ in timing only (ROS
+The lanes share every core, the emulator, the end of a run (evaluation.judge.GoalJudge with
+config/goal_region.yaml) and compute_report; they differ in timing only (ROS
 timers, message delays, one-tick hops between nodes, the tracker node's scan handling), so the
 figures agree within :data:`TOLERANCES`, not bit for bit. Use::
 
@@ -96,46 +97,49 @@ def ros_trace_csv(path) -> tuple[list[float], list[tuple[float, float]]]:
     return t, xy
 
 
+def _targets_with_yaw(targets_xy: Sequence[Sequence[float]]) -> list:
+    """X_B_targets (x, y) [m] as poses, each yawed towards the next one (the last keeps the
+    previous yaw), as human_guidance reads a targets file without yaws."""
+    import math
+
+    from adaptive_guide.geometry import Pose2D
+
+    pts = [tuple(map(float, p[:2])) for p in targets_xy]
+    out = []
+    for i, (x, y) in enumerate(pts):
+        j = min(i + 1, len(pts) - 1)
+        k = i if j != i else i - 1
+        yaw = math.atan2(pts[j][1] - pts[k][1], pts[j][0] - pts[k][0]) if len(pts) > 1 else 0
+        out.append(Pose2D(x, y, yaw))
+    return out
+
+
 def in_process_twin(
     ros_report: Mapping,
     targets_xy: Sequence[Sequence[float]] | None = None,
     seed: int | None = None,
     human_pose: str = "ground_truth",
-    goal_tolerance_m: float = 0.35,
     timeout_s: float = 180.0,
 ) -> dict:
     """The in-process trial matching a bringup report (scenario, subject, condition, seed) on
     the same X_B_targets (x, y in odom; the predefined trajectory of config/experiment.yaml
-    when None), with the bringup's end condition (base within ``goal_tolerance_m`` of the last
-    target: config/bringup.yaml goal_radius_base_m) and Σ_H source. Returns its report."""
-    import math
-    from dataclasses import replace
-
-    from adaptive_guide.experiments.config import load_experiment_params
+    when None), with the bringup's end condition (the one judge, evaluation.judge.GoalJudge,
+    with the "bringup" goal region of config/goal_region.yaml: base and person in it) and Σ_H
+    source. Returns its report."""
+    from adaptive_guide.evaluation.judge import load_goal_region
     from adaptive_guide.experiments.lane import run_trial
-    from adaptive_guide.guidance.history import Pose2D
 
-    targets = None
-    if targets_xy is not None:
-        pts = [tuple(map(float, p[:2])) for p in targets_xy]
-        targets = []
-        for i, (x, y) in enumerate(pts):
-            j = min(i + 1, len(pts) - 1)
-            k = i if j != i else i - 1
-            yaw = math.atan2(pts[j][1] - pts[k][1], pts[j][0] - pts[k][0]) if len(pts) > 1 else 0
-            targets.append(Pose2D(x, y, yaw))
+    targets = None if targets_xy is None else _targets_with_yaw(targets_xy)
     s = ros_report.get("seed", 0) if seed is None else seed
-    params = load_experiment_params()
-    params = replace(params, trial=replace(params.trial, goal_tolerance_m=goal_tolerance_m))
     res = run_trial(
         ros_report["scenario"],
         int(ros_report["subject"]),
         ros_report["condition"],
         int(s or 0),
         targets=targets,
-        params=params,
         human_pose=human_pose,
         timeout_s=timeout_s,
+        goal_region=load_goal_region("bringup"),
     )
     rep = dict(res.report)
     rep["departure_duration_s"] = departure_duration_s(

@@ -21,13 +21,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from adaptive_guide import robot_description as rd
-from adaptive_guide.metrics import (
-    RunTrace,
-    lateral_deviation,
-    normalized_py_profile,
-    swept_footprint_mask,
-    trace_from_arrays,
-)
+from adaptive_guide.evaluation.deviation import lateral_deviation, normalized_py_profile
+from adaptive_guide.evaluation.footprint import swept_footprint_mask
+from adaptive_guide.evaluation.polygons import rectangle
+from adaptive_guide.evaluation.trace import RunTrace, trace_from_arrays
 
 COLORS = {
     "targets": "#b8860b",  # dark yellow (the paper's X_B_targets)
@@ -227,8 +224,6 @@ def fig7_poc(
             np.ma.masked_less_equal(grid.astype(float), 0), origin="lower", cmap="Greys",
             extent=(ox, ox + nx * res, oy, oy + ny * res), vmin=0, vmax=255, alpha=0.8, zorder=0,
         )  # fmt: skip
-    from adaptive_guide.bringup.clearance import rectangle
-
     for w in scenario.walls:
         ax.plot([w.x0_m, w.x1_m], [w.y0_m, w.y1_m], "-", color="0.2", lw=2)
     for b in scenario.boxes:
