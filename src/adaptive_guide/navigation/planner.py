@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from adaptive_guide.geometry import wrap_angle
 from adaptive_guide.navigation.costmap import (
     INSCRIBED,
     LETHAL,
@@ -41,7 +42,7 @@ from adaptive_guide.navigation.footprint import (
 from adaptive_guide.navigation.global_planner import GlobalPlannerParams, GridPlanner, NoPathError
 from adaptive_guide.navigation.map_io import OccupancyMap
 from adaptive_guide.navigation.obstacles import MovingObstacleTracker, TrackerParams
-from adaptive_guide.navigation.teb import Band, TebParams, TebPlanner, wrap
+from adaptive_guide.navigation.teb import Band, TebParams, TebPlanner
 from adaptive_guide.params import param
 
 log = logging.getLogger("adaptive_guide.navigation")
@@ -222,7 +223,7 @@ class NavigationPlanner:
                 f"goal rejected: ({x:.2f}, {y:.2f}) is closer to an obstacle than the "
                 f"footprint's inscribed radius {self.fp.inscribed_radius_m:.2f} m"
             )
-        self.goal = np.array([x, y, wrap(yaw)])
+        self.goal = np.array([x, y, wrap_angle(yaw)])
         self.status, self.text = ACTIVE, f"goal {self.goal_id} active"
         log.info("goal %d accepted: (%.2f, %.2f, %.2f)", self.goal_id, x, y, yaw)
         return self.status, self.text
@@ -411,7 +412,7 @@ class NavigationPlanner:
     def _goal_reached(self, robot: np.ndarray) -> bool:
         """Within the goal tolerance (move_base's xy/yaw goal tolerance): SUCCEEDED."""
         dxy = float(np.linalg.norm(robot[:2] - self.goal[:2]))
-        dyaw = abs(float(wrap(robot[2] - self.goal[2])))
+        dyaw = abs(float(wrap_angle(robot[2] - self.goal[2])))
         if dxy <= self.p.xy_goal_tolerance_m and dyaw <= self.p.yaw_goal_tolerance_rad:
             self.status, self.text = SUCCEEDED, f"goal {self.goal_id} reached ({dxy:.2f} m)"
             log.info(self.text)

@@ -38,6 +38,7 @@ import numpy as np
 from scipy.optimize import least_squares
 from scipy.sparse import csr_matrix
 
+from adaptive_guide.geometry import wrap_angle
 from adaptive_guide.params import param
 
 
@@ -125,10 +126,6 @@ def _one_blas_thread():
         return _POOL.limit(limits=1, user_api="blas")
     except ImportError:  # pragma: no cover - without threadpoolctl: BLAS defaults
         return contextlib.nullcontext()
-
-
-def wrap(a):
-    return np.arctan2(np.sin(a), np.cos(a))
 
 
 def _pen_sym(v, lim, eps):
@@ -242,7 +239,7 @@ def _local_velocity(L: np.ndarray):
     dx, dy = L[:, 3] - L[:, 0], L[:, 4] - L[:, 1]
     c, s = np.cos(L[:, 2]), np.sin(L[:, 2])
     T = L[:, 6]
-    return (c * dx + s * dy) / T, (-s * dx + c * dy) / T, wrap(L[:, 5] - L[:, 2]) / T
+    return (c * dx + s * dy) / T, (-s * dx + c * dy) / T, wrap_angle(L[:, 5] - L[:, 2]) / T
 
 
 def _to_frame(a: np.ndarray, th: np.ndarray):
@@ -374,7 +371,7 @@ class TebPlanner:
         x = np.interp(t, s, pts[:, 0])
         y = np.interp(t, s, pts[:, 1])
         yaw = np.unwrap(np.concatenate([[start[2]], path[:, 2]]))
-        th = wrap(np.interp(t, s, yaw))
+        th = wrap_angle(np.interp(t, s, yaw))
         th[0] = start[2]
         th[-1] = path[-1, 2]
         poses = np.column_stack([x, y, th])
@@ -413,7 +410,7 @@ class TebPlanner:
             if dts[i] > p.dt_ref_s + p.dt_hysteresis_s and len(poses) < p.max_samples:
                 a, c = poses[i], poses[i + 1]
                 mid = np.array(
-                    [(a[0] + c[0]) / 2, (a[1] + c[1]) / 2, a[2] + 0.5 * wrap(c[2] - a[2])]
+                    [(a[0] + c[0]) / 2, (a[1] + c[1]) / 2, a[2] + 0.5 * wrap_angle(c[2] - a[2])]
                 )
                 poses.insert(i + 1, mid)
                 dts[i : i + 1] = [dts[i] / 2, dts[i] / 2]
@@ -496,7 +493,7 @@ class TebPlanner:
             )
         F = prob.full(z)
         poses = F[: prob.nP].reshape(n, 3)
-        poses[:, 2] = wrap(poses[:, 2])
+        poses[:, 2] = wrap_angle(poses[:, 2])
         return Band(poses, F[prob.nP :].copy(), {"cost": cost}), nfev
 
     # ------------------------------------------------------------------ penalty terms
@@ -559,8 +556,8 @@ class TebPlanner:
             dt = 0.5 * (Ta + Tb)
             a = (vb - va) / dt[:, None]
             ax, ay = _to_frame(a, L[:, 5])
-            wa = wrap(L[:, 5] - L[:, 2]) / Ta
-            wb = wrap(L[:, 8] - L[:, 5]) / Tb
+            wa = wrap_angle(L[:, 5] - L[:, 2]) / Ta
+            wb = wrap_angle(L[:, 8] - L[:, 5]) / Tb
             return pen(ax, ay, (wb - wa) / dt)
 
         n, Pi, Ti = ctx.n, ctx.Pi, ctx.Ti
@@ -575,7 +572,7 @@ class TebPlanner:
             v = (L[:, 3:5] - L[:, 0:2]) / T[:, None]
             a = (v - v0w[:2]) / T[:, None]
             ax, ay = _to_frame(a, L[:, 2])
-            return pen(ax, ay, (wrap(L[:, 5] - L[:, 2]) / T - v0w[2]) / T)
+            return pen(ax, ay, (wrap_angle(L[:, 5] - L[:, 2]) / T - v0w[2]) / T)
 
         terms.append(_Term(ctx.seg_idx[:1], 3, acc_start_fn))
         if stop_at_goal:
@@ -585,7 +582,7 @@ class TebPlanner:
                 v = (L[:, 3:5] - L[:, 0:2]) / T[:, None]
                 a = -v / T[:, None]
                 ax, ay = _to_frame(a, L[:, 5])
-                return pen(ax, ay, -(wrap(L[:, 5] - L[:, 2]) / T) / T)
+                return pen(ax, ay, -(wrap_angle(L[:, 5] - L[:, 2]) / T) / T)
 
             terms.append(_Term(ctx.seg_idx[-1:], 3, acc_goal_fn))
         return terms
