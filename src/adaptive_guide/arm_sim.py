@@ -76,7 +76,6 @@ class TorqueControlledArm:
         q0 = rd.DEFAULT_ARM_POSTURE if q0 is None else np.asarray(q0, dtype=float)
         for j, qj in zip(self.arm, q0, strict=True):
             pb.resetJointState(self.body, j, qj, 0.0, physicsClientId=client)
-        self.last_torque = np.zeros(7)
         self.external_force_world = np.zeros(3)
 
     def state(self) -> ArmState:
@@ -114,7 +113,6 @@ class TorqueControlledArm:
                 physicsClientId=self.client,
             )
         self.pb.stepSimulation(physicsClientId=self.client)
-        self.last_torque = tau
         return tau
 
     def run(self, duration_s: float) -> list[ArmState]:

@@ -139,8 +139,3 @@ def load_yaml(cls: type[T], path: str | Path, namespace: str = "", strict: bool 
         return from_mapping(cls, data, namespace=namespace, strict=strict)
     except ParamError as e:
         raise ParamError(f"{e} (in {path})") from e
-
-
-def to_mapping(obj: Any) -> dict[str, Any]:
-    """The parameters as plain YAML-able data (for logs and reports)."""
-    return dataclasses.asdict(obj)
