@@ -11,7 +11,6 @@ crossing pedestrian, with the obstacle avoidance planner ON, for every subject.
 from __future__ import annotations
 
 import json
-import math
 import time
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -23,7 +22,8 @@ import numpy as np
 
 from adaptive_guide import robot_description as rd
 from adaptive_guide.experiments.config import ExperimentParams, load_experiment_params
-from adaptive_guide.guidance.history import Pose2D
+from adaptive_guide.geometry import Pose2D, wrap_angle
+from adaptive_guide.guidance.steps import to_odom
 
 
 class PlannerTargets:
@@ -70,9 +70,8 @@ class PlannerTargets:
     def update(self, t_s: float, base: Pose2D, scans: list) -> list[Pose2D] | None:
         core = self.core
         for s in scans:  # the scans cast during the last tick, stamped in sim time
-            f = self.frames[s.frame_id]
-            c, sn = math.cos(base.yaw), math.sin(base.yaw)
-            pose = (base.x + c * f.x - sn * f.y, base.y + sn * f.x + c * f.y, base.yaw + f.yaw)
+            f = self.frames[s.frame_id]  # the laser in odom: X_B ∘ (its mount in base_link)
+            pose = (*to_odom(base, (f.x, f.y)), base.yaw + f.yaw)
             core.add_scan(
                 t_s, pose, np.asarray(s.ranges, float), s.angle_min, s.angle_increment,
                 s.range_min, s.range_max,
@@ -89,7 +88,7 @@ class PlannerTargets:
             p0 = self._prev[1]
             dt = t_s - self._prev[0]
             vel = np.array([(base.x - p0.x) / dt, (base.y - p0.y) / dt,
-                            math.remainder(base.yaw - p0.yaw, math.tau) / dt])  # fmt: skip
+                            wrap_angle(base.yaw - p0.yaw) / dt])  # fmt: skip
         self._prev = (t_s, base)
         w0 = time.perf_counter()
         res = core.step(t_s, np.array(base, float), vel)

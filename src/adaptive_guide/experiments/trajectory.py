@@ -13,7 +13,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from adaptive_guide.guidance.history import Pose2D
+from adaptive_guide.geometry import Pose2D
 
 
 def rounded_path(waypoints: Sequence[Sequence[float]], radius_m: float, step_m: float = 0.01):

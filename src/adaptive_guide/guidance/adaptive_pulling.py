@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from adaptive_guide.geometry import rot2
 from adaptive_guide.params import param
 
 MODES = ("adaptive", "baseline")
@@ -72,9 +73,7 @@ def pulling_vector(
     human_xy: tuple[float, float], desired_xy: tuple[float, float], desired_yaw: float
 ) -> tuple[float, float]:
     """Eq. 13: p = [-l_x, -l_y], l = Σ_H's position in Σ_H_des (all inputs in one frame)."""
-    dx, dy = human_xy[0] - desired_xy[0], human_xy[1] - desired_xy[1]
-    c, s = math.cos(desired_yaw), math.sin(desired_yaw)
-    lx, ly = c * dx + s * dy, -s * dx + c * dy
+    lx, ly = rot2(human_xy[0] - desired_xy[0], human_xy[1] - desired_xy[1], -desired_yaw)
     return (-lx, -ly)
 
 

@@ -144,6 +144,18 @@ class BaseAdmittance:
         return bool(np.all(self.v == 0.0))
 
 
+def quat_to_matrix(q: Sequence[float]) -> np.ndarray:
+    """R (3x3) of a unit (x, y, z, w) quaternion (e.g. a tf2 transform's rotation)."""
+    x, y, z, w = q
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
 def _rpy_matrix(r: float, p: float, y: float) -> np.ndarray:
     """URDF rpy [rad]: R = Rz(y) Ry(p) Rx(r)."""
     cr, sr, cp, sp, cy, sy = (

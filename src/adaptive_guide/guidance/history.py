@@ -25,14 +25,9 @@ from collections import deque
 
 # Pose2D is adaptive_guide.geometry's; re-exported here while other packages still import it
 # from this module (noted in /tmp/coord/requests.md; the lead removes the re-export).
-from adaptive_guide.geometry import Pose2D
+from adaptive_guide.geometry import Pose2D, wrap_angle
 
-__all__ = ["Pose2D", "PoseHistory", "StampedPoseBuffer", "wrap_angle"]
-
-
-def wrap_angle(a: float) -> float:
-    """``a`` wrapped into [-pi, pi) [rad]."""
-    return (a + math.pi) % (2.0 * math.pi) - math.pi
+__all__ = ["Pose2D", "PoseHistory", "StampedPoseBuffer"]
 
 
 def _finite(*values: float) -> bool:

@@ -29,8 +29,8 @@ from pathlib import Path
 
 import yaml
 
-from adaptive_guide.geometry import quat_mul
-from adaptive_guide.guidance.history import Pose2D, PoseHistory
+from adaptive_guide.geometry import Pose2D, quat_from_yaw, quat_mul
+from adaptive_guide.guidance.history import PoseHistory
 from adaptive_guide.params import param
 
 
@@ -93,11 +93,6 @@ class GuidanceOutput:
     human_des: Pose2D  # X_H_des (Σ_H_des: x along the motion, z up)
     human_z_m: float
     y_shift_m: float  # the shift actually applied
-
-
-def yaw_quaternion(yaw: float) -> tuple[float, float, float, float]:
-    """(x, y, z, w) of a rotation by ``yaw`` [rad] about z."""
-    return (0.0, 0.0, math.sin(0.5 * yaw), math.cos(0.5 * yaw))
 
 
 class TargetSelector:
@@ -196,8 +191,8 @@ class HumanGuidance:
         assert ee is not None  # the history holds at least `base`
         # lines 14-15: shift along the y axis of the motion frame of X_EE_des (module doc)
         y = min(max(y_adaptive_m, -p.max_y_shift_m), p.max_y_shift_m)
-        ee_hat = Pose2D(ee.x - y * math.sin(ee.yaw), ee.y + y * math.cos(ee.yaw), ee.yaw)
-        q = quat_mul(yaw_quaternion(ee.yaw), p.handle_quaternion_in_base_xyzw)
+        ee_hat = Pose2D(*ee.transform_point(0.0, y), ee.yaw)
+        q = quat_mul(quat_from_yaw(ee.yaw), p.handle_quaternion_in_base_xyzw)
         # lines 16-22: the pose at D3 from X_EE_des in X_EE_des[0..t-1] (unshifted)
         self.ee_history.append(ee)
         h = self.ee_history.at_distance(p.human_distance_d3_m, ee.x, ee.y)

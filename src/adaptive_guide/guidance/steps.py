@@ -93,7 +93,13 @@ class Input(Generic[T]):
 
 
 def to_odom(base: Pose2D, h: Sequence[float]) -> tuple[float, float]:
-    """A position (x, y) [m] from base_link into odom with the base pose ``base`` (odom)."""
+    """A position (x, y) [m] from base_link into odom with the base pose ``base`` (odom).
+
+    The map of ``base.transform_point(*h)``, written out because that one sums in another
+    order: the last-bit difference, amplified by the closed loop (legs tracker, walker), moved
+    a short validation trial's mean |p_y| by 1e-4 m, and the study's figures stay bit-identical
+    across the refactor that introduced these steps (a unit test pins the two to 1e-12 m).
+    """
     c, s = math.cos(base.yaw), math.sin(base.yaw)
     return (base.x + c * h[0] - s * h[1], base.y + s * h[0] + c * h[1])
 

@@ -22,7 +22,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from adaptive_guide.guidance.history import Pose2D
+from adaptive_guide.geometry import Pose2D, rot2
 from adaptive_guide.params import param
 
 
@@ -46,9 +46,7 @@ class VirtualTorquesParams:
 
 def target_in_base(base: Pose2D, target: Pose2D) -> tuple[float, float]:
     """X^B_B_target(x, y): the target's position in the base frame [m] (both poses in odom)."""
-    dx, dy = target.x - base.x, target.y - base.y
-    c, s = math.cos(base.yaw), math.sin(base.yaw)
-    return (c * dx + s * dy, -s * dx + c * dy)
+    return rot2(target.x - base.x, target.y - base.y, -base.yaw)
 
 
 def direction_vector(tx: float, ty: float) -> tuple[float, float, float, float]:
