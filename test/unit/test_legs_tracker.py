@@ -230,3 +230,57 @@ def test_a_laser_that_cannot_see_the_person_neither_confirms_nor_loses_them():
     assert all(o.status == Status.TRACKING for o in outs[2:])
     for o, g in zip(outs[2::2], truths[2::2], strict=True):
         assert np.hypot(*(o.person_xy - g)) < 0.08
+
+
+# --------------------------------------------------------------------- the coherence gate itself
+FAR_SENSOR = np.array([100.0, 0.0])  # far away on +x: the centre offset keeps its direction
+
+
+def leg_arc(centre, radius_m: float = 0.06, n: int = 9) -> np.ndarray:
+    """Points on the half of a leg's circle that faces FAR_SENSOR (+x), as a laser sees it."""
+    a = np.radians(np.linspace(-80.0, 80.0, n))
+    return np.column_stack((centre[0] + radius_m * np.cos(a), centre[1] + radius_m * np.sin(a)))
+
+
+def jump_after_lock(jump_m: float, params=P):
+    """A person standing at the expected place (legs at y = +-0.1 m), locked, then both legs
+    jump by jump_m along -x (away from the sensor) between two scans 0.1 s apart. Returns the
+    output of the scan after the jump, the legs before it and the expected legs after it."""
+    tr = LegsTracker(params, warn=lambda m: None, info=lambda m: None)
+    before = np.array([[-1.4, 0.1], [-1.4, -0.1]])
+    for k in range(5):
+        out = tr.process_points(k * DT, np.vstack([leg_arc(c) for c in before]), FAR_SENSOR)
+    assert out.status == Status.TRACKING and out.n_legs_seen == 2
+    legs_before = np.array(out.legs_xy)
+    after = before - (jump_m, 0.0)
+    out = tr.process_points(5 * DT, np.vstack([leg_arc(c) for c in after]), FAR_SENSOR)
+    return out, legs_before, legs_before - (jump_m, 0.0)
+
+
+def test_coherence_gate_accepts_a_jump_just_below_the_threshold():
+    assert P.coherence_threshold_m == 0.2  # paper Sec. II-D
+    out, _, expected = jump_after_lock(0.19)
+    assert out.status == Status.TRACKING and out.n_legs_seen == 2
+    # the new centroids are associated, each to its leg (measured jump = 0.19 m within 1e-6)
+    assert np.abs(np.array(out.legs_xy) - expected).max() < 1e-6
+    assert out.person_xy[0] < -1.4 - 0.05  # the filter moved towards the new place
+
+
+def test_coherence_gate_rejects_a_jump_just_above_the_threshold():
+    out, before, _ = jump_after_lock(0.21)
+    # neither leg nor any person-level hypothesis (pair mean 0.21 m off) is within 0.2 m:
+    # nothing is associated, the tracker coasts on its prediction (the person stood still)
+    assert out.status == Status.COASTING and out.n_legs_seen == 0
+    assert np.abs(np.array(out.legs_xy) - before).max() < 1e-9
+    assert np.hypot(*(out.person_xy - before.mean(0))) < 1e-9
+
+
+def test_coherence_gate_is_the_parameter():
+    import dataclasses
+
+    wide = dataclasses.replace(P, coherence_threshold_m=0.25)
+    out, _, expected = jump_after_lock(0.21, wide)
+    assert out.n_legs_seen == 2 and np.abs(np.array(out.legs_xy) - expected).max() < 1e-6
+    narrow = dataclasses.replace(P, coherence_threshold_m=0.15)
+    out, _, _ = jump_after_lock(0.19, narrow)
+    assert out.n_legs_seen == 0 and out.status == Status.COASTING

@@ -1,7 +1,7 @@
 """PyBullet hardware emulator of the robot and of a blindfolded walker (docs/emulator.md).
 
-Pure models (no pybullet): base_drive, gait, walker, subjects, pedestrian, scenario, frames,
-config. PyBullet parts: robot, lidar, world, core (the Emulator).
+Pure models (no pybullet): base_drive, gait, walker, subjects, pedestrian, scenario, scan (the
+ScanData of one scan), schedule, config. PyBullet parts: robot, lidar, world, core (the Emulator).
 """
 
 from adaptive_guide.emulator.config import EmulatorParams

@@ -20,9 +20,10 @@ import pybullet as p
 from adaptive_guide import robot_description as rd
 from adaptive_guide.emulator.base_drive import BaseDrive
 from adaptive_guide.emulator.config import EmulatorParams
-from adaptive_guide.emulator.lidar import Lidar2D, ScanData
+from adaptive_guide.emulator.lidar import Lidar2D
 from adaptive_guide.emulator.pedestrian import Pedestrian
 from adaptive_guide.emulator.robot import RobotSim
+from adaptive_guide.emulator.scan import ScanData
 from adaptive_guide.emulator.scenario import Scenario, load_scenario
 from adaptive_guide.emulator.subjects import Subject, subject
 from adaptive_guide.emulator.walker import Walker

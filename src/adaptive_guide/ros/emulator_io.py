@@ -17,7 +17,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState, LaserScan
 
 from adaptive_guide import robot_description as rd
-from adaptive_guide.emulator.lidar import ScanData
+from adaptive_guide.emulator.scan import ScanData
 from adaptive_guide.geometry import YawFrame, quat_from_yaw
 
 ODOM = "odom"
