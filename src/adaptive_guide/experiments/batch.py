@@ -89,8 +89,8 @@ def plan_trials(
 def _run_spec(spec: TrialSpec, params: ExperimentParams) -> tuple[TrialSpec, dict, dict]:
     """Worker: one trial in this process (its own PyBullet client)."""
     os.environ.setdefault("OMP_NUM_THREADS", "1")
+    from adaptive_guide.evaluation.trace import trace_to_arrays
     from adaptive_guide.experiments.lane import default_targets, run_trial
-    from adaptive_guide.metrics import trace_to_arrays
 
     res = run_trial(
         spec.scenario,

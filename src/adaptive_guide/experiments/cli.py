@@ -90,11 +90,7 @@ def main(argv: list[str] | None = None) -> int:
 
         params = replace(params, trial=replace(params.trial, impedance_axes=args.axes))
     v = params.validation
-    if args.subject_ids:
-        subjects = [int(s) for s in args.subject_ids.split(",") if s.strip()]
-    else:
-        subjects = list(v.subjects[: args.subjects] if args.subjects else v.subjects)
-    conditions = [c.strip() for c in args.conditions.split(",") if c.strip()]
+    subjects, conditions = selection(args, v)
     bad = [c for c in conditions if c not in CONDITIONS]
     if bad or not subjects or any(not 1 <= s <= 12 for s in subjects):
         print(f"scripts/experiment: bad --conditions {bad} or subjects {subjects}", file=sys.stderr)
@@ -150,6 +146,15 @@ def main(argv: list[str] | None = None) -> int:
     print(f"total wall time {time.perf_counter() - t0:.1f} s", flush=True)
     print(run_dir)
     return 0
+
+
+def selection(args: argparse.Namespace, v) -> tuple[list[int], list[str]]:
+    """The subjects (--subject-ids, or the first --subjects of the config) and conditions."""
+    if args.subject_ids:
+        subjects = [int(s) for s in args.subject_ids.split(",") if s.strip()]
+    else:
+        subjects = list(v.subjects[: args.subjects] if args.subjects else v.subjects)
+    return subjects, [c.strip() for c in args.conditions.split(",") if c.strip()]
 
 
 def make_validation_figures(run_dir: Path, exp: dict, figures) -> None:

@@ -1,26 +1,32 @@
 """The in-process lane: one trial of the guided walk without a roscore.
 
-:func:`run_trial` steps the PyBullet :class:`~adaptive_guide.emulator.Emulator` and the same
-ROS-free cores that the nodes wrap, at the nodes' rates (config/<node>.yaml):
+:func:`run_trial` steps the PyBullet :class:`~adaptive_guide.emulator.Emulator` and the
+guidance nodes' own per-cycle steps (:mod:`adaptive_guide.guidance.steps`, the classes the
+nodes in nodes/ wrap), each at its node's rate (config/<node>.yaml); what a node publishes goes
+to its subscribers' ``on_*`` methods at once (:class:`LaneSteps`):
 
 - every scan (25 Hz per scanner): ``legs_tracker`` core on the emulator's scan -> Σ_H in
-  base_link, moved into odom with the base pose at the scan's stamp (as nodes/adaptive_pulling
-  does with /odom);
-- every 1 / rate_hz of the guidance nodes (50 Hz): ``human_guidance`` (Alg. 1) with the last
+  base_link, stamped with the scan, to adaptive_pulling's step, which moves it into odom with
+  the base pose at that stamp as the node does with /odom (:class:`ScanFeed`);
+- every 1 / rate_hz of the guidance nodes (50 Hz): ``HumanGuidanceStep`` (Alg. 1) with the last
   y_A_adaptive -> X_B_target, X̂_EE_des, X_H_des; X̂_EE_des -> the emulator controller's
-  equilibrium (set_equilibrium, odom); ``adaptive_pulling`` (eqs. 13-17) on the tracker's Σ_H
-  and X_H_des -> k_x, k_ŷ, k_z (set_stiffness), α_B, y_A_adaptive; ``virtual_torques``
+  equilibrium (set_equilibrium, odom); ``AdaptivePullingStep`` (eqs. 13-17) on the tracker's Σ_H
+  and X_H_des -> k_x, k_ŷ, k_z (set_stiffness), α_B, y_A_adaptive; ``VirtualTorquesStep``
   (eqs. 18-24) -> τ_B^vir;
-- every t_s of ``base_admittance`` (100 Hz): eq. 12 with τ_B^ext from the emulator's
+- every t_s of ``BaseAdmittanceStep`` (100 Hz): eq. 12 with τ_B^ext from the emulator's
   ee_wrench (arm_link0 axes, acting at the measured handle) -> the emulator's cmd_vel;
-- the emulator's physics runs at 1 kHz in between.
+- /odom after every tick; the emulator's physics runs at 1 kHz in between.
 
 Within one 50 Hz tick the chain runs in the nodes' data order, human_guidance using the
 y_A_adaptive of the previous tick (the loop human_guidance -> adaptive_pulling ->
 human_guidance has one tick of delay, as two timers on ROS have).
 
-The metrics come from :func:`adaptive_guide.metrics.compute_report` on a
-:class:`~adaptive_guide.metrics.RunTrace` recorded at ``record_rate_hz`` (ground-truth Σ_H).
+A trial ends by the ROS lane's judge (:class:`adaptive_guide.evaluation.judge.GoalJudge`: the
+base and the ground-truth Σ_H in the goal region of config/goal_region.yaml), on the planner's
+abort, or at the timeout. The metrics come from
+:func:`adaptive_guide.evaluation.report.compute_report` on a
+:class:`~adaptive_guide.evaluation.trace.RunTrace` recorded at ``record_rate_hz``
+(ground-truth Σ_H).
 """
 
 from __future__ import annotations
@@ -398,8 +404,8 @@ def _track_scan(tracker, scan, sensors: dict, front) -> object:
 
 class Recorder:
     """The trial's measurements: the RunTrace at ``record_rate_hz`` (ground-truth Σ_H) and the
-    clearance at ``clearance_rate_hz`` with the bringup's plan-view model, so both lanes
-    measure the same way."""
+    clearance at ``clearance_rate_hz`` with the plan-view model of adaptive_guide.evaluation
+    that the ROS lane uses, so both lanes measure the same way."""
 
     def __init__(self, emu, tp: TrialParams, ts: float):
         self.emu = emu

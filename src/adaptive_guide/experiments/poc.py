@@ -126,8 +126,8 @@ def _run_poc_trial(subject: int, params: ExperimentParams) -> tuple[dict, dict, 
     import os
 
     os.environ.setdefault("OMP_NUM_THREADS", "1")
+    from adaptive_guide.evaluation.trace import trace_to_arrays
     from adaptive_guide.experiments.lane import run_trial
-    from adaptive_guide.metrics import trace_to_arrays
 
     pc = params.poc
     scn = poc_scenario(params)
@@ -158,9 +158,9 @@ def run_poc(
     """Every subject through the corridor; writes poc/poc.json, poc/trials/*, fig7_poc.png."""
     from tqdm import tqdm
 
+    from adaptive_guide.evaluation.trace import trace_from_arrays
     from adaptive_guide.experiments.batch import finite_or_none
     from adaptive_guide.experiments.figures import fig7_poc
-    from adaptive_guide.metrics import trace_from_arrays
 
     params = params or load_experiment_params(config_path)
     subjects = list(subjects or params.poc.subjects)

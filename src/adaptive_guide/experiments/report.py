@@ -75,27 +75,31 @@ def validation_section(exp: dict) -> list[str]:
             f"({sf['adaptive_lower']} lower, {sf['adaptive_higher']} higher, {sf['ties']} ties).",
             "",
         ]
-    lines += [
+    return lines + _per_subject_lines(exp["trials"])
+
+
+def _per_subject_lines(trials: Sequence[dict]) -> list[str]:
+    """The per-trial table of the validation section."""
+    lines = [
         "Per subject (order = the randomised trial order):",
         "",
         "| order | subject | condition | reached | outside walking [%] | outside all [%] "
         "| mean \\|p_y\\| [m] | max \\|p_y\\| [m] | time [s] | max force [N] |",
         "|---|---|---|---|---|---|---|---|---|---|",
     ]
-    for r in sorted(exp["trials"], key=lambda r: (r["subject"], r["condition"])):
+    for r in sorted(trials, key=lambda r: (r["subject"], r["condition"])):
         lines.append(
             f"| {r.get('order')} | {r['subject']} | {r['condition']} | {r['reached']} "
             f"| {_f(r.get('outside_footprint_walking_pct'))} | {_f(r['outside_footprint_pct'])} "
             f"| {_f(r['mean_abs_py_m'], 3)} | {_f(r['max_abs_py_m'], 3)} "
             f"| {_f(r['duration_s'], 1)} | {_f(r['max_hand_force_n'], 1)} |"
         )
-    lines += [
+    return lines + [
         "",
         "Figures: `fig4_xy.png` (Fig. 4a/b/c), `fig5_time.png` (Fig. 5), `fig6_deviation.png` "
         "(Fig. 6a/b).",
         "",
     ]
-    return lines
 
 
 def differences_section(exp: dict, sweep: Sequence[dict] | None) -> list[str]:
@@ -142,10 +146,23 @@ def differences_section(exp: dict, sweep: Sequence[dict] | None) -> list[str]:
             + ("fewer subjects than the paper's 12." if n < 12 else "not every subject had a "
                "lower mean |p_y| with adaptive pulling.")
         )  # fmt: skip
-    axes = exp.get("meta", {}).get("impedance_axes")
-    frame = exp.get("meta", {}).get("motion_axes_frame", "arm_link0")
+    note = _axes_note(exp.get("meta", {}))
+    if note:
+        lines.append(note)
+    if len(lines) == 2:
+        lines.append("- Our figures agree with the paper's within the table's precision.")
+    lines.append("")
+    if sweep:
+        lines += _sweep_lines(sweep)
+    return lines
+
+
+def _axes_note(meta: dict) -> str | None:
+    """The bullet on the impedance axes the run used (None: nothing to say)."""
+    axes = meta.get("impedance_axes")
+    frame = meta.get("motion_axes_frame", "arm_link0")
     if axes == "equilibrium_motion" and frame == "arm_link0":
-        lines.append(
+        return (
             "- Impedance axes (eq. 6, a_x = x_d,t - x_d,t-1 in arm_link0): with the adaptive "
             "shift on, the equilibrium barely moves in the arm's frame except sideways (the "
             "shift's jitter), so the controller turns a_x sideways: the 1000 N/m spring acts "
@@ -154,48 +171,48 @@ def differences_section(exp: dict, sweep: Sequence[dict] | None) -> list[str]:
             "condition's low |p_y| and its lag (p_sat_x ~0.2-0.3 m, α_B ~0.5) come from that, "
             "not from eq. 17. The `base` axes run (`--axes base`) shows the study without it."
         )
-    elif axes == "equilibrium_motion":
-        lines.append(
+    if axes == "equilibrium_motion":
+        return (
             f"- Impedance axes: eq. 6 on the equilibrium's motion measured in {frame} (the "
             "emulator's `arm.motion_axes_frame`), so a_x follows the path."
         )
-    elif axes == "base":
-        lines.append(
+    if axes == "base":
+        return (
             "- Impedance axes frozen along the base (`--axes base`, a workaround): a_x along "
             "base_link's x, so k_x pulls along the path and k_ŷ acts sideways as the paper "
             "intends, instead of eq. 6 on the equilibrium's motion in arm_link0 (which turns "
             "a_x sideways when the adaptive shift moves the equilibrium)."
         )
-    if len(lines) == 2:
-        lines.append("- Our figures agree with the paper's within the table's precision.")
-    lines.append("")
-    if sweep:
-        lines += [
-            "### The walker's drift (veering) scale",
-            "",
-            "All three veering sources of the walker (initial heading error, per-step bias, "
-            "per-step variable error) multiplied by the scale; same subjects, seeds and order"
-            + (
-                f"; subjects {sweep[0]['subjects']} (with n subjects the smallest two-sided "
-                "sign-test p is 2 / 2^n)"
-                if sweep[0].get("subjects")
-                else ""
-            )
-            + ".",
-            "",
-            "| drift scale | outside walking, adaptive [%] | outside walking, baseline [%] "
-            "| mean \\|p_y\\| adaptive [m] | mean \\|p_y\\| baseline [m] | sign test p |",
-            "|---|---|---|---|---|---|",
-        ]
-        for r in sweep:
-            lines.append(
-                f"| {r['drift_scale']:g} | {_f(r['adaptive_outside_footprint_walking_pct'])} "
-                f"| {_f(r['baseline_outside_footprint_walking_pct'])} "
-                f"| {_f(r['adaptive_mean_abs_py_m'], 3)} | {_f(r['baseline_mean_abs_py_m'], 3)} "
-                f"| {_p(r['sign_test_p'])} |"
-            )
-        lines += ["", "Figure: `drift_sweep.png`.", ""]
-    return lines
+    return None
+
+
+def _sweep_lines(sweep: Sequence[dict]) -> list[str]:
+    """The drift sweep's table."""
+    lines = [
+        "### The walker's drift (veering) scale",
+        "",
+        "All three veering sources of the walker (initial heading error, per-step bias, "
+        "per-step variable error) multiplied by the scale; same subjects, seeds and order"
+        + (
+            f"; subjects {sweep[0]['subjects']} (with n subjects the smallest two-sided "
+            "sign-test p is 2 / 2^n)"
+            if sweep[0].get("subjects")
+            else ""
+        )
+        + ".",
+        "",
+        "| drift scale | outside walking, adaptive [%] | outside walking, baseline [%] "
+        "| mean \\|p_y\\| adaptive [m] | mean \\|p_y\\| baseline [m] | sign test p |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in sweep:
+        lines.append(
+            f"| {r['drift_scale']:g} | {_f(r['adaptive_outside_footprint_walking_pct'])} "
+            f"| {_f(r['baseline_outside_footprint_walking_pct'])} "
+            f"| {_f(r['adaptive_mean_abs_py_m'], 3)} | {_f(r['baseline_mean_abs_py_m'], 3)} "
+            f"| {_p(r['sign_test_p'])} |"
+        )
+    return lines + ["", "Figure: `drift_sweep.png`.", ""]
 
 
 def poc_section(poc: dict | None, left: str | None = None) -> list[str]:
