@@ -17,6 +17,16 @@ pytestmark = pytest.mark.ros
 RTF = 2.0  # throttled, so that a 100 Hz /cmd_vel from this process is fresh in sim time
 
 
+def wait_until(pred, what: str, timeout_s: float, alive=lambda: True, poll_s: float = 0.05):
+    """Poll ``pred()`` until it is true; fail naming ``what`` after ``timeout_s`` [s] of wall
+    time, or as soon as ``alive()`` is false (the node died)."""
+    deadline = time.monotonic() + timeout_s
+    while not pred():
+        assert alive(), f"the node exited while waiting for {what}"
+        assert time.monotonic() < deadline, f"no {what} within {timeout_s} s"
+        time.sleep(poll_s)
+
+
 def _config(tmp_path):
     cfg = yaml.safe_load((PACKAGE_ROOT / "config" / "emulator.yaml").read_text())
     cfg.update(real_time_factor=RTF, subject_id=5, scenario="config/scenarios/open_lab.yaml")
@@ -77,13 +87,17 @@ def test_emulator_node_publishes_everything_at_its_rate(
     cmd = rospy.Publisher("/cmd_vel", Twist, queue_size=1)
     rospy.set_param("/use_sim_time", True)  # as the bringup sets it (this process started before)
     proc = node_procs("emulator", f"_config_file:={path}")
+    log_path = ros_graph.log_dir / "emulator.log"
+
+    def wait(pred, what: str, timeout_s: float = 30.0) -> None:
+        wait_until(pred, what, timeout_s, alive=lambda: proc.poll() is None)
+
     try:
-        deadline = time.monotonic() + 30.0
-        while not clock and time.monotonic() < deadline:
-            assert proc.poll() is None, "emulator exited"
-            time.sleep(0.1)
-        assert clock, "no /clock"
-        time.sleep(3.0)
+        wait(lambda: clock, "/clock")
+        t_first = clock[0]
+        # every topic flowing, and 1 s of sim time (the latched /tf_static and first /tf too)
+        wait(lambda: clock[-1] - t_first >= 1.0 and all(got.values()) and tf_static and tf_dyn,
+             "every topic and 1 s of sim time", 60.0)  # fmt: skip
         # drive forward at 0.4 m/s for 3 s of sim time (measured on /clock, not on the wall:
         # a loaded machine may not keep the requested real-time factor)
         x_before = got["/odom"][-1].pose.pose.position.x
@@ -93,18 +107,20 @@ def test_emulator_node_publishes_everything_at_its_rate(
         tw.linear.x = 0.4
         while clock[-1] - t_start_sim < 3.0 and time.monotonic() < wall_deadline:
             cmd.publish(tw)
-            time.sleep(0.01)
-        time.sleep(0.3)
+            time.sleep(0.01)  # the command's rate (100 Hz), not a wait
+        t_end_sim = clock[-1]
+        # the odometry of the end of the drive has arrived
+        wait(lambda: got["/odom"][-1].header.stamp.to_sec() >= t_end_sim, "/odom of the drive")
         # NaN commands are dropped with a log line, the node keeps running
         bad = Twist()
         bad.linear.x = float("nan")
+        n_odom = len(got["/odom"])
         for _ in range(5):
             cmd.publish(bad)
-            time.sleep(0.02)
-        n_odom = len(got["/odom"])
-        time.sleep(0.3)
+            time.sleep(0.02)  # the command's rate, not a wait
+        wait(lambda: log_path.exists() and "NaN" in log_path.read_text(), "the NaN log line")
+        wait(lambda: len(got["/odom"]) > n_odom + 10, "/odom after the NaN commands")
         assert proc.poll() is None
-        assert len(got["/odom"]) > n_odom
     finally:
         rospy.delete_param("/use_sim_time")
         for s in subs:
@@ -136,5 +152,4 @@ def test_emulator_node_publishes_everything_at_its_rate(
     assert odom.pose.pose.position.x - x_before > 0.6
     truth = snap["/ground_truth/human_pose"]
     assert truth[-1].pose.position.x - truth[0].pose.position.x > 0.3
-    log = (ros_graph.log_dir / "emulator.log").read_text()
-    assert "NaN" in log
+    assert "NaN" in log_path.read_text()
