@@ -26,10 +26,11 @@ from adaptive_guide.impedance_config import make_controller
 ROOT = Path(__file__).resolve().parents[1]
 CALLS = 200_000
 PY_CALLS = 100_000
+BENCH = "controller_update"
 
 
-def emit(metric, value, unit, reference=None, ref_value=None, bench="controller_update"):
-    line = {"bench": bench, "metric": metric, "value": round(float(value), 4), "unit": unit}
+def emit(metric, value, unit, reference=None, ref_value=None):
+    line = {"bench": BENCH, "metric": metric, "value": round(float(value), 4), "unit": unit}
     if reference is not None and ref_value:
         line["reference"] = reference
         line["ratio"] = round(float(value) / float(ref_value), 3)

@@ -257,7 +257,6 @@ void CartesianImpedanceController::computeKinematics(const Vector7d& q, const Ve
     }
     T = T * segment_pose_[s];
   }
-  frame_kdl_ = T;
   for (int i = 0; i < kDof; ++i) {
     const KDL::Vector& z = joint_axes_[i];
     if (joint_prismatic_[i]) {

@@ -163,7 +163,6 @@ class CartesianImpedanceController {
   std::unique_ptr<KDL::ChainFkSolverPos_recursive> fk_;
   std::unique_ptr<KDL::ChainJntToJacSolver> jac_;
   std::unique_ptr<KDL::ChainDynParam> dyn_;
-  KDL::Frame frame_kdl_;
   // per segment, sized in the constructor: joint index (-1 fixed), pose of the last update,
   // unit joint twist in the tip frame, and the Newton-Euler velocities/accelerations/wrenches
   std::vector<int> segment_joint_;
@@ -192,7 +191,6 @@ class CartesianImpedanceController {
   Vector7d q_ns_;
   bool have_equilibrium_ = false;
   bool have_posture_ = false;
-  bool have_torque_ = false;
   bool external_axes_ = false;
   bool axis_pending_ = false;
   Eigen::Vector3d pending_axis_ = Eigen::Vector3d::Zero();
