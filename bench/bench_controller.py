@@ -5,6 +5,10 @@ Python (the pybind11 binding), side by side in the same run with pinocchio compu
 Coriolis + gravity (computeFrameJacobian + nonLinearEffects) on the same model and states: in
 C++ (bench/pinocchio_ref, built here against the pin wheel's C++ library) and in Python. Prints
 JSON lines (INTERFACES.md); ratios are ours / pinocchio.
+
+BENCH_CONTROLLER_BUILD_REFERENCE=0 skips building the C++ pinocchio reference when it is not
+built yet (about 30 s, once): its figures and the C++ ratios are then left out (the output test
+in test/unit uses it; `make bench` builds it).
 """
 
 from __future__ import annotations
@@ -56,6 +60,10 @@ def pinocchio_cpp(states_file: Path) -> dict | None:
     exe = build / "pinocchio_ref"
     prefix = cmeel_prefix()
     if not exe.exists():
+        if os.environ.get("BENCH_CONTROLLER_BUILD_REFERENCE", "1") == "0":
+            why = "BENCH_CONTROLLER_BUILD_REFERENCE=0"
+            print(f"# pinocchio C++ reference not built ({why})", file=sys.stderr)
+            return None
         r = subprocess.run(
             ["cmake", "-S", str(ROOT / "bench" / "pinocchio_ref"), "-B", str(build),
              f"-DCMAKE_PREFIX_PATH={prefix}"],

@@ -8,6 +8,7 @@ fix), and one glues text before a figure through Python's own sys.stdout.
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 import textwrap
@@ -59,13 +60,14 @@ sys.exit(3)
 """
 
 
-def run_bench(*args: str, timeout_s: float = 120.0) -> subprocess.CompletedProcess:
+def run_bench(*args: str, timeout_s: float = 120.0, **env: str) -> subprocess.CompletedProcess:
     return subprocess.run(
         [sys.executable, str(RUN), *args],
         capture_output=True,
         text=True,
         timeout=timeout_s,
         cwd=ROOT,
+        env={**os.environ, **env},
     )
 
 
@@ -143,11 +145,15 @@ def test_real_controller_benchmark_is_pure_json():
     if not exe.exists():
         pytest.skip(f"{exe} not built (scripts/setup build)")
     t0 = time.monotonic()
-    res = run_bench("controller", timeout_s=300.0)
+    # no 30 s build of the C++ pinocchio reference from a unit test: used if already built
+    res = run_bench("controller", timeout_s=300.0, BENCH_CONTROLLER_BUILD_REFERENCE="0")
     assert res.returncode == 0, res.stderr[-2000:]
     got = {f["metric"]: f for f in figures(res.stdout)}
     assert {f["bench"] for f in got.values()} == {"controller_update"}
     for metric in ("cpp_update_median", "cpp_update_p99", "python_update_median"):
         assert 0.0 < got[metric]["value"] < 1000.0, got[metric]  # [us] per update()
     assert "cpp_kdl_solvers_fk_jac_coriolis_median" in got
+    assert got["python_update_median"]["reference"].startswith("pinocchio Python")
+    if (ROOT / "build" / "pinocchio_ref" / "pinocchio_ref").exists():
+        assert got["cpp_update_median"]["ratio"] > 0.0
     print(f"controller benchmark through bench/run.py: {time.monotonic() - t0:.1f} s")
