@@ -72,9 +72,7 @@ def emit(metric: str, value: float, unit: str) -> None:
 
 def main() -> int:
     sim_s = float(os.environ.get("BENCH_GRAPH_SIM_S", "600"))
-    human = os.environ.get("BENCH_GRAPH_HUMAN_POSE") or (
-        "legs_tracker" if (ROOT / "nodes" / "legs_tracker").exists() else "ground_truth"
-    )
+    human = os.environ.get("BENCH_GRAPH_HUMAN_POSE") or "legs_tracker"
     keep = os.environ.get("BENCH_GRAPH_KEEP")  # a folder to keep the run in (else a temp dir)
     with tempfile.TemporaryDirectory(prefix="bench_graph_") as tmp:
         if keep:
