@@ -7,7 +7,8 @@ targets_frame: odom              # X_B_targets frame (the human guidance works i
 use_map: true                    # a /map, when one arrives, is the static layer and global frame
 map_wait_s: 10.0                 # no /map by then: a lasers-only costmap window in odom
 map_equals_odom_fallback: true   # no tf map -> odom (no localisation): map = odom (emulator)
-tf_timeout_s: 0.05
+tf_timeout_s: 0.05               # per tf lookup (at the scan's stamp, then the latest)
+tf_cache_s: 10.0                 # the node's tf buffer length
 scan_topics: [/scan_front, /scan_rear]
 controller_frequency_hz: 10.0    # local planner (TEB) and status rate
 planner_frequency_hz: 1.0        # global replanning rate (0: only on a new goal / blocked path)

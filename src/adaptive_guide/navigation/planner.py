@@ -71,7 +71,8 @@ class NavigationParams:
     map_wait_s: float = param(10.0, lo=0.0, hi=600.0)  # no /map by then: lasers-only window
     # no tf map -> odom (no localisation running): treat map as odom (the emulator's case)
     map_equals_odom_fallback: bool = True
-    tf_timeout_s: float = param(0.05, lo=0.0, hi=5.0)
+    tf_timeout_s: float = param(0.05, lo=0.0, hi=5.0)  # per tf lookup (scan stamps, then latest)
+    tf_cache_s: float = param(10.0, lo=0.5, hi=600.0)  # the node's tf buffer length
     scan_topics: list[str] = param(["/scan_front", "/scan_rear"])
     controller_frequency_hz: float = param(10.0, lo=0.5, hi=100.0)
     planner_frequency_hz: float = param(1.0, lo=0.0, hi=50.0)  # 0: only on goal / blocked

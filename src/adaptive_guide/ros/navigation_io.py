@@ -1,5 +1,7 @@
 """Message conversions for nodes/obstacle_avoidance and nodes/map_publisher (standard messages:
-nav_msgs/OccupancyGrid, nav_msgs/Path, actionlib_msgs/GoalStatusArray, sensor_msgs/LaserScan)."""
+nav_msgs/OccupancyGrid, nav_msgs/Path, actionlib_msgs/GoalStatusArray), the node's tf lookup
+function for :class:`~adaptive_guide.navigation.frames.FrameResolver` and its rospy log.
+Poses and quaternions go through :mod:`adaptive_guide.ros.geometry_msgs_io`."""
 
 from __future__ import annotations
 
@@ -7,43 +9,16 @@ import math
 
 import numpy as np
 import rospy
+import tf2_ros
 from actionlib_msgs.msg import GoalID, GoalStatus, GoalStatusArray
-from geometry_msgs.msg import PoseStamped, Quaternion, TransformStamped
+from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import OccupancyGrid, Path
 
+from adaptive_guide.geometry import Pose2D
 from adaptive_guide.navigation.costmap import Costmap
+from adaptive_guide.navigation.frames import LookupFn, ShutdownError, TransformUnavailableError
 from adaptive_guide.navigation.map_io import MapError, OccupancyMap
-
-
-def yaw_from_quaternion(q: Quaternion) -> float:
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-
-
-def quaternion_from_yaw(yaw: float) -> Quaternion:
-    return Quaternion(0.0, 0.0, math.sin(0.5 * yaw), math.cos(0.5 * yaw))
-
-
-def pose2d_of_transform(t: TransformStamped) -> np.ndarray:
-    """(x, y, yaw) of a planar transform."""
-    tr = t.transform.translation
-    return np.array([tr.x, tr.y, yaw_from_quaternion(t.transform.rotation)])
-
-
-def compose(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Planar pose composition a * b."""
-    c, s = math.cos(a[2]), math.sin(a[2])
-    return np.array(
-        [
-            a[0] + c * b[0] - s * b[1],
-            a[1] + s * b[0] + c * b[1],
-            math.atan2(math.sin(a[2] + b[2]), math.cos(a[2] + b[2])),
-        ]
-    )
-
-
-def inverse(a: np.ndarray) -> np.ndarray:
-    c, s = math.cos(a[2]), math.sin(a[2])
-    return np.array([-(c * a[0] + s * a[1]), s * a[0] - c * a[1], -a[2]])
+from adaptive_guide.ros.geometry_msgs_io import pose2d_of_transform, quaternion_msg, yaw_of
 
 
 def occupancy_map_from_msg(msg: OccupancyGrid) -> OccupancyMap:
@@ -55,7 +30,7 @@ def occupancy_map_from_msg(msg: OccupancyGrid) -> OccupancyMap:
     if len(msg.data) != w * h:
         raise MapError(f"/map: {len(msg.data)} cells for {w}x{h}")
     o = info.origin
-    yaw = yaw_from_quaternion(o.orientation)
+    yaw = yaw_of(o.orientation)
     if abs(yaw) > 1e-6 or not (math.isfinite(o.position.x) and math.isfinite(o.position.y)):
         raise MapError(f"/map: origin must be finite and unrotated (yaw {yaw:.3g})")
     data = np.asarray(msg.data, dtype=np.int8).reshape(h, w)
@@ -101,7 +76,7 @@ def path_msg(
             else stamp
         )
         ps.pose.position.x, ps.pose.position.y = float(x), float(y)
-        ps.pose.orientation = quaternion_from_yaw(float(yaw))
+        ps.pose.orientation = quaternion_msg(float(yaw))
         msg.poses.append(ps)
     return msg
 
@@ -120,3 +95,40 @@ def status_msg(
     st.text = text
     arr.status_list.append(st)
     return arr
+
+
+def tf_lookup(buffer: tf2_ros.Buffer, timeout_s: float) -> LookupFn:
+    """The FrameResolver's lookup over a tf2 buffer: the planar pose of ``source`` in
+    ``target`` at ``stamp`` (a rospy.Time; None = the latest), waiting up to ``timeout_s``."""
+    timeout = rospy.Duration(timeout_s)
+
+    def lookup(target: str, source: str, stamp: rospy.Time | None) -> Pose2D | None:
+        try:
+            t = buffer.lookup_transform(target, source, stamp or rospy.Time(0), timeout)
+        except (
+            tf2_ros.LookupException,
+            tf2_ros.ConnectivityException,
+            tf2_ros.ExtrapolationException,
+        ) as e:
+            raise TransformUnavailableError(str(e)) from e
+        except rospy.ROSInterruptException as e:  # shutting down
+            raise ShutdownError() from e
+        return pose2d_of_transform(t)  # None when non-finite
+
+    return lookup
+
+
+class RosLog:
+    """A core's log lines as rospy log lines prefixed with the node's name."""
+
+    def __init__(self, node: str):
+        self.node = node
+
+    def info(self, text: str) -> None:
+        rospy.loginfo("%s: %s", self.node, text)
+
+    def warn(self, text: str) -> None:
+        rospy.logwarn("%s: %s", self.node, text)
+
+    def error(self, text: str) -> None:
+        rospy.logerr("%s: %s", self.node, text)

@@ -1,0 +1,269 @@
+"""The ROS-free body of nodes/obstacle_avoidance: inputs in, outputs out (no rospy).
+
+:class:`ObstacleAvoidanceCore` takes the node's inputs already converted from messages (a map,
+poses, scans as arrays) and returns what to publish; the node only converts messages, owns the
+publishers and subscribers and calls :meth:`ObstacleAvoidanceCore.cycle` from its timer
+(``controller_frequency_hz``). Frames go through a :class:`~.frames.FrameResolver` over the
+node's tf lookup. The planning itself is :class:`~.planner.NavigationPlanner` (paper Sec. II-E).
+
+Callbacks arrive on several threads: every method is thread-safe (one lock around the planner;
+tf lookups of scans and of the human pose run outside it, as they may wait ``tf_timeout_s``).
+Bad input (no map yet, unknown frame, non-finite numbers, empty scans) is logged and ignored or
+rejected; a planning cycle that raises is logged and skipped (the node keeps running).
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import threading
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+
+from adaptive_guide.geometry import Pose2D, rot2, se2_compose
+from adaptive_guide.navigation.costmap import Costmap
+from adaptive_guide.navigation.frames import FrameResolver, LookupFn
+from adaptive_guide.navigation.map_io import OccupancyMap
+from adaptive_guide.navigation.planner import ACTIVE, NavigationParams, NavigationPlanner
+
+#: repeated warnings (every scan, every cycle) are logged at most this often [s] (as rospy's
+#: log*_throttle(5.0, ...) did)
+LOG_THROTTLE_S = 5.0
+
+
+class NodeLog(Protocol):
+    """Where the core's log lines go (the node: rospy.loginfo/logwarn/logerr)."""
+
+    def info(self, text: str) -> None: ...
+    def warn(self, text: str) -> None: ...
+    def error(self, text: str) -> None: ...
+
+
+class _PyLog:
+    """Default: the ``adaptive_guide.navigation.node`` Python logger."""
+
+    def __init__(self) -> None:
+        self._log = logging.getLogger("adaptive_guide.navigation.node")
+
+    def info(self, text: str) -> None:
+        self._log.info(text)
+
+    def warn(self, text: str) -> None:
+        self._log.warning(text)
+
+    def error(self, text: str) -> None:
+        self._log.error(text)
+
+
+@dataclass(frozen=True)
+class StatusReport:
+    """One /obstacle_avoidance/status entry (GoalStatus code None: no goal yet, empty array)."""
+
+    goal_id: int
+    goal_stamp: Any  # the goal message's stamp, echoed (opaque here)
+    status: int | None
+    text: str
+
+
+@dataclass
+class CycleOutput:
+    """What one timer cycle publishes."""
+
+    status: StatusReport
+    targets: np.ndarray | None  # (K, 3) X_B_targets in targets_frame; None: publish no Path
+    target_times_s: np.ndarray  # per target, from the cycle's stamp [s]
+    targets_frame: str
+    global_plan: np.ndarray | None  # (M, 3) a new global plan in plan_frame, else None
+    plan_frame: str
+    costmap: Costmap | None  # publish it now (throttled to costmap_publish_frequency_hz)
+
+
+class ObstacleAvoidanceCore:
+    """nodes/obstacle_avoidance without ROS (see the module doc)."""
+
+    def __init__(
+        self,
+        params: NavigationParams,
+        lookup: LookupFn,
+        start_s: float,
+        log: NodeLog | None = None,
+    ):
+        self.p = params
+        self.log = log or _PyLog()
+        self.planner = NavigationPlanner(params)
+        self.frames = FrameResolver(
+            lookup,
+            params.odom_frame,
+            params.base_frame,
+            params.map_equals_odom_fallback,
+            warn=self.log.warn,
+        )
+        self._lock = threading.Lock()
+        self._start_s = start_s
+        self._odom_vel = np.zeros(3)  # world velocity (vx, vy, wz) of the base [m/s, rad/s]
+        self._goal_stamp: Any = None
+        self._was_active = False
+        self._last_costmap_s = -math.inf
+        self._last_log_s: dict[str, float] = {}
+
+    # ------------------------------------------------------------------ logging
+    def _throttled(self, key: str, now_s: float, text: str, error: bool = False) -> None:
+        """Log ``text`` unless ``key`` was logged less than LOG_THROTTLE_S ago."""
+        last = self._last_log_s.get(key)
+        if last is not None and now_s - last < LOG_THROTTLE_S:
+            return
+        self._last_log_s[key] = now_s
+        (self.log.error if error else self.log.warn)(text)
+
+    # ------------------------------------------------------------------ inputs
+    def on_map(self, m: OccupancyMap) -> None:
+        """A valid /map: the static layer and the global frame (unless ``use_map`` is off)."""
+        if not self.p.use_map:
+            return
+        with self._lock:
+            self.planner.set_map(m)
+        self.log.info(f"map {m.width}x{m.height} at {m.resolution_m:.3f} m in {m.frame_id}")
+
+    def on_odom(self, now_s: float, pose: Pose2D | None, twist: tuple[float, float, float]):
+        """/odom: the base's pose in odom (None: invalid) and its velocity (vx, vy, wz) in
+        base_link [m/s, rad/s]; the velocity is kept in the world frame for the band's start."""
+        vx, vy, wz = twist
+        if pose is None or not (pose.is_finite() and all(math.isfinite(v) for v in twist)):
+            self._throttled("odom", now_s, "non-finite /odom ignored")
+            return
+        self.frames.set_odom(pose)
+        self._odom_vel = np.array([*rot2(vx, vy, pose.yaw), wz])
+
+    def on_scan(
+        self,
+        now_s: float,
+        frame_id: str,
+        stamp: Any,
+        stamp_s: float,
+        ranges: np.ndarray,
+        angle_min: float,
+        angle_increment: float,
+        range_min: float,
+        range_max: float,
+    ) -> None:
+        """A LaserScan (``stamp``: the message's, for the tf lookup; ``stamp_s`` the same [s])."""
+        g = self.planner.global_frame
+        if g is None:
+            return
+        sensor = self.frames.resolve(g, frame_id, stamp)
+        if sensor is None:
+            self._throttled("scan_tf", now_s, f"no tf {g} -> {frame_id}: scan ignored")
+            return
+        if not len(ranges) or not math.isfinite(angle_increment):
+            self._throttled("scan_bad", now_s, f"empty/invalid scan on {frame_id} ignored")
+            return
+        with self._lock:
+            self.planner.add_scan(
+                stamp_s,
+                sensor,
+                np.asarray(ranges, float),
+                angle_min,
+                angle_increment,
+                range_min,
+                range_max,
+            )
+
+    def on_human(self, now_s: float, frame_id: str, stamp: Any, x: float, y: float) -> None:
+        """/human_pose (Σ_H) at (x, y) [m] in ``frame_id`` (empty: base_frame): laser points
+        near it are the guided person, not obstacles (for human_pose_timeout_s from now)."""
+        g = self.planner.global_frame
+        if g is None:
+            return
+        frame = self.frames.resolve(g, frame_id or self.p.base_frame, stamp)
+        if frame is None:
+            return
+        hx, hy = frame.transform_point(x, y)
+        with self._lock:
+            self.planner.set_human_position(now_s, hx, hy)
+
+    def on_goal(self, now_s: float, frame_id: str, stamp: Any, pose: Pose2D | None):
+        """X_B_goal (None: a non-finite pose) in ``frame_id``: pre-empts the current goal.
+        Returns the status to publish at once."""
+        self._goal_stamp = stamp
+        goal = Pose2D(math.nan, math.nan, math.nan) if pose is None else pose
+        with self._lock:
+            g = self.planner.global_frame
+            err = None
+            if g is None:
+                err = "no map/costmap yet"
+            elif not frame_id:
+                err = "goal has an empty frame_id"
+            else:
+                tf_goal = self.frames.resolve(g, frame_id)
+                if tf_goal is None:
+                    err = f"unknown frame '{frame_id}' (no tf to '{g}')"
+                else:
+                    goal = tf_goal.compose(goal)
+            status, text = self.planner.set_goal(now_s, *goal, frame_error=err)
+            report = self._status()
+        (self.log.info if status == ACTIVE else self.log.warn)(text)
+        return report
+
+    def _status(self) -> StatusReport:
+        pl = self.planner
+        return StatusReport(pl.goal_id, self._goal_stamp, pl.status, pl.text)
+
+    # ------------------------------------------------------------------ the timer
+    def cycle(self, now_s: float) -> CycleOutput | None:
+        """One control cycle at ``now_s`` [s]; None: nothing to publish (no costmap yet, no
+        pose of the robot, or the cycle failed)."""
+        p = self.p
+        with self._lock:
+            self._ensure_costmap(now_s)
+            g = self.planner.global_frame
+            if g is None:
+                return None
+            robot = self.frames.resolve(g, p.base_frame)
+            if robot is None:
+                self._throttled("robot", now_s, f"no pose of {p.base_frame} in {g}")
+                return None
+            try:
+                res = self.planner.step(now_s, robot, self._odom_vel)
+            except Exception as e:  # a bug must not take the guidance down: log, hold
+                self._throttled("cycle", now_s, f"planning cycle failed: {e!r}", error=True)
+                return None
+            costmap = None
+            if p.costmap_publish_frequency_hz > 0 and (
+                now_s - self._last_costmap_s >= 1.0 / p.costmap_publish_frequency_hz
+            ):
+                self._last_costmap_s = now_s
+                costmap = self.planner.costmap
+            status = self._status()
+        active = res.status == ACTIVE
+        targets = None
+        if active or self._was_active:  # the last Path after a goal ends is empty (hold)
+            targets = self._in_targets_frame(now_s, res.targets, g)
+        self._was_active = active
+        return CycleOutput(
+            status, targets, res.target_times_s, p.targets_frame, res.global_plan, g, costmap
+        )
+
+    def _ensure_costmap(self, now_s: float) -> None:
+        """No /map (use_map off, or none within map_wait_s): a lasers-only window in odom
+        around the robot."""
+        p = self.p
+        if self.planner.costmap is not None:
+            return
+        if p.use_map and now_s - self._start_s < p.map_wait_s:
+            return
+        odom_pose = self.frames.resolve(p.odom_frame, p.base_frame)
+        if odom_pose is not None:
+            self.planner.ensure_window(odom_pose.x, odom_pose.y, p.odom_frame)
+            self.log.info(f"no /map: planning in {p.odom_frame} on the lasers alone")
+
+    def _in_targets_frame(self, now_s: float, targets: np.ndarray, g: str) -> np.ndarray:
+        """X_B_targets (K, 3) from the global frame to targets_frame (none without a tf)."""
+        if not len(targets) or self.p.targets_frame == g:
+            return targets
+        t = self.frames.resolve(self.p.targets_frame, g)
+        if t is None:
+            self._throttled("targets_tf", now_s, f"no tf {g} -> {self.p.targets_frame}")
+            return targets[:0]
+        return se2_compose(np.array(t), targets)

@@ -1,0 +1,191 @@
+"""The obstacle avoidance node's ROS-free core (navigation/node_core.ObstacleAvoidanceCore) over
+a fake tf: goal handling (frames, NaN, no map), the status transitions ACTIVE -> SUCCEEDED with
+the final empty Path, targets in odom, the throttled costmap, stale scans and a stale human
+pose ignored, the lasers-only window without a map, and logged failures."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from test_nav_frames import FakeTf
+
+from adaptive_guide.geometry import Pose2D
+from adaptive_guide.navigation.map_io import corridor_two_turns_map
+from adaptive_guide.navigation.node_core import ObstacleAvoidanceCore
+from adaptive_guide.navigation.planner import ABORTED, ACTIVE, SUCCEEDED, NavigationParams
+
+LASER = Pose2D(0.4, 0.0, 0.0)  # front_laser in base_link
+
+
+class Log:
+    def __init__(self):
+        self.lines: list[tuple[str, str]] = []
+
+    def info(self, text):
+        self.lines.append(("info", text))
+
+    def warn(self, text):
+        self.lines.append(("warn", text))
+
+    def error(self, text):
+        self.lines.append(("error", text))
+
+    def having(self, words: str) -> list[tuple[str, str]]:
+        return [ln for ln in self.lines if words in ln[1]]
+
+
+def _core(with_map: bool = True, map_to_odom: Pose2D | None = None, **kw):
+    edges = {"base_link": ("odom", Pose2D()), "front_laser": ("base_link", LASER)}
+    if map_to_odom is not None:
+        edges["odom"] = ("map", map_to_odom)
+    tf = FakeTf(edges)
+    log = Log()
+    core = ObstacleAvoidanceCore(NavigationParams(**kw), tf, 0.0, log)
+    if with_map:
+        core.on_map(corridor_two_turns_map())
+    return core, tf, log
+
+
+def _wall_scan(core, now_s, stamp_s, y0=-0.1, y1=0.1, wall_x=2.5):
+    """A front-laser scan (laser at x = 0.4 with the base at the origin) whose rays hit a
+    short wall piece across x = wall_x from y0 to y1, and return nothing elsewhere."""
+    ang = np.linspace(-0.5, 0.5, 201)
+    r = (wall_x - 0.4) / np.cos(ang)
+    r[~((np.tan(ang) * (wall_x - 0.4) >= y0) & (np.tan(ang) * (wall_x - 0.4) <= y1))] = np.inf
+    core.on_scan(now_s, "front_laser", stamp_s, stamp_s, r, ang[0], ang[1] - ang[0], 0.05, 20.0)
+
+
+def _marked(core, xy) -> bool:
+    cm = core.planner.costmap
+    cells = cm.world_to_cell(np.array([xy]))
+    return bool(cm.marks[cells[0, 1], cells[0, 0]])
+
+
+def test_goal_handling_frames_nan_and_no_map():
+    core, _, log = _core(with_map=False)
+    r = core.on_goal(0.0, "map", 1.0, Pose2D(3.0, 0.0, 0.0))
+    assert (r.status, r.text) == (ABORTED, "goal rejected: no map/costmap yet")
+    assert r.goal_stamp == 1.0 and r.goal_id == 1
+    core.on_map(corridor_two_turns_map())
+    assert log.having("map 4")  # "map WxH at 0.050 m in map"
+    r = core.on_goal(0.1, "foo", 2.0, Pose2D(3.0, 0.0, 0.0))
+    assert r.status == ABORTED and r.text == "goal rejected: unknown frame 'foo' (no tf to 'map')"
+    r = core.on_goal(0.2, "", 3.0, Pose2D(3.0, 0.0, 0.0))
+    assert r.status == ABORTED and "empty frame_id" in r.text
+    r = core.on_goal(0.3, "map", 4.0, None)  # geometry_msgs_io: NaN or a zero quaternion
+    assert r.status == ABORTED and r.text == "goal rejected: non-finite pose"
+    assert ("warn", "goal rejected: non-finite pose") in log.lines
+    # a goal in base_link (the robot at (1, 0), yawed 90 deg): 2 m ahead of it, in map
+    core.frames.lookup.edges["base_link"] = ("odom", Pose2D(1.0, 0.0, math.pi / 2))
+    r = core.on_goal(0.4, "base_link", 5.0, Pose2D(0.0, -0.5, 0.0))
+    assert r.status == ACTIVE and r.goal_id == 5
+    np.testing.assert_allclose(core.planner.goal, [1.5, 0.0, math.pi / 2], atol=1e-12)
+    assert ("info", "goal 5 active") in log.lines
+
+
+def test_status_transitions_targets_and_the_throttled_costmap():
+    core, tf, _ = _core()
+    assert core.cycle(0.0).targets is None  # no goal: no Path, an empty status
+    assert core.on_goal(0.0, "map", 0.0, Pose2D(3.0, 0.0, 0.0)).status == ACTIVE
+    out = core.cycle(0.1)
+    assert out.status.status == ACTIVE and out.costmap is None  # published at t = 0.0
+    assert out.global_plan is not None and out.plan_frame == "map"
+    assert np.linalg.norm(out.global_plan[-1, :2] - [3.0, 0.0]) < 1e-9
+    assert out.targets_frame == "odom" and len(out.targets) >= 3
+    np.testing.assert_allclose(out.targets[0], [0.0, 0.0, 0.0], atol=1e-9)  # the robot
+    assert len(out.target_times_s) == len(out.targets)
+    assert np.all(np.diff(out.target_times_s) > 0)
+    out = core.cycle(0.2)
+    assert out.global_plan is None and out.costmap is None
+    assert core.cycle(1.0).costmap is core.planner.costmap  # 1 Hz
+    tf.edges["base_link"] = ("odom", Pose2D(2.9, 0.05, 0.0))
+    out = core.cycle(1.1)
+    assert out.status.status == SUCCEEDED and "reached" in out.status.text
+    assert out.targets is not None and len(out.targets) == 0  # the last Path: empty = hold
+    out = core.cycle(1.2)
+    assert out.status.status == SUCCEEDED and out.targets is None
+
+
+def test_targets_are_published_in_odom_with_a_map_to_odom_tf():
+    m2o = Pose2D(0.5, -0.2, 0.1)
+    core, tf, _ = _core(map_to_odom=m2o)
+    base = Pose2D(0.2, 0.1, -0.1)  # base_link in odom
+    tf.edges["base_link"] = ("odom", base)
+    assert core.on_goal(0.0, "map", 0.0, Pose2D(3.0, 0.0, 0.0)).status == ACTIVE
+    out = core.cycle(0.1)
+    # the band starts at the robot: in odom that is base_link's odom pose
+    np.testing.assert_allclose(out.targets[0], np.array(base), atol=1e-9)
+    np.testing.assert_allclose(out.global_plan[0, :2], m2o.compose(base)[:2], atol=1e-9)
+
+
+def test_stale_scans_are_ignored():
+    core, _, _ = _core()
+    core.cycle(0.0)
+    _wall_scan(core, 2.0, stamp_s=1.0)  # 1.0 s old at the cycle (scan_timeout_s 0.5)
+    core.cycle(2.0)
+    assert not _marked(core, (2.5, 0.0))
+    _wall_scan(core, 3.0, stamp_s=2.9)
+    core.cycle(3.0)
+    assert _marked(core, (2.5, 0.0))
+
+
+def test_a_stale_human_pose_does_not_hide_laser_points():
+    core, _, _ = _core()
+    core.on_human(0.0, "map", 0.0, 2.5, 0.0)
+    _wall_scan(core, 0.1, stamp_s=0.1)
+    core.cycle(0.1)  # fresh: the points at the person are not obstacles
+    assert not _marked(core, (2.5, 0.0))
+    _wall_scan(core, 1.0, stamp_s=1.0)  # the pose is 1.0 s old (human_pose_timeout_s 0.5)
+    core.cycle(1.0)
+    assert _marked(core, (2.5, 0.0))
+    # in base_link (empty frame_id): the same person, fresh again
+    core2, _, _ = _core()
+    core2.on_human(2.0, "", 2.0, 2.5, 0.0)
+    _wall_scan(core2, 2.0, stamp_s=2.0)
+    core2.cycle(2.0)
+    assert not _marked(core2, (2.5, 0.0))
+
+
+def test_bad_inputs_are_logged_once_per_period_and_ignored():
+    core, tf, log = _core()
+    for k in range(3):
+        core.on_scan(0.1 * k, "rear_laser", 0.0, 0.0, np.ones(10), 0.0, 0.1, 0.05, 20.0)
+        core.on_scan(0.1 * k, "front_laser", 0.0, 0.0, np.zeros(0), 0.0, 0.1, 0.05, 20.0)
+        core.on_odom(0.1 * k, None, (0.0, 0.0, 0.0))
+        core.on_odom(0.1 * k, Pose2D(0.0, 0.0, 0.0), (math.nan, 0.0, 0.0))
+    assert len(log.having("no tf map -> rear_laser: scan ignored")) == 1
+    assert len(log.having("empty/invalid scan on front_laser ignored")) == 1
+    assert len(log.having("non-finite /odom ignored")) == 1
+    core.on_odom(6.0, None, (0.0, 0.0, 0.0))  # 5 s later: logged again
+    assert len(log.having("non-finite /odom ignored")) == 2
+    assert core.planner.scans == []
+    # a world velocity from a valid /odom (base_link twist rotated by the yaw)
+    core.on_odom(6.1, Pose2D(0.0, 0.0, math.pi / 2), (1.0, 0.0, 0.2))
+    np.testing.assert_allclose(core._odom_vel, [0.0, 1.0, 0.2], atol=1e-12)
+
+    def broken(*a):
+        raise RuntimeError("bug")
+
+    core.planner.step = broken
+    assert core.cycle(7.0) is None
+    assert log.having("planning cycle failed: RuntimeError('bug')")[0][0] == "error"
+    del tf.edges["base_link"]  # no pose of the robot (and no /odom fallback: none valid)
+    core.frames.set_odom(None)
+    assert core.cycle(8.0) is None and log.having("no pose of base_link in map")
+
+
+def test_without_a_map_a_lasers_only_window_in_odom():
+    core, tf, log = _core(with_map=False, map_wait_s=1.0)
+    tf.edges["base_link"] = ("odom", Pose2D(4.0, -2.0, 0.0))
+    assert core.cycle(0.5) is None  # still waiting for /map
+    out = core.cycle(1.5)
+    assert out is not None and core.planner.global_frame == "odom"
+    cm = core.planner.costmap
+    centre = (
+        cm.origin_x_m + 0.5 * cm.width * cm.resolution_m,
+        cm.origin_y_m + 0.5 * cm.height * cm.resolution_m,
+    )
+    assert centre == pytest.approx((4.0, -2.0), abs=cm.resolution_m)
+    assert log.having("no /map: planning in odom on the lasers alone")
