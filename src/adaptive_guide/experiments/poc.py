@@ -146,6 +146,29 @@ def _run_poc_trial(subject: int, params: ExperimentParams) -> tuple[dict, dict, 
     return res.report, trace_to_arrays(res.trace), cm
 
 
+def summarize_poc(reports: Sequence[dict], params: ExperimentParams, wall_time_s: float) -> dict:
+    """poc.json: the pedestrian, how many subjects reached the goal, the collisions (contact
+    events of base, arm or person) in total and per subject, the smallest clearance [m]."""
+    from adaptive_guide.experiments.batch import finite_or_none
+
+    pc = params.poc
+    return {
+        "scenario": pc.scenario,
+        "pedestrian": {
+            "waypoints_m": pc.pedestrian_waypoints_m,
+            "speed_mps": pc.pedestrian_speed_mps,
+            "start_delay_s": pc.pedestrian_start_delay_s,
+        },
+        "subjects": len(reports),
+        "reached": sum(bool(r["reached"]) for r in reports),
+        "collisions_total": sum(int(r["collisions"]) for r in reports),
+        "zero_collisions_every_subject": all(int(r["collisions"]) == 0 for r in reports),
+        "min_clearance_m": min((r["min_clearance_m"] for r in reports), default=None),
+        "wall_time_s": wall_time_s,
+        "trials": [finite_or_none(r) for r in reports],
+    }
+
+
 def run_poc(
     out_dir: Path,
     params: ExperimentParams | None = None,
@@ -191,22 +214,7 @@ def run_poc(
         (d / "report.json").write_text(json.dumps(finite_or_none(rep), indent=2) + "\n")
         np.savez_compressed(d / "trace.npz", **arrays)
         traces.append((rep, trace_from_arrays(arrays)))
-    reports = [r for r, _, _ in results]
-    summary = {
-        "scenario": params.poc.scenario,
-        "pedestrian": {
-            "waypoints_m": params.poc.pedestrian_waypoints_m,
-            "speed_mps": params.poc.pedestrian_speed_mps,
-            "start_delay_s": params.poc.pedestrian_start_delay_s,
-        },
-        "subjects": len(reports),
-        "reached": sum(bool(r["reached"]) for r in reports),
-        "collisions_total": sum(int(r["collisions"]) for r in reports),
-        "zero_collisions_every_subject": all(int(r["collisions"]) == 0 for r in reports),
-        "min_clearance_m": min((r["min_clearance_m"] for r in reports), default=None),
-        "wall_time_s": time.perf_counter() - t0,
-        "trials": [finite_or_none(r) for r in reports],
-    }
+    summary = summarize_poc([r for r, _, _ in results], params, time.perf_counter() - t0)
     (out / "poc.json").write_text(json.dumps(finite_or_none(summary), indent=2) + "\n")
     if traces:
         fig7_poc(traces, results[0][2], poc_scenario(params), Path(out_dir) / "fig7_poc.png")
