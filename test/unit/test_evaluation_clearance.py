@@ -101,3 +101,17 @@ def test_rectangle_corners_turn_with_the_yaw():
     r = rectangle(1.0, 2.0, math.pi / 2, 2.0, 1.0)
     # counter-clockwise from (+x, +y) of the rectangle's frame: its x is odom's y
     assert r == pytest.approx(np.array([[0.5, 3.0], [0.5, 1.0], [1.5, 1.0], [1.5, 3.0]]))
+
+
+def test_the_clearance_defaults_are_the_bringup_config_values():
+    import yaml
+
+    from adaptive_guide.bringup.config import CONFIG_PATH, BringupParams
+    from adaptive_guide.evaluation import clearance
+
+    cfg = yaml.safe_load(CONFIG_PATH.read_text())
+    m = ClearanceModel(Scenario(name="empty"))
+    assert m.person_radius_m == clearance.PERSON_RADIUS_M == cfg["person_radius_m"]
+    assert m.arm_radius_m == clearance.ARM_RADIUS_M == cfg["arm_radius_m"]
+    assert BringupParams().person_radius_m == cfg["person_radius_m"]
+    assert BringupParams().arm_radius_m == cfg["arm_radius_m"]
