@@ -344,7 +344,7 @@ class ScanFeed:
 
     def __init__(self, tracker, sensors: dict, merge_scans: bool):
         self.tracker = tracker
-        self.sensors = sensors  # laser frame -> its mount in base_link (legs Pose2D)
+        self.sensors = sensors  # laser frame -> its mount in base_link
         self.merge_scans = merge_scans
         self.last_front = None  # the latest front scan, merged into the next rear scan
         self.n_scans = 0
@@ -363,13 +363,11 @@ class ScanFeed:
                 steps.ap.on_human(s.stamp_s, s.stamp_s, xy, steps.base_frame)
 
 
-def _sensor_poses(emu) -> dict:
-    """The lasers' mounts in base_link as the legs tracker takes them."""
-    from adaptive_guide.legs import Pose2D as SensorPose
-
+def _sensor_poses(emu) -> dict[str, Pose2D]:
+    """The lasers' mounts in base_link (the legs tracker's sensor poses)."""
     frames = emu.static_frames()
     return {
-        name: SensorPose(frames[name].x, frames[name].y, frames[name].yaw)
+        name: Pose2D(frames[name].x, frames[name].y, frames[name].yaw)
         for name in (rd.FRONT_LASER, rd.REAR_LASER)
     }
 
@@ -396,7 +394,7 @@ def _track_scan(tracker, scan, sensors: dict, front) -> object:
         pose = sensors[s.frame_id]
         if len(sp.points):
             pts.append(pose.apply(sp.points))
-        origins.append(pose.apply(np.zeros((1, 2)))[0])  # the sensor's origin in base_link
+        origins.append((pose.x, pose.y))
     cloud = np.vstack(pts) if pts else np.zeros((0, 2))
     # the rear scanner's origin: the side that sees the person behind the base
     return tracker.process_points(scan.stamp_s, cloud, np.asarray(origins[0]))

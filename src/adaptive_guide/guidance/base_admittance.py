@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from adaptive_guide import robot_description as rd
 from adaptive_guide.params import param
 
 
@@ -48,7 +49,9 @@ class BaseAdmittanceParams:
     # where a wrench given in base_link or arm_link0 axes acts (Franka O_F_ext_hat_K style: at
     # the handle, in the arm base's axes): ee_link in the default posture, refreshed from
     # /cartesian_impedance_controller/ee_pose when that is published [m, base_link]
-    wrench_point_in_base_m: list[float] = param([-0.80, 0.0, 0.94], lo=-5.0, hi=5.0)
+    wrench_point_in_base_m: list[float] = param(
+        [-rd.HANDLE_DISTANCE_M, 0.0, rd.HANDLE_HEIGHT_M], lo=-5.0, hi=5.0
+    )
 
     def __post_init__(self) -> None:
         for name in (

@@ -29,6 +29,7 @@ from pathlib import Path
 
 import yaml
 
+from adaptive_guide import robot_description as rd
 from adaptive_guide.geometry import Pose2D, quat_from_yaw, quat_mul
 from adaptive_guide.guidance.history import PoseHistory
 from adaptive_guide.params import param
@@ -41,13 +42,13 @@ class HumanGuidanceParams:
     # D1: X_B_target is the first target at least this far from X_B (Alg. 1 lines 1-6)
     lookahead_d1_m: float = param(1.0, lo=0.0, hi=10.0, lo_open=True)
     # D2: horizontal distance base_link -> ee_link in DEFAULT_ARM_POSTURE (0.804 m) (7-13)
-    ee_distance_d2_m: float = param(0.80, lo=0.0, hi=3.0, lo_open=True)
+    ee_distance_d2_m: float = param(rd.HANDLE_DISTANCE_M, lo=0.0, hi=3.0, lo_open=True)
     # D3: desired distance hand -> person's legs centre (16-22)
-    human_distance_d3_m: float = param(0.40, lo=0.0, hi=3.0, lo_open=True)
+    human_distance_d3_m: float = param(rd.PERSON_DISTANCE_M, lo=0.0, hi=3.0, lo_open=True)
     # z of X_EE_des: ee_link height in the default posture (line 10)
-    hand_height_m: float = param(0.94, lo=0.0, hi=2.0)
+    hand_height_m: float = param(rd.HANDLE_HEIGHT_M, lo=0.0, hi=2.0)
     # z of X_H_des: height of the 2D lasers (line 19)
-    laser_height_m: float = param(0.28, lo=0.0, hi=2.0)
+    laser_height_m: float = param(rd.LASER_HEIGHT_M, lo=0.0, hi=2.0)
     # arc length kept in each history; must exceed D2 and D3
     history_length_m: float = param(3.0, lo=0.0, hi=100.0, lo_open=True)
     # a new history sample once the pose moved this far
