@@ -30,7 +30,7 @@ footprint:                       # the guided system (footprint.py): base + arm 
   base_length_m: 0.978           # robot_description
   base_width_m: 0.615
   padding_m: 0.03
-  arm_mount_x_m: -0.2            # arm_link0 in base_link (URDF; test_nav_footprint.py checks)
+  arm_mount_x_m: -0.2            # arm_link0 in base_link (URDF; test_shared_constants.py)
   arm_radius_m: 0.06
   handle_distance_m: 0.8         # D2 (config/human_guidance.yaml ee_distance_d2_m)
   person_distance_m: 0.4         # D3 (human_distance_d3_m)

@@ -146,24 +146,3 @@ def test_paths_keep_the_whole_footprint_clear():
         assert _independent_check(planner, poses) == 0
         checked += 1
     assert checked >= 2
-
-
-def test_the_footprint_yaml_agrees_with_the_urdf_and_the_guidance():
-    """config/obstacle_avoidance.yaml copies the robot's and Algorithm 1's dimensions: the arm
-    mount (arm_link0 in base_link, URDF), the base (robot_description) and D2, D3
-    (config/human_guidance.yaml); a copy that drifts fails here."""
-    import yaml
-
-    from adaptive_guide import robot_description as rd
-    from adaptive_guide.evaluation.urdf_frames import fixed_planar_pose
-    from adaptive_guide.navigation.footprint import FootprintParams
-
-    fp = yaml.safe_load((rd.PACKAGE_ROOT / "config" / "obstacle_avoidance.yaml").read_text())
-    fp = fp["footprint"]
-    hg = yaml.safe_load((rd.PACKAGE_ROOT / "config" / "human_guidance.yaml").read_text())
-    mount = fixed_planar_pose(rd.BASE_LINK, rd.ARM_BASE_LINK)
-    assert fp["arm_mount_x_m"] == mount.x == FootprintParams().arm_mount_x_m == -0.20
-    assert mount.y == 0.0
-    assert (fp["base_length_m"], fp["base_width_m"]) == (rd.BASE_LENGTH_M, rd.BASE_WIDTH_M)
-    assert fp["handle_distance_m"] == hg["ee_distance_d2_m"] == 0.80
-    assert fp["person_distance_m"] == hg["human_distance_d3_m"] == 0.40

@@ -30,7 +30,6 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from adaptive_guide import robot_description as rd
-from adaptive_guide.evaluation.urdf_frames import ARM_BASE_IN_BASE
 from adaptive_guide.params import param
 
 
@@ -41,12 +40,14 @@ class FootprintParams:
     base_length_m: float = param(rd.BASE_LENGTH_M, lo=0.1, hi=3.0)
     base_width_m: float = param(rd.BASE_WIDTH_M, lo=0.1, hi=3.0)
     padding_m: float = param(0.03, lo=0.0, hi=0.5)  # added on every side of every part
-    # arm_link0 in base_link, from the URDF (config/obstacle_avoidance.yaml footprint/
-    # arm_mount_x_m must agree: test/unit/test_nav_footprint.py)
-    arm_mount_x_m: float = param(ARM_BASE_IN_BASE.x, lo=-2.0, hi=2.0)
+    # the URDF's and the guidance's dimensions from robot_description (the YAML's copies are
+    # tied to them by test/unit/test_shared_constants.py)
+    arm_mount_x_m: float = param(rd.ARM_MOUNT_X_M, lo=-2.0, hi=2.0)  # arm_link0 in base_link
     arm_radius_m: float = param(0.06, lo=0.0, hi=0.5)
-    handle_distance_m: float = param(0.80, lo=0.0, hi=3.0)  # D2: base -> handle (Alg. 1 l. 9)
-    person_distance_m: float = param(0.40, lo=0.0, hi=3.0)  # D3: handle -> person (Alg. 1 l. 17)
+    # D2: base -> handle (Alg. 1 l. 9)
+    handle_distance_m: float = param(rd.HANDLE_DISTANCE_M, lo=0.0, hi=3.0)
+    # D3: handle -> person (Alg. 1 l. 17)
+    person_distance_m: float = param(rd.PERSON_DISTANCE_M, lo=0.0, hi=3.0)
     person_radius_m: float = param(0.25, lo=0.05, hi=1.0)  # half the shoulder width + margin
 
 
