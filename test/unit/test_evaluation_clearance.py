@@ -1,5 +1,5 @@
-"""The clearance and contact model (adaptive_guide.evaluation.clearance, .polygons) and the
-arm mount read from the URDF (.urdf_frames)."""
+"""The clearance and contact model (adaptive_guide.evaluation.clearance, .polygons), with the
+arm mount of the URDF (robot_description.ARM_BASE_IN_BASE)."""
 
 from __future__ import annotations
 
@@ -82,19 +82,18 @@ def test_ee_in_odom_matches_the_arm_mount():
     assert (x, y) == pytest.approx((1.0 + 0.1, 2.0 - 0.8))
 
 
-def test_the_arm_mount_is_read_from_the_urdf():
+def test_the_arm_starts_at_the_urdf_arm_mount():
     from adaptive_guide import robot_description as rd
-    from adaptive_guide.evaluation.urdf_frames import ARM_BASE_IN_BASE, fixed_planar_pose
 
-    # urdf/adaptive_guide.urdf: arm_mount_joint x = -0.20 on the chassis, arm_base_joint yaw pi
-    assert ARM_BASE_IN_BASE.x == pytest.approx(-0.20, abs=1e-12)
-    assert ARM_BASE_IN_BASE.y == pytest.approx(0.0, abs=1e-12)
-    assert abs(ARM_BASE_IN_BASE.yaw) == pytest.approx(math.pi, abs=1e-12)
-    urdf = rd.urdf_xml().replace('xyz="-0.20 0 0.531"', 'xyz="-0.35 0.1 0.531"')
-    moved = fixed_planar_pose(rd.BASE_LINK, rd.ARM_BASE_LINK, urdf)
-    assert (moved.x, moved.y) == pytest.approx((-0.35, 0.1))
-    with pytest.raises(ValueError, match="not fixed below"):
-        fixed_planar_pose(rd.BASE_LINK, rd.EE_LINK)  # through the arm's revolute joints
+    # ee_link at arm_link0's origin: the arm mount itself (urdf arm_mount_joint, x = -0.20)
+    assert ee_in_odom((0.0, 0.0, 0.0), (0.0, 0.0)) == pytest.approx(
+        (rd.ARM_MOUNT_X_M, rd.ARM_MOUNT_Y_M), abs=1e-12
+    )
+    # a capsule from the mount to a handle 0.6 m further back, a wall 0.5 m behind the mount
+    s = Scenario(name="w", walls=[Wall(x0_m=-0.7, y0_m=-3.0, x1_m=-0.7, y1_m=3.0)])
+    m = ClearanceModel(s, arm_radius_m=0.0)
+    c = m.evaluate(0.0, (0.0, 0.0, 0.0), ee_xy=(rd.ARM_MOUNT_X_M - 0.3, 0.0))
+    assert c.arm_m == pytest.approx(0.7 - 0.05 - (0.3 - rd.ARM_MOUNT_X_M), abs=1e-9)
 
 
 def test_rectangle_corners_turn_with_the_yaw():

@@ -27,8 +27,8 @@ from adaptive_guide.evaluation.polygons import (
     rectangle,
     segment_polygon_distance,
 )
-from adaptive_guide.evaluation.urdf_frames import ARM_BASE_IN_BASE
 from adaptive_guide.geometry import Pose2D
+from adaptive_guide.robot_description import ARM_BASE_IN_BASE  # arm_link0 in base_link (URDF)
 
 #: the walker's body around Σ_H [m] and the arm capsule's radius [m] (config/bringup.yaml's
 #: person_radius_m and arm_radius_m by default)
