@@ -10,6 +10,7 @@ Both runs use real_time_factor 0 (as fast as the machine goes) to keep CI time l
 from __future__ import annotations
 
 import json
+import math
 import os
 import signal
 import subprocess
@@ -18,11 +19,13 @@ import time
 from pathlib import Path
 
 import pytest
+import yaml
 
 pytestmark = pytest.mark.ros
 
 ROOT = Path(__file__).resolve().parents[2]
 BRINGUP = ROOT / "scripts" / "bringup"
+TIMEOUT_S = 60.0  # --timeout of the runs: sim seconds after the goal
 
 SHORT_SCENARIO = """\
 name: short_corridor
@@ -46,10 +49,6 @@ INTERFACE_KEYS = (
 ).split()
 
 
-def _human_pose_source() -> str:
-    return "legs_tracker" if (ROOT / "nodes" / "legs_tracker").exists() else "ground_truth"
-
-
 def _bringup(tmp_path: Path, out: str, *extra: str) -> tuple[subprocess.CompletedProcess, dict]:
     scenario = tmp_path / "short_corridor.yaml"
     scenario.write_text(SHORT_SCENARIO)
@@ -62,9 +61,9 @@ def _bringup(tmp_path: Path, out: str, *extra: str) -> tuple[subprocess.Complete
         "--scenario", str(scenario),
         "--subject", "1",
         "--planner", "obstacle_avoidance",
-        "--human-pose", _human_pose_source(),
+        "--human-pose", "legs_tracker",
         "--rtf", "0",
-        "--timeout", "60",
+        "--timeout", str(TIMEOUT_S),
         "--wall-timeout", "150",
         "--out-dir", str(tmp_path / out),
         *extra,
@@ -100,8 +99,17 @@ def test_person_reaches_the_goal_region_without_collision(tmp_path):
     assert rep["min_clearance_m"] > 0.0
     # the base went the 6 m and the person came along
     assert rep["path_length_m"] > 5.0 and rep["human_path_length_m"] > 4.0
-    assert 0.0 < rep["duration_s"] < 60.0
-    assert rep["max_abs_py_m"] < 0.5 and rep["max_hand_force_n"] > 0.0
+    # the base cannot be faster than base_admittance's velocity limit: the walk takes at least
+    # its path length at that speed; at the planner's 0.5 m/s the 6 m take 12 s, the runs take
+    # 16-20 s sim; 40 s (20 s under the timeout) leaves room for a slow start only
+    vx, vy, _ = yaml.safe_load((ROOT / "config" / "base_admittance.yaml").read_text())[
+        "max_velocity"
+    ]
+    assert rep["path_length_m"] / math.hypot(vx, vy) < rep["duration_s"] < 40.0
+    # the person pulls on the handle: tens of N at the start-up and in the avoidance, never
+    # the hundreds of a handle torn away (the demo's maximum is ~42 N)
+    assert 5.0 < rep["max_hand_force_n"] < 140.0
+    assert rep["max_abs_py_m"] < 0.5
     assert rep["message_counts"]["targets"] > 0 and rep["planner_status"] == 3  # SUCCEEDED
     for name in ("xy.png", "timeseries.png", "trace.csv", "run.bag", "resources.json"):
         assert (folder / name).stat().st_size > 0, name
@@ -150,7 +158,16 @@ def test_ctrl_c_stops_everything_and_still_writes_the_report(tmp_path):
         for line in proc.stderr:  # wait until the walk has started
             if "goal sent" in line:
                 break
-        time.sleep(3.0)  # a few seconds of the walk (and of the bag)
+        # a few seconds of the walk in the bag: ~170 kB per sim second of bag_topics (the demo's
+        # bag), so 2 s of the walk are ~340 kB more than at the goal
+        active = out / "run.bag.active"
+        at_goal = active.stat().st_size if active.exists() else 0
+        deadline = time.monotonic() + 60.0
+        while time.monotonic() < deadline and proc.poll() is None:
+            if active.exists() and active.stat().st_size >= at_goal + 340_000:
+                break
+            time.sleep(0.1)
+        assert proc.poll() is None, "the bringup ended before Ctrl-C"
         proc.send_signal(signal.SIGINT)  # what Ctrl-C in a terminal sends
         stdout, _ = proc.communicate(timeout=60)
     finally:
@@ -161,6 +178,7 @@ def test_ctrl_c_stops_everything_and_still_writes_the_report(tmp_path):
     assert stdout.strip().splitlines()[-1] == str(out.resolve())
     rep = json.loads((out / "report.json").read_text())
     assert rep["outcome"] == "interrupted" and rep["reached"] is False
+    assert rep["duration_s"] > 1.0 and rep["samples"] > 20  # the walk until Ctrl-C is in it
     assert _no_survivors(out) == []
     assert (out / "run.bag").exists()  # rosbag closed its bag on SIGINT (no .active left)
     assert not list(out.glob("*.bag.active"))
