@@ -244,7 +244,8 @@ def _target_source(targets, params: ExperimentParams) -> TargetSource:
     return targets if hasattr(targets, "update") else FixedTargets(targets)
 
 
-def _make_emulator(cid: int, nodes: NodeParams, tp, meta: TrialMeta, scenario_obj):
+def _make_emulator(cid: int, nodes: NodeParams, tp: TrialParams, meta: TrialMeta, scenario_obj):
+    """The trial's emulator: scenario, subject (drift scaled), seed; the impedance axes."""
     from adaptive_guide.emulator import Emulator
 
     emu = Emulator(
@@ -564,8 +565,13 @@ def default_targets(params: ExperimentParams | None = None, short: bool = False)
 
 __all__ = [
     "FixedTargets",
+    "LaneRun",
+    "LaneSteps",
     "NodeParams",
+    "Recorder",
+    "ScanFeed",
     "TargetSource",
+    "TrialMeta",
     "TrialResult",
     "default_targets",
     "drifted_subject",

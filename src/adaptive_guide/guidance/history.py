@@ -148,9 +148,10 @@ class PoseHistory:
 
 class StampedPoseBuffer:
     """Recent (time [s], Pose2D) samples, e.g. the base pose from /odom, for looking up the pose
-    at another message's stamp. Keeps ``max_age_s`` of samples (bounded memory)."""
+    at another message's stamp. Keeps ``max_age_s`` of samples (bounded memory; the nodes'
+    value is adaptive_pulling's ``odom_buffer_s``)."""
 
-    def __init__(self, max_age_s: float = 2.0):
+    def __init__(self, max_age_s: float):
         self.max_age_s = max_age_s
         self._items: deque[tuple[float, Pose2D]] = deque()
 
