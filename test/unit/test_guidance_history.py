@@ -4,7 +4,8 @@ import math
 
 import pytest
 
-from adaptive_guide.guidance.history import Pose2D, PoseHistory
+from adaptive_guide.geometry import Pose2D
+from adaptive_guide.guidance.history import PoseHistory
 
 
 def straight(h: PoseHistory, length_m: float, step_m: float = 0.05, yaw: float = 0.0):

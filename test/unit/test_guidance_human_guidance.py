@@ -9,7 +9,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from adaptive_guide import robot_description as rd
-from adaptive_guide.guidance.history import Pose2D
+from adaptive_guide.geometry import Pose2D
 from adaptive_guide.guidance.human_guidance import (
     HumanGuidance,
     HumanGuidanceParams,

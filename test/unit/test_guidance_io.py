@@ -79,7 +79,6 @@ def test_pose_stamped_from_a_quaternion_or_a_yaw():
     o = m.pose.orientation
     assert (o.x, o.y, o.z, o.w) == pytest.approx((0.0, 0.0, math.sqrt(0.5), math.sqrt(0.5)))
     assert gio.pose2d_of_pose(m.pose).yaw == pytest.approx(math.pi / 2)  # round trip
-    assert gio.yaw_from_quaternion(m.pose.orientation) == pytest.approx(math.pi / 2)
 
 
 def test_vector3_and_wrench_builders():

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from adaptive_guide.guidance.history import Pose2D
+from adaptive_guide.geometry import Pose2D
 from adaptive_guide.guidance.virtual_torques import (
     VirtualTorquesParams,
     direction_vector,

@@ -23,11 +23,9 @@ from __future__ import annotations
 import math
 from collections import deque
 
-# Pose2D is adaptive_guide.geometry's; re-exported here while other packages still import it
-# from this module (noted in /tmp/coord/requests.md; the lead removes the re-export).
 from adaptive_guide.geometry import Pose2D, wrap_angle
 
-__all__ = ["Pose2D", "PoseHistory", "StampedPoseBuffer"]
+__all__ = ["PoseHistory", "StampedPoseBuffer"]
 
 
 def _finite(*values: float) -> bool:

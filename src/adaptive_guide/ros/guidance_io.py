@@ -13,10 +13,7 @@ from geometry_msgs.msg import Pose, PoseStamped, Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry, Path
 
 from adaptive_guide.geometry import Pose2D, quat_from_yaw
-from adaptive_guide.ros.geometry_msgs_io import pose2d_of_pose, yaw_of
-
-#: re-export for ros/run_monitor.py until it imports geometry_msgs_io.yaw_of (requests.md)
-yaw_from_quaternion = yaw_of
+from adaptive_guide.ros.geometry_msgs_io import pose2d_of_pose
 
 __all__ = [
     "frame_of",
@@ -27,7 +24,6 @@ __all__ = [
     "pose2d_of_pose",
     "poses_from_path",
     "position_xy",
-    "yaw_from_quaternion",
 ]
 
 
