@@ -3,8 +3,8 @@
 The band is a sequence of poses s_i = (x_i, y_i, theta_i), i = 0..n-1, with time intervals
 dT_i between consecutive poses. s_0 is the robot's current pose and s_{n-1} the local goal (the
 global path at ``horizon_m``); both stay fixed. The free poses and all dT_i are optimised as a
-sparse nonlinear least-squares problem (scipy.optimize.least_squares, TRF with a sparse
-Jacobian), minimising
+sparse nonlinear least-squares problem (Levenberg-Marquardt as g2o in TEB, or
+scipy.optimize.least_squares' TRF with ``solver: trf``), minimising
 
 - time: sum dT_i^2 (TEB's time-optimal term);
 - velocity and acceleration limits: penalty(|v| - v_max), in the frame of the pose, per axis
@@ -20,8 +20,9 @@ Jacobian), minimising
   (TEB's include_dynamic_obstacles, on here); the guided person, who reaches the band's poses
   (D2 + D3) of arc later, is checked against them at the same predicted times.
 
-Each penalty term is one block of residuals over a few neighbouring variables; its Jacobian is
-evaluated blockwise by vectorised finite differences and assembled as a sparse matrix. As in
+Each penalty term is one block of residuals over a few neighbouring variables (one
+``TebPlanner._*_term(s)`` helper each); its Jacobian is evaluated blockwise by vectorised
+finite differences and assembled (:class:`_Problem`). As in
 TEB, the times t_i used for the moving obstacles are frozen during one inner solve and updated
 in the outer iterations, where the band is also resized (dT near ``dt_ref_s``). The solution is
 kept and warm-starts the next cycle (pruned to the robot's new pose, new local goal).
