@@ -52,9 +52,11 @@ def wrap_angle(a):
     is the true representative of ``a`` modulo the double 2 pi: idempotent, no drift at ±pi.
     """
     if isinstance(a, np.ndarray):
+        # in place on fmod's fresh array: as cheap as arctan2(sin, cos) (TEB residuals call it)
         r = np.fmod(a, TWO_PI)
-        r = np.where(r >= math.pi, r - TWO_PI, r)
-        return np.where(r < -math.pi, r + TWO_PI, r)
+        r -= TWO_PI * (r >= math.pi)
+        r += TWO_PI * (r < -math.pi)
+        return r
     r = math.fmod(a, TWO_PI)
     if r >= math.pi:
         return r - TWO_PI
