@@ -1,5 +1,5 @@
 """The emulator's frames in the geometry vocabulary (pure): arm_link0 of the URDF, a scenario
-pose, and the old emulator.frames module as a plain re-export."""
+pose."""
 
 from __future__ import annotations
 
@@ -7,7 +7,6 @@ import math
 
 import pytest
 
-from adaptive_guide.emulator import frames
 from adaptive_guide.emulator.scenario import PoseSpec
 from adaptive_guide.geometry import Pose2D, YawFrame, quat_from_yaw, yaw_from_quat
 
@@ -33,10 +32,3 @@ def test_scenario_pose_spec_gives_a_geometry_pose():
     assert pose.transform_point(1.0, 0.0) == pytest.approx(
         (1.5 + math.cos(0.25), -2.0 + math.sin(0.25))
     )
-
-
-def test_frames_module_is_only_a_re_export_of_geometry():
-    from adaptive_guide import geometry
-
-    for name in frames.__all__:
-        assert getattr(frames, name) is getattr(geometry, name)

@@ -188,9 +188,7 @@ def test_arm_mount_copies_agree():
     ]
     copies_y, copies_yaw = [], []
     for module in (
-        "adaptive_guide.bringup.clearance",
         "adaptive_guide.evaluation.clearance",
-        "adaptive_guide.evaluation.urdf_frames",
     ):
         copies_x.append(attr_copy(module, "ARM_BASE_IN_BASE", 0))
         copies_y.append(attr_copy(module, "ARM_BASE_IN_BASE", 1))

@@ -3,7 +3,6 @@
 from adaptive_guide.legs.clustering import LegCluster, leg_clusters
 from adaptive_guide.legs.config import LegsTrackerParams
 from adaptive_guide.legs.filter import ConstantVelocityFilter
-from adaptive_guide.legs.passthrough import SensorPose as Pose2D  # deprecated alias, see there
 from adaptive_guide.legs.passthrough import passthrough_mask, ranges_to_points
 from adaptive_guide.legs.tracking import LegsTracker, Status, TrackerOutput
 
@@ -12,7 +11,6 @@ __all__ = [
     "LegCluster",
     "LegsTracker",
     "LegsTrackerParams",
-    "Pose2D",
     "Status",
     "TrackerOutput",
     "leg_clusters",

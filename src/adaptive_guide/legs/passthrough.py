@@ -11,27 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from adaptive_guide.geometry import TWO_PI, Pose2D
-
-
-class SensorPose(Pose2D):
-    """Deprecated: :class:`adaptive_guide.geometry.Pose2D` plus the old read-only names
-    ``x_m``, ``y_m``, ``yaw_rad``, exported as ``adaptive_guide.legs.Pose2D`` only while
-    experiments/lane.py reads ``pose.x_m``; the legs code takes any geometry Pose2D."""
-
-    __slots__ = ()
-
-    @property
-    def x_m(self) -> float:
-        return self.x
-
-    @property
-    def y_m(self) -> float:
-        return self.y
-
-    @property
-    def yaw_rad(self) -> float:
-        return self.yaw
+from adaptive_guide.geometry import TWO_PI
 
 
 @dataclass
