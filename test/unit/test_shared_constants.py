@@ -187,9 +187,7 @@ def test_arm_mount_copies_agree():
         default_copy("adaptive_guide.navigation.footprint", "FootprintParams", "arm_mount_x_m"),
     ]
     copies_y, copies_yaw = [], []
-    for module in (
-        "adaptive_guide.evaluation.clearance",
-    ):
+    for module in ("adaptive_guide.evaluation.clearance",):
         copies_x.append(attr_copy(module, "ARM_BASE_IN_BASE", 0))
         copies_y.append(attr_copy(module, "ARM_BASE_IN_BASE", 1))
         copies_yaw.append(attr_copy(module, "ARM_BASE_IN_BASE", 2))
