@@ -71,9 +71,15 @@ def quat_from_yaw(yaw: float) -> Quat:
 
 
 def yaw_from_quat(q: Sequence[float]) -> float:
-    """Yaw [rad] in [-pi, pi] of an (x, y, z, w) quaternion (need not be normalised)."""
+    """Yaw [rad] in [-pi, pi] of an (x, y, z, w) quaternion (need not be normalised).
+
+    A (near) unit quaternion, |q|² within 1e-6 of 1 (float32-rounded ones from PyBullet
+    included), takes the unit formula 1 - 2(y² + z²), to the bit what every wave-1 copy
+    computed; another takes w² + x² - y² - z², which keeps the yaw of a scaled quaternion.
+    """
     x, y, z, w = q
-    # w² + x² - y² - z² (= 1 - 2(y² + z²) on a unit quaternion) keeps the yaw of a scaled one
+    if abs(x * x + y * y + z * z + w * w - 1.0) <= 1e-6:
+        return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
     return math.atan2(2.0 * (w * z + x * y), w * w + x * x - y * y - z * z)
 
 
@@ -191,9 +197,14 @@ class YawFrame:
         return quat_mul(quat_from_yaw(-self.yaw), q)
 
     def compose(self, child: YawFrame) -> YawFrame:
-        """This frame's child frame expressed in this frame's parent."""
+        """This frame's child frame expressed in this frame's parent.
+
+        The yaw is the plain sum, not wrapped: a YawFrame's yaw only enters cos, sin and
+        quaternions, which take any angle, and cos/sin of a wrapped sum differ in the last bit,
+        which the emulator's walker (discrete step events) amplifies into other trajectories.
+        """
         x, y, z = self.to_parent((child.x, child.y, child.z))
-        return YawFrame(x, y, z, wrap_angle(self.yaw + child.yaw))
+        return YawFrame(x, y, z, self.yaw + child.yaw)
 
     def planar(self) -> Pose2D:
         """The frame's planar part (x, y, yaw)."""

@@ -20,7 +20,7 @@ def test_arm_frame_maps_points_both_ways_and_composes():
     base = YawFrame(1.0, 2.0, 0.0, math.pi / 2)  # base_link in odom
     both = base.compose(arm0)
     assert both.to_parent(p) == pytest.approx(base.to_parent(arm0.to_parent(p)))
-    assert both.yaw == pytest.approx(-math.pi / 2)  # 3 pi / 2 wrapped into [-pi, pi)
+    assert both.yaw == pytest.approx(3 * math.pi / 2)  # the plain sum (see YawFrame.compose)
     q = arm0.quat_to_parent(quat_from_yaw(0.2))
     assert yaw_from_quat(arm0.quat_from_parent(q)) == pytest.approx(0.2)
 

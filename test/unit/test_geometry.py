@@ -113,6 +113,13 @@ def test_yaw_quaternion_round_trip(yaw):
     assert _ang_err(yaw_from_quat(q), yaw) < 1e-12
     # a quaternion scaled by any positive factor has the same yaw
     assert _ang_err(yaw_from_quat(tuple(3.0 * v for v in q)), yaw) < 1e-12
+    # a unit one gets the unit formula bit for bit (what every wave-1 copy computed)
+    x, y, z, w = q
+    assert yaw_from_quat(q) == math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    # float32 rounding (PyBullet's link states) keeps the unit formula
+    q32 = tuple(float(np.float32(v)) for v in q)
+    x, y, z, w = q32
+    assert yaw_from_quat(q32) == math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
 def test_quat_mul_adds_yaws_and_has_identity():
@@ -136,4 +143,6 @@ def test_yaw_frame_round_trips_and_composes():
         assert np.allclose(both.to_parent(pt), f.to_parent(child.to_parent(pt)), atol=1e-9)
         planar = f.compose(child).planar()
         ref = Pose2D(*p).compose(child.planar())
-        assert np.allclose(planar, ref, atol=1e-9)
+        assert np.allclose(planar[:2], ref[:2], atol=1e-9)
+        assert _ang_err(planar.yaw, ref.yaw) < 1e-12
+        assert both.yaw == f.yaw + child.yaw  # the plain sum (cos/sin take any angle)

@@ -160,15 +160,9 @@ class Emulator:
         return self._in_odom(self.arm0)
 
     def _in_odom(self, frame: YawFrame) -> YawFrame:
-        """A frame of the robot (given in base_link) in odom, its yaw left unwrapped.
-
-        Not ``base_frame().compose(frame)``: compose wraps the yaw into [-pi, pi), and cos/sin
-        of the wrapped angle differ in the last bit; the walker's discrete step events amplify
-        that into other trajectories (a validation trial's peak hand force moved by 5 %), so
-        the unwrapped sum keeps every figure of wave 1 bit-identical. rot2/cos/sin take any
-        angle, so nothing downstream needs the wrap."""
-        x, y, z = self.base_frame().to_parent((frame.x, frame.y, frame.z))
-        return YawFrame(x, y, z, self.base.yaw + frame.yaw)
+        """A frame of the robot (given in base_link) in odom (its yaw the plain sum: see
+        YawFrame.compose)."""
+        return self.base_frame().compose(frame)
 
     # ================================================================ inputs
     def set_cmd_vel(self, vx: float, vy: float, wz: float) -> str | None:

@@ -11,14 +11,12 @@ damping is zero, so the joints move only under the applied torques.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pybullet as p
 
 from adaptive_guide import robot_description as rd
 from adaptive_guide.arm_sim import enable_torque_control
-from adaptive_guide.geometry import YawFrame, quat_from_yaw
+from adaptive_guide.geometry import YawFrame, quat_from_yaw, yaw_from_quat
 
 #: Collision filter groups. A PyBullet ray has group 1 and mask RAY_MASK: it hits a body if
 #: body.group & RAY_MASK and body.mask & 1. Obstacles and legs: group VISIBLE, mask RAY_ONLY
@@ -78,7 +76,7 @@ class RobotSim:
                 self.body, self.link_index[name], computeForwardKinematics=1, physicsClientId=client
             )
             pos, quat = st[4], st[5]
-            self.frames[name] = YawFrame(pos[0], pos[1], pos[2], _link_yaw(quat))
+            self.frames[name] = YawFrame(pos[0], pos[1], pos[2], yaw_from_quat(quat))
 
     def set_base_pose(self, x: float, y: float, yaw: float) -> None:
         p.resetBasePositionAndOrientation(
@@ -94,17 +92,3 @@ class RobotSim:
         p.setJointMotorControlArray(
             self.body, self.arm, p.TORQUE_CONTROL, forces=tau, physicsClientId=self.cid
         )
-
-
-def _link_yaw(q: tuple[float, float, float, float]) -> float:
-    """Yaw [rad] of a link quaternion (x, y, z, w) as PyBullet reports it, by the unit-quaternion
-    formula.
-
-    PyBullet's link states are float32-rounded (|q|^2 - 1 ~ 1e-8), so this and
-    :func:`adaptive_guide.geometry.yaw_from_quat` (exact for a scaled quaternion) differ by
-    2-5e-8 rad on the lasers' frames: neither is nearer the URDF's exact pi/4 and -3 pi/4, but
-    the lasers' yaws enter every scan and, in closed loop, every figure (one validation trial's
-    peak hand force moved by 5 %). Read once per link at load, as wave 1 did.
-    """
-    x, y, z, w = q
-    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
