@@ -2,8 +2,9 @@
 
 Conventions, used everywhere (no other module writes its own copy):
 
-- Angles are wrapped into **[-pi, pi)** by :func:`wrap_angle` (exactly: ``fmod`` is exact in
-  floating point, so ``wrap_angle`` is idempotent and never moves an angle already in range).
+- Angles are wrapped into **[-pi, pi)** by :func:`wrap_angle`, exactly (``fmod`` is exact in
+  floating point, so it is idempotent and never moves an angle already in range); the TEB
+  alone asks for its atan2(sin, cos) form (``trig=True``, same range, within an ulp).
 - A planar pose / transform ``(x, y, yaw)`` maps a point p of the child frame to
   ``R(yaw) p + (x, y)`` in the parent frame; :class:`Pose2D` is that pose, and the vectorised
   :func:`se2_compose`, :func:`se2_inverse`, :func:`se2_apply` work on arrays of shape (..., 3).
@@ -42,17 +43,30 @@ __all__ = [
 
 
 @overload
-def wrap_angle(a: float) -> float: ...
+def wrap_angle(a: float, *, trig: bool = False) -> float: ...
 @overload
-def wrap_angle(a: np.ndarray) -> np.ndarray: ...
-def wrap_angle(a):
+def wrap_angle(a: np.ndarray, *, trig: bool = False) -> np.ndarray: ...
+def wrap_angle(a, *, trig=False):
     """``a`` [rad] wrapped into [-pi, pi); a float for a float, an array for an array.
 
-    ``fmod`` is exact and the one correction (± 2 pi) is exact too (Sterbenz), so the result
-    is the true representative of ``a`` modulo the double 2 pi: idempotent, no drift at ±pi.
+    By default exactly: ``fmod`` is exact and the one correction (± 2 pi) is exact too
+    (Sterbenz), so the result is the true representative of ``a`` modulo the double 2 pi:
+    idempotent, an angle in range is never moved, floats and arrays agree to the bit.
+
+    ``trig=True`` computes atan2(sin a, cos a) instead (then +pi -> -pi: the same range),
+    within an ulp of that representative. Only the TEB uses it: its finite-difference
+    Jacobians see the last bit, and its bands (and the closed-loop figures built on them) were
+    tuned with this form.
     """
+    if trig:
+        # numpy's ufuncs for a float too: the TEB's scalars took them (libm may differ by an ulp)
+        r = np.arctan2(np.sin(a), np.cos(a))  # in [-pi, pi]
+        if isinstance(a, np.ndarray):
+            r -= TWO_PI * (r >= math.pi)
+            return r
+        return -math.pi if r >= math.pi else float(r)
     if isinstance(a, np.ndarray):
-        # in place on fmod's fresh array: as cheap as arctan2(sin, cos) (TEB residuals call it)
+        # in place on fmod's fresh array: as cheap as atan2(sin, cos)
         r = np.fmod(a, TWO_PI)
         r -= TWO_PI * (r >= math.pi)
         r += TWO_PI * (r < -math.pi)

@@ -35,25 +35,58 @@ def _ang_err(a, b):
     return np.abs(np.angle(np.exp(1j * (np.asarray(a) - np.asarray(b)))))
 
 
-def test_wrap_is_in_range_idempotent_and_equivalent():
-    a = np.concatenate(
+def _angles() -> np.ndarray:
+    return np.concatenate(
         [
             RNG.uniform(-1e4, 1e4, N),
-            np.array([math.pi, -math.pi, 3 * math.pi, -3 * math.pi, 0.0, TWO_PI, -TWO_PI]),
+            RNG.uniform(-4.0 * math.pi, 4.0 * math.pi, N),
+            np.array([math.pi, -math.pi, 3 * math.pi, -3 * math.pi, 0.0, -0.0, TWO_PI, -TWO_PI]),
             np.nextafter(math.pi, 0.0) * np.ones(1),
             np.nextafter(-math.pi, 0.0) * np.ones(1),
         ]
     )
-    w = wrap_angle(a)
-    assert np.all(w >= -math.pi) and np.all(w < math.pi)
-    np.testing.assert_array_equal(wrap_angle(w), w)  # exactly idempotent
-    assert np.max(_ang_err(w, a)) < 1e-9  # the same angle
-    # the float path agrees with the array path bit for bit
-    for v in a[:500]:
-        assert wrap_angle(float(v)) == float(wrap_angle(np.array([v]))[0])
+
+
+def test_wrap_of_a_float_is_exact_in_range_and_idempotent():
+    for v in _angles():
+        w = wrap_angle(float(v))
+        assert isinstance(w, float)
+        assert -math.pi <= w < math.pi
+        assert wrap_angle(w) == w  # exactly idempotent
+        assert _ang_err(w, v) < 1e-9  # the same angle
+        if -math.pi <= v < math.pi:
+            assert w == v  # an angle in range is never moved
     assert wrap_angle(math.pi) == -math.pi and wrap_angle(-math.pi) == -math.pi
     assert wrap_angle(np.nextafter(math.pi, 0.0)) == np.nextafter(math.pi, 0.0)
-    assert isinstance(wrap_angle(1.0), float)
+
+
+def test_wrap_of_an_array_is_the_float_path_to_the_bit():
+    a = _angles()
+    w = wrap_angle(a)
+    assert w.shape == a.shape and w.dtype == np.float64
+    assert np.all(w >= -math.pi) and np.all(w < math.pi)
+    np.testing.assert_array_equal(wrap_angle(w), w)  # exactly idempotent
+    np.testing.assert_array_equal(w, [wrap_angle(float(v)) for v in a])
+    inside = (a >= -math.pi) & (a < math.pi)
+    np.testing.assert_array_equal(w[inside], a[inside])
+    assert wrap_angle(np.array([math.pi]))[0] == -math.pi
+
+
+def test_trig_wrap_has_the_same_range_and_is_the_optimisers_form():
+    a = _angles()
+    w = wrap_angle(a, trig=True)
+    assert np.all(w >= -math.pi) and np.all(w < math.pi)
+    # fmod reduces by the double 2 pi, sin/cos by the true one: 2.4e-16 rad apart per turn
+    turns = np.abs(a) / TWO_PI + 1.0
+    assert np.all(_ang_err(w, wrap_angle(a)) <= 1e-15 + 2.5e-16 * turns)
+    b = RNG.uniform(-3.0, 3.0, 1000)
+    np.testing.assert_array_equal(wrap_angle(b, trig=True), np.arctan2(np.sin(b), np.cos(b)))
+    for v in a[:300]:
+        f = wrap_angle(float(v), trig=True)
+        assert isinstance(f, float) and -math.pi <= f < math.pi
+        assert _ang_err(f, v) < 1e-9
+    assert wrap_angle(math.pi, trig=True) == -math.pi
+    assert wrap_angle(np.array([math.pi]), trig=True)[0] == -math.pi
 
 
 def test_compose_with_inverse_is_identity():

@@ -224,7 +224,7 @@ class NavigationPlanner:
                 f"goal rejected: ({x:.2f}, {y:.2f}) is closer to an obstacle than the "
                 f"footprint's inscribed radius {self.fp.inscribed_radius_m:.2f} m"
             )
-        self.goal = np.array([x, y, wrap_angle(yaw)])
+        self.goal = np.array([x, y, wrap_angle(yaw, trig=True)])
         self.status, self.text = ACTIVE, f"goal {self.goal_id} active"
         log.info("goal %d accepted: (%.2f, %.2f, %.2f)", self.goal_id, x, y, yaw)
         return self.status, self.text
@@ -413,7 +413,7 @@ class NavigationPlanner:
     def _goal_reached(self, robot: np.ndarray) -> bool:
         """Within the goal tolerance (move_base's xy/yaw goal tolerance): SUCCEEDED."""
         dxy = float(np.linalg.norm(robot[:2] - self.goal[:2]))
-        dyaw = abs(float(wrap_angle(robot[2] - self.goal[2])))
+        dyaw = abs(float(wrap_angle(robot[2] - self.goal[2], trig=True)))
         if dxy <= self.p.xy_goal_tolerance_m and dyaw <= self.p.yaw_goal_tolerance_rad:
             self.status, self.text = SUCCEEDED, f"goal {self.goal_id} reached ({dxy:.2f} m)"
             log.info(self.text)

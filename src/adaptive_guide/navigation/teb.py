@@ -240,7 +240,11 @@ def _local_velocity(L: np.ndarray):
     dx, dy = L[:, 3] - L[:, 0], L[:, 4] - L[:, 1]
     c, s = np.cos(L[:, 2]), np.sin(L[:, 2])
     T = L[:, 6]
-    return (c * dx + s * dy) / T, (-s * dx + c * dy) / T, wrap_angle(L[:, 5] - L[:, 2]) / T
+    return (
+        (c * dx + s * dy) / T,
+        (-s * dx + c * dy) / T,
+        wrap_angle(L[:, 5] - L[:, 2], trig=True) / T,
+    )
 
 
 def _to_frame(a: np.ndarray, th: np.ndarray):
@@ -372,7 +376,7 @@ class TebPlanner:
         x = np.interp(t, s, pts[:, 0])
         y = np.interp(t, s, pts[:, 1])
         yaw = np.unwrap(np.concatenate([[start[2]], path[:, 2]]))
-        th = wrap_angle(np.interp(t, s, yaw))
+        th = wrap_angle(np.interp(t, s, yaw), trig=True)
         th[0] = start[2]
         th[-1] = path[-1, 2]
         poses = np.column_stack([x, y, th])
@@ -411,7 +415,11 @@ class TebPlanner:
             if dts[i] > p.dt_ref_s + p.dt_hysteresis_s and len(poses) < p.max_samples:
                 a, c = poses[i], poses[i + 1]
                 mid = np.array(
-                    [(a[0] + c[0]) / 2, (a[1] + c[1]) / 2, a[2] + 0.5 * wrap_angle(c[2] - a[2])]
+                    [
+                        (a[0] + c[0]) / 2,
+                        (a[1] + c[1]) / 2,
+                        a[2] + 0.5 * wrap_angle(c[2] - a[2], trig=True),
+                    ]
                 )
                 poses.insert(i + 1, mid)
                 dts[i : i + 1] = [dts[i] / 2, dts[i] / 2]
@@ -494,7 +502,7 @@ class TebPlanner:
             )
         F = prob.full(z)
         poses = F[: prob.nP].reshape(n, 3)
-        poses[:, 2] = wrap_angle(poses[:, 2])
+        poses[:, 2] = wrap_angle(poses[:, 2], trig=True)
         return Band(poses, F[prob.nP :].copy(), {"cost": cost}), nfev
 
     # ------------------------------------------------------------------ penalty terms
@@ -557,8 +565,8 @@ class TebPlanner:
             dt = 0.5 * (Ta + Tb)
             a = (vb - va) / dt[:, None]
             ax, ay = _to_frame(a, L[:, 5])
-            wa = wrap_angle(L[:, 5] - L[:, 2]) / Ta
-            wb = wrap_angle(L[:, 8] - L[:, 5]) / Tb
+            wa = wrap_angle(L[:, 5] - L[:, 2], trig=True) / Ta
+            wb = wrap_angle(L[:, 8] - L[:, 5], trig=True) / Tb
             return pen(ax, ay, (wb - wa) / dt)
 
         n, Pi, Ti = ctx.n, ctx.Pi, ctx.Ti
@@ -573,7 +581,7 @@ class TebPlanner:
             v = (L[:, 3:5] - L[:, 0:2]) / T[:, None]
             a = (v - v0w[:2]) / T[:, None]
             ax, ay = _to_frame(a, L[:, 2])
-            return pen(ax, ay, (wrap_angle(L[:, 5] - L[:, 2]) / T - v0w[2]) / T)
+            return pen(ax, ay, (wrap_angle(L[:, 5] - L[:, 2], trig=True) / T - v0w[2]) / T)
 
         terms.append(_Term(ctx.seg_idx[:1], 3, acc_start_fn))
         if stop_at_goal:
@@ -583,7 +591,7 @@ class TebPlanner:
                 v = (L[:, 3:5] - L[:, 0:2]) / T[:, None]
                 a = -v / T[:, None]
                 ax, ay = _to_frame(a, L[:, 5])
-                return pen(ax, ay, -(wrap_angle(L[:, 5] - L[:, 2]) / T) / T)
+                return pen(ax, ay, -(wrap_angle(L[:, 5] - L[:, 2], trig=True) / T) / T)
 
             terms.append(_Term(ctx.seg_idx[-1:], 3, acc_goal_fn))
         return terms
