@@ -6,6 +6,7 @@
 #include <pybind11/stl.h>
 
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -69,6 +70,8 @@ const char* rejectionName(Ctrl::Rejection r) {
       return "non_finite_motion_direction";
     case Ctrl::Rejection::kNonFinitePosture:
       return "non_finite_posture";
+    case Ctrl::Rejection::kInvalidMaxForce:
+      return "invalid_max_force";
   }
   return "unknown";
 }
@@ -92,12 +95,34 @@ PYBIND11_MODULE(impedance, m) {
            py::arg("urdf_xml"), py::arg("root_link"), py::arg("tip_link"),
            "Build from URDF XML text and the chain's root and tip link names. "
            "ValueError names a malformed URDF or an unknown link.")
-      .def("configure", &Ctrl::configure, py::arg("filter_gain") = 1.0,
-           py::arg("nullspace_stiffness") = 0.0, py::arg("damping_ratio") = 1.0,
-           py::arg("max_torque_rate") = std::numeric_limits<double>::infinity(),
-           "filter_gain in (0, 1] per update (1.0 = targets at once); nullspace_stiffness "
-           "[Nm/rad]; damping_ratio zeta (d = 2 zeta sqrt(k)); max_torque_rate [Nm/s] "
-           "(1000 = a Franka's 1 Nm per 1 ms cycle).")
+      .def(
+          "configure",
+          [](Ctrl& c, double filter_gain, double nullspace_stiffness, double damping_ratio,
+             double max_torque_rate, std::optional<double> max_force_n) {
+            if (max_force_n) {
+              c.configure(filter_gain, nullspace_stiffness, damping_ratio, max_torque_rate,
+                          *max_force_n);
+            } else {
+              c.configure(filter_gain, nullspace_stiffness, damping_ratio, max_torque_rate);
+            }
+          },
+          py::arg("filter_gain") = 1.0, py::arg("nullspace_stiffness") = 0.0,
+          py::arg("damping_ratio") = 1.0,
+          py::arg("max_torque_rate") = std::numeric_limits<double>::infinity(),
+          py::arg("max_force_n") = py::none(),
+          "filter_gain in (0, 1] per update (1.0 = targets at once); nullspace_stiffness "
+          "[Nm/rad]; damping_ratio zeta (d = 2 zeta sqrt(k)); max_torque_rate [Nm/s] "
+          "(1000 = a Franka's 1 Nm per 1 ms cycle); max_force_n [N], the bound of the "
+          "translational Cartesian force (None keeps the current one; unbounded at "
+          "construction). ValueError names a value out of range.")
+      .def("set_max_force", &Ctrl::setMaxForce, py::arg("max_force_n"),
+           "Bound of |F_c| translational [N]: each update scales the force 3-vector down to it, "
+           "direction kept. Returns False (last_rejection 'invalid_max_force', bound kept) on "
+           "NaN/inf or <= 0.")
+      .def_property_readonly("max_force", &Ctrl::maxForce,
+                             "The translational force bound [N] (inf: unbounded).")
+      .def_property_readonly("saturated_count", &Ctrl::saturatedCount,
+                             "Updates whose translational force was scaled to max_force.")
       .def(
           "set_stiffness_bounds",
           [](Ctrl& c, double tmin, double tmax, double rmin, double rmax) {
@@ -191,7 +216,7 @@ PYBIND11_MODULE(impedance, m) {
           "X_d - X of the last update: position [m] and rotation vector [rad].")
       .def(
           "cartesian_force", [](const Ctrl& c) { return Ctrl::Vector6d(c.cartesianForce()); },
-          "F_c of eq. 3 in the last update [N, Nm].")
+          "F_c of eq. 3 in the last update [N, Nm], its translational part bounded by max_force.")
       .def_property_readonly("rejected_count", &Ctrl::rejectedCount,
                              "Inputs rejected because of NaN/inf since construction.")
       .def_property_readonly("last_rejection",

@@ -146,6 +146,24 @@ void CartesianImpedanceController::configure(double filter_gain, double nullspac
   max_torque_rate_ = max_torque_rate_nm_per_s;
 }
 
+void CartesianImpedanceController::configure(double filter_gain, double nullspace_stiffness,
+                                             double damping_ratio, double max_torque_rate_nm_per_s,
+                                             double max_force_n) {
+  // checked first, so that a bad bound leaves the whole configuration as it was
+  requireRange("max_force_n", max_force_n, 0.0, 1e5, true);
+  configure(filter_gain, nullspace_stiffness, damping_ratio, max_torque_rate_nm_per_s);
+  max_force_ = max_force_n;
+}
+
+bool CartesianImpedanceController::setMaxForce(double max_force_n) {
+  if (!std::isfinite(max_force_n) || !(max_force_n > 0.0)) {
+    reject(Rejection::kInvalidMaxForce);
+    return false;
+  }
+  max_force_ = max_force_n;
+  return true;
+}
+
 void CartesianImpedanceController::setStiffnessBounds(double min_translational,
                                                       double max_translational,
                                                       double min_rotational,
@@ -367,6 +385,13 @@ const CartesianImpedanceController::Vector7d& CartesianImpedanceController::upda
 
   F_c_.noalias() = K_ * error_;  // eq. 3
   F_c_.noalias() += D_ * velocity_error_;
+  // Force bound: the translational part scaled to |f| <= max_force_, direction kept, so that
+  // the arm yields to a person pulling harder instead of pulling back harder (ISO/TS 15066).
+  const double f_norm = F_c_.head<3>().norm();
+  if (f_norm > max_force_) {
+    F_c_.head<3>() *= max_force_ / f_norm;
+    ++saturated_count_;
+  }
 
   // Null-space posture task (tau_st of eq. 2): tau_ns = (I - J^T J^T#) y with the damped
   // pseudo-inverse J^T# = (J J^T + lambda^2 I)^-1 J; a 6x6 Cholesky, no SVD in the loop.

@@ -311,10 +311,8 @@ TEST(Law, AtRestTorqueIsJTransposeKe) {
   EXPECT_LT((tau - expected).norm(), 1e-9);
 }
 
-TEST(Safety, NoHeapAllocationInUpdate) {
-  Ctrl c(urdf(), "arm_link0", "ee_link");
-  c.configure(0.01, 10.0, 1.0, 1000.0);
-  const Vec7 q0 = defaultPosture();
+// Allocations counted over 2000 updates around q0 with a moving equilibrium and noisy states.
+long allocationsInUpdates(Ctrl& c, const Vec7& q0) {
   c.update(q0, Vec7::Zero(), 1e-3);
   std::mt19937 rng(3);
   std::normal_distribution<double> n(0.0, 0.05);
@@ -335,13 +333,27 @@ TEST(Safety, NoHeapAllocationInUpdate) {
     c.update(q, dq, 1e-3);
   }
   g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  return g_allocations.load();
+}
+
+TEST(Safety, NoHeapAllocationInUpdate) {
+  Ctrl c(urdf(), "arm_link0", "ee_link");
+  c.configure(0.01, 10.0, 1.0, 1000.0);
+  EXPECT_EQ(allocationsInUpdates(c, defaultPosture()), 0);
   // the counter does count: a vector allocation is seen
   g_counting = true;
   std::vector<double>* v = new std::vector<double>(10);
   g_counting = false;
   delete v;
   EXPECT_GE(g_allocations.load(), 1);
+}
+
+// The force bound's scaling runs in the loop too: still no allocation.
+TEST(Safety, NoHeapAllocationWhileForceSaturated) {
+  Ctrl c(urdf(), "arm_link0", "ee_link");
+  c.configure(0.01, 10.0, 1.0, 1000.0, 5.0);
+  EXPECT_EQ(allocationsInUpdates(c, defaultPosture()), 0);
+  EXPECT_GT(c.saturatedCount(), 1000u);  // the bound did bind
 }
 
 TEST(Safety, NonFiniteInputsRejectedAndCounted) {
@@ -459,6 +471,96 @@ TEST(Law, NullspaceTorqueDoesNotMoveTheEndEffector) {
   const Ctrl::Vector6d F = (J * J.transpose()).ldlt().solve(J * tau);
   EXPECT_LT(F.norm(), 1e-3 * tau.norm());
   EXPECT_GT(tau.norm(), 1.0);
+}
+
+// ---- force bound (ISO/TS 15066: 140 N quasi-static on the hand) ----------------------------
+
+// Two controllers, one bounded at max_force_n and one unbounded, at the same moving state with
+// an equilibrium offset (position and orientation), a null-space posture pull and Coriolis.
+struct BoundPair {
+  std::unique_ptr<Ctrl> bounded, free;
+  Vec7 tau_bounded, tau_free;
+};
+
+BoundPair boundedAndFree(double max_force_n, const Eigen::Vector3d& offset_m) {
+  BoundPair b;
+  b.bounded = std::make_unique<Ctrl>(urdf(), "arm_link0", "ee_link");
+  b.free = std::make_unique<Ctrl>(urdf(), "arm_link0", "ee_link");
+  b.bounded->configure(1.0, 20.0, 1.0, std::numeric_limits<double>::infinity(), max_force_n);
+  b.free->configure(1.0, 20.0, 1.0, std::numeric_limits<double>::infinity());
+  const Vec7 q = defaultPosture();
+  Vec7 q_ns = q, dq;
+  q_ns[2] += 0.2;
+  dq << 0.1, -0.05, 0.08, 0.1, -0.2, 0.1, 0.3;
+  Eigen::Vector3d p;
+  Eigen::Quaterniond o;
+  b.free->forwardKinematics(q, p, o);
+  const Eigen::Quaterniond tilt(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY()));
+  for (Ctrl* c : {b.bounded.get(), b.free.get()}) {
+    c->setMaxDesiredSpeed(0.0);  // no feed-forward velocity from the step
+    c->setNullspacePosture(q_ns);
+    c->setStiffness(Eigen::Vector3d(800, 300, 500), Eigen::Vector3d(10, 10, 10));
+    c->setEquilibrium(p + offset_m, tilt * o);
+  }
+  b.tau_bounded = b.bounded->update(q, dq, 1e-3);
+  b.tau_free = b.free->update(q, dq, 1e-3);
+  return b;
+}
+
+TEST(ForceBound, SaturatedAtTheBoundDirectionKept) {
+  // K e ~ (32, -9, 4) N plus damping: |F| ~ 34 N against a 20 N bound
+  const BoundPair b = boundedAndFree(20.0, Eigen::Vector3d(0.04, -0.03, 0.008));
+  const Ctrl::Vector6d F_free = b.free->cartesianForce();
+  const Ctrl::Vector6d F = b.bounded->cartesianForce();
+  // the unbounded force is eq. 3 as written: K e + D (0 - J dq)
+  Vec7 dq;
+  dq << 0.1, -0.05, 0.08, 0.1, -0.2, 0.1, 0.3;
+  const Ctrl::Vector6d eq3 = b.free->cartesianStiffness() * b.free->poseError() -
+                             b.free->cartesianDamping() * (b.free->jacobian() * dq);
+  EXPECT_LT((F_free - eq3).norm(), 1e-9);
+  ASSERT_GT(F_free.head<3>().norm(), 30.0);
+  EXPECT_NEAR(F.head<3>().norm(), 20.0, 1e-9);
+  EXPECT_NEAR(F.head<3>().normalized().dot(F_free.head<3>().normalized()), 1.0, 1e-12);
+  EXPECT_LT((F.tail<3>() - F_free.tail<3>()).norm(), 1e-12);  // rotational part untouched
+  EXPECT_GT(F.tail<3>().norm(), 0.5);
+  EXPECT_EQ(b.bounded->saturatedCount(), 1u);
+  EXPECT_EQ(b.free->saturatedCount(), 0u);
+  // tau = J^T F_sat + null space + Coriolis: the two torques differ by J^T (F_sat - F) alone
+  const Vec7 expected = b.tau_free + b.bounded->jacobian().transpose() * (F - F_free);
+  EXPECT_LT((b.tau_bounded - expected).norm(), 1e-9);
+  EXPECT_GT((b.tau_bounded - b.tau_free).norm(), 0.5);
+}
+
+TEST(ForceBound, BelowTheBoundNothingChanges) {
+  const BoundPair b = boundedAndFree(100.0, Eigen::Vector3d(0.04, -0.03, 0.008));
+  EXPECT_LT(b.free->cartesianForce().head<3>().norm(), 100.0);
+  EXPECT_EQ(b.bounded->cartesianForce(), b.free->cartesianForce());
+  EXPECT_EQ(b.tau_bounded, b.tau_free);
+  EXPECT_EQ(b.bounded->saturatedCount(), 0u);
+}
+
+TEST(ForceBound, InvalidBoundRejectedWithItsCode) {
+  Ctrl c(urdf(), "arm_link0", "ee_link");
+  EXPECT_TRUE(std::isinf(c.maxForce()));  // unbounded until configured
+  const double inf = std::numeric_limits<double>::infinity();
+  for (double bad : {std::nan(""), inf, -inf, 0.0, -5.0}) {
+    try {
+      c.configure(0.5, 1.0, 1.0, 1000.0, bad);
+      ADD_FAILURE() << "configure accepted max_force_n = " << bad;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("max_force_n"), std::string::npos) << e.what();
+    }
+  }
+  c.configure(0.5, 1.0, 1.0, 1000.0, 120.0);
+  EXPECT_DOUBLE_EQ(c.maxForce(), 120.0);
+  for (double bad : {std::nan(""), inf, 0.0, -5.0}) {
+    EXPECT_FALSE(c.setMaxForce(bad));
+    EXPECT_EQ(c.lastRejection(), Ctrl::Rejection::kInvalidMaxForce);
+    EXPECT_DOUBLE_EQ(c.maxForce(), 120.0);  // kept
+  }
+  EXPECT_EQ(c.rejectedCount(), 4u);
+  EXPECT_TRUE(c.setMaxForce(80.0));
+  EXPECT_DOUBLE_EQ(c.maxForce(), 80.0);
 }
 
 }  // namespace

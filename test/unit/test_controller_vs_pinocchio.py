@@ -185,3 +185,35 @@ def test_each_setter_names_its_rejection():
     assert c.rejected_count == 4
     assert c.set_motion_direction([-0.01, 0.0, 0.0]) and c.set_nullspace_posture(q)
     assert c.rejected_count == 4
+
+
+def test_force_bound_through_the_binding():
+    """configure(max_force_n=...) and set_max_force: the translational F_c is scaled to the
+    bound with its direction kept; a bad bound is a ValueError (configure) or the
+    'invalid_max_force' rejection (setter), the bound unchanged."""
+    c = CartesianImpedanceController(rd.urdf_xml(), rd.ARM_BASE_LINK, rd.EE_LINK)
+    assert math.isinf(c.max_force)  # unbounded until configured: the old surface unchanged
+    c.configure(filter_gain=1.0, nullspace_stiffness=0.0, damping_ratio=1.0, max_force_n=30.0)
+    c.set_max_desired_speed(0.0)
+    c.set_stiffness([1000.0, 1000.0, 1000.0], [10.0, 10.0, 10.0])
+    q = rd.DEFAULT_ARM_POSTURE
+    p, quat = c.forward_kinematics(q)
+    offset = np.array([0.06, -0.03, 0.02])  # K e = (60, -30, 20) N, |K e| = 70 N
+    c.set_equilibrium(np.asarray(p) + offset, quat)
+    tau = np.asarray(c.update(q, np.zeros(7), 1e-3))
+    f = np.asarray(c.cartesian_force())[:3]
+    np.testing.assert_allclose(f, 30.0 * offset / np.linalg.norm(offset), atol=1e-9)
+    np.testing.assert_allclose(tau, np.asarray(c.jacobian())[:3].T @ f, atol=1e-9)
+    assert c.saturated_count == 1
+    c.configure(max_force_n=None)  # None keeps the bound
+    assert c.max_force == 30.0
+    for bad in (math.nan, math.inf, 0.0, -1.0):
+        with pytest.raises(ValueError, match="max_force_n"):
+            c.configure(max_force_n=bad)
+        assert not c.set_max_force(bad)
+        assert c.last_rejection == "invalid_max_force"
+    assert c.max_force == 30.0 and c.rejected_count == 4
+    assert c.set_max_force(100.0)  # above |K e|: eq. 3 as it is
+    c.update(q, np.zeros(7), 1e-3)
+    np.testing.assert_allclose(np.asarray(c.cartesian_force())[:3], 1000.0 * offset, atol=1e-9)
+    assert c.saturated_count == 1

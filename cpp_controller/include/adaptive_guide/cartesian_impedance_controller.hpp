@@ -18,6 +18,7 @@
 #include <kdl/jacobian.hpp>
 #include <kdl/jntarray.hpp>
 #include <kdl/jntspaceinertiamatrix.hpp>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -44,6 +45,7 @@ class CartesianImpedanceController {
     kNonFiniteOutput,           ///< the law produced NaN (e.g. singular numerics): torque held
     kNonFiniteMotionDirection,  ///< setMotionDirection with NaN/inf: ignored (U kept)
     kNonFinitePosture,          ///< setNullspacePosture with NaN/inf: ignored (posture kept)
+    kInvalidMaxForce,           ///< setMaxForce with NaN/inf or <= 0: ignored (bound kept)
   };
 
   /// @param urdf_xml the robot description (URDF XML text)
@@ -71,6 +73,19 @@ class CartesianImpedanceController {
   /// @throws std::invalid_argument on a value out of range (names it)
   void configure(double filter_gain, double nullspace_stiffness, double damping_ratio,
                  double max_torque_rate_nm_per_s);
+  /// The same, and the bound of the translational Cartesian force (see setMaxForce) [N]: finite
+  /// and > 0, else std::invalid_argument naming max_force_n (nothing is changed then).
+  void configure(double filter_gain, double nullspace_stiffness, double damping_ratio,
+                 double max_torque_rate_nm_per_s, double max_force_n);
+
+  /// Bound of the translational part of F_c (eq. 3) [N]: each update() scales the force
+  /// 3-vector down to this norm, keeping its direction (the rotational part is not touched).
+  /// Bounds what the arm applies to the person holding the handle (ISO/TS 15066 allows 140 N
+  /// quasi-static on the hand): once saturated the arm yields instead of pulling harder.
+  /// Unbounded until set. NaN/inf or <= 0 is rejected (Rejection::kInvalidMaxForce, the bound
+  /// stays). Returns false if rejected.
+  bool setMaxForce(double max_force_n);
+  double maxForce() const { return max_force_; }
 
   /// Bounds to which stiffness targets are clamped [N/m] and [Nm/rad].
   void setStiffnessBounds(double min_translational, double max_translational, double min_rotational,
@@ -137,6 +152,8 @@ class CartesianImpedanceController {
   std::uint64_t rejectedCount() const { return rejected_count_; }
   Rejection lastRejection() const { return last_rejection_; }
   std::uint64_t clampedCount() const { return clamped_count_; }
+  /// update() cycles whose translational force was scaled down to maxForce().
+  std::uint64_t saturatedCount() const { return saturated_count_; }
 
   // ---- model queries (not for the real-time loop) ----
   void forwardKinematics(const Vector7d& q, Eigen::Vector3d& position,
@@ -181,8 +198,9 @@ class CartesianImpedanceController {
   double max_torque_rate_ = 0.0;  // [Nm/s], +inf = off
   double k_t_min_ = 0.0, k_t_max_ = 5000.0;
   double k_r_min_ = 0.0, k_r_max_ = 300.0;
-  double max_desired_speed_ = 2.0;  // [m/s]
-  double pinv_damping_ = 1e-3;      // lambda of the damped pseudo-inverse in the projector
+  double max_desired_speed_ = 2.0;                              // [m/s]
+  double max_force_ = std::numeric_limits<double>::infinity();  // [N], translational |F_c|
+  double pinv_damping_ = 1e-3;  // lambda of the damped pseudo-inverse in the projector
 
   // targets (unfiltered) and desired (filtered)
   Eigen::Vector3d position_target_, position_d_, position_d_prev_;
@@ -208,6 +226,7 @@ class CartesianImpedanceController {
   Vector7d tau_, tau_prev_;
   std::uint64_t rejected_count_ = 0;
   std::uint64_t clamped_count_ = 0;
+  std::uint64_t saturated_count_ = 0;
   Rejection last_rejection_ = Rejection::kNone;
 };
 
