@@ -8,5 +8,7 @@ rate_hz: 50.0
 target_timeout_s: 0.5              # stale base target, alpha_B or odom: zero torque
 alpha_timeout_s: 0.5
 odom_timeout_s: 0.5
+alpha_limit_timeout_s: 0.5         # /safety/alpha_limit older than this is missing
+require_alpha_limit: false         # true (graph with the safety supervisor): missing limit = stop
 odom_frame: odom
 base_frame: base_link

@@ -189,6 +189,55 @@ def _arm() -> ArmMount:
     return ArmMount.from_urdf(rd.urdf_xml(), rd.BASE_LINK, rd.ARM_BASE_LINK)
 
 
+def _vt_walking(params: VirtualTorquesParams, alpha_b: float = 0.6) -> VirtualTorquesStep:
+    """A step with a target 2 m ahead in base_link and α_B, all fresh at t = 0."""
+    step = VirtualTorquesStep(params)
+    step.on_target(0.0, Pose2D(2.0, 0.0, 0.0), "base_link")
+    step.on_alpha(0.0, alpha_b)
+    return step
+
+
+def test_virtual_torques_step_applies_alpha_b_at_most_the_safety_limit():
+    step = _vt_walking(VT, 0.6)
+    assert step.step(0.0) == (80.0 * 0.6, 0.0, 0.0)  # no limit yet: today's output
+    assert step.on_alpha_limit(0.0, 0.25) is None
+    assert step.step(0.1) == (80.0 * 0.25, 0.0, 0.0) and step.limited
+    assert step.on_alpha_limit(0.1, 0.9) is None  # a limit above α_B changes nothing
+    assert step.step(0.2) == (80.0 * 0.6, 0.0, 0.0) and not step.limited
+    assert step.on_alpha_limit(0.2, 0.0) is None
+    assert step.step(0.3) == (0.0, 0.0, 0.0) and step.missing == []
+    # out of range: clamped to [0, 1]
+    step.on_alpha_limit(0.3, -2.0)
+    assert step.step(0.3) == (0.0, 0.0, 0.0)
+    step.on_alpha_limit(0.3, 7.0)
+    assert step.step(0.3) == (80.0 * 0.6, 0.0, 0.0)
+
+
+def test_virtual_torques_step_non_finite_limit_is_a_stop():
+    step = _vt_walking(VT, 0.6)
+    for bad in (math.nan, math.inf, -math.inf):
+        reason = step.on_alpha_limit(0.0, bad)
+        assert reason is not None and "treated as 0" in reason
+        assert step.step(0.0) == (0.0, 0.0, 0.0)
+
+
+def test_virtual_torques_step_stale_limit_is_no_limit_unless_required():
+    step = _vt_walking(VT, 0.6)
+    step.on_alpha_limit(0.0, 0.0)
+    assert step.step(0.4) == (0.0, 0.0, 0.0)  # fresh: stop
+    step.on_alpha(0.6, 0.6), step.on_target(0.6, Pose2D(2.0, 0.0, 0.0), "base_link")
+    assert step.step(0.6) == (48.0, 0.0, 0.0)  # 0.6 s > 0.5 s: stale, no limit (not required)
+    required = replace(VT, require_alpha_limit=True)
+    step = _vt_walking(required, 0.6)
+    assert step.step(0.0) == (0.0, 0.0, 0.0)  # supervisor never heard: stop
+    assert step.missing == ["alpha_limit"]
+    step.on_alpha_limit(0.0, 1.0)
+    assert step.step(0.1) == (48.0, 0.0, 0.0) and step.missing == []
+    step.on_alpha(0.55, 0.6), step.on_target(0.55, Pose2D(2.0, 0.0, 0.0), "base_link")
+    assert step.step(0.55) == (0.0, 0.0, 0.0)  # supervisor went silent: stop
+    assert step.missing == ["alpha_limit"]
+
+
 def test_base_admittance_step_equals_the_core_with_the_wrench_at_the_handle():
     arm = _arm()
     step, core = BaseAdmittanceStep(BA, arm), BaseAdmittance(BA)

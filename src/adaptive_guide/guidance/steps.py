@@ -204,14 +204,23 @@ class AdaptivePullingStep:
 
 class VirtualTorquesStep:
     """nodes/virtual_torques's cycle: eqs. 18-24 for X_B_target in base_link and α_B; zero
-    torque when an input is stale."""
+    torque when an input is stale.
+
+    The safety supervisor's limit (/safety/alpha_limit, :meth:`on_alpha_limit`) bounds α_B:
+    eqs. 22-24 run on min(α_B, limit). A missing or stale limit is no limit when
+    ``require_alpha_limit`` is false (a graph without the supervisor: today's behaviour, to
+    the bit), and zero torque when it is true: a supervisor that is configured but silent
+    (dead, or not started yet) must stop the base, never leave it unguarded.
+    """
 
     def __init__(self, params: VirtualTorquesParams):
         self.p = params
         self.target: Input[Pose2D] = Input(params.target_timeout_s)
         self.alpha: Input[float] = Input(params.alpha_timeout_s)
         self.odom: Input[Pose2D] = Input(params.odom_timeout_s)
+        self.alpha_limit: Input[float] = Input(params.alpha_limit_timeout_s)
         self.missing: list[str] = []  # the stale inputs of the last step
+        self.limited = False  # the last step's α_B was cut by the safety limit
 
     def on_target(self, now_s: float, pose: Pose2D | None, frame_id: str = "") -> str | None:
         """X_B_target in odom (or no frame) or base_link; other frames: ignored."""
@@ -224,19 +233,39 @@ class VirtualTorquesStep:
     def on_alpha(self, now_s: float, alpha_b: float) -> None:
         self.alpha.set(alpha_b, now_s)
 
+    def on_alpha_limit(self, now_s: float, limit: float) -> str | None:
+        """The safety supervisor's upper bound on α_B, clamped to [0, 1]; non-finite counts
+        as 0 (stop), the safe side."""
+        if not math.isfinite(limit):
+            self.alpha_limit.set(0.0, now_s)
+            return f"non-finite /safety/alpha_limit ({limit}): treated as 0 (stop)"
+        self.alpha_limit.set(min(max(limit, 0.0), 1.0), now_s)
+        return None
+
     def on_odom(self, now_s: float, pose: Pose2D | None) -> None:
         self.odom.set(pose, now_s)
 
     def step(self, now_s: float) -> Triple:
         """τ_B^vir = (f_x [N], f_y [N], μ_z [N m]) in base_link; zero with a stale input (odom
-        is not needed for a target given in base_link)."""
+        is not needed for a target given in base_link; the limit only when required)."""
         t, a, base = self.target.fresh(now_s), self.alpha.fresh(now_s), self.odom.fresh(now_s)
+        limit = self.alpha_limit.fresh(now_s)
         in_base = self.target.frame_id == self.p.base_frame
-        if t is None or a is None or (base is None and not in_base):
-            named = (("target", t), ("alpha_B", a), ("odom", base))
-            self.missing = [n for n, v in named if v is None]
+        need_limit = self.p.require_alpha_limit and limit is None
+        if t is None or a is None or (base is None and not in_base) or need_limit:
+            lacking = (
+                ("target", t is None),
+                ("alpha_B", a is None),
+                ("odom", base is None and not in_base),
+                ("alpha_limit", need_limit),
+            )
+            self.missing = [n for n, lacks in lacking if lacks]
+            self.limited = need_limit
             return (0.0, 0.0, 0.0)
         self.missing = []
+        self.limited = limit is not None and limit < a
+        if self.limited:
+            a = limit
         tx, ty = (t.x, t.y) if in_base else target_in_base(base, t)
         return virtual_torques(tx, ty, a, self.p)
 

@@ -40,6 +40,10 @@ class VirtualTorquesParams:
     target_timeout_s: float = param(0.5, lo=0.0, lo_open=True)
     alpha_timeout_s: float = param(0.5, lo=0.0, lo_open=True)
     odom_timeout_s: float = param(0.5, lo=0.0, lo_open=True)
+    # the safety supervisor's /safety/alpha_limit (α_B <= limit): stale after this long; a
+    # missing or stale limit is no limit unless require_alpha_limit, when it means stop
+    alpha_limit_timeout_s: float = param(0.5, lo=0.0, lo_open=True)
+    require_alpha_limit: bool = param(False)
     odom_frame: str = param("odom")
     base_frame: str = param("base_link")
 
