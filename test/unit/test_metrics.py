@@ -109,3 +109,22 @@ def test_report_has_the_walking_figures_and_the_trace_round_trips():
     assert back.targets == tr.targets and back.p_sat == tr.p_sat
     r2 = compute_report(back, scenario="s", subject=1, condition="baseline", reached=True)
     assert r2 == r
+
+
+def test_peak_and_p95_hand_force():
+    """Issue 12: peak_hand_force_n (the same number as max_hand_force_n) and p95_hand_force_n
+    of a synthetic walk: 0..99 N once each, shuffled, and one 150 N spike."""
+    forces = [float(v) for v in np.random.default_rng(5).permutation(100)]
+    forces.insert(40, 150.0)
+    tr = RunTrace()
+    for i, f in enumerate(forces):
+        x = 0.02 * i
+        tr.add(0.02 * i, (x, 0.0, 0.0), (x - 1.2, 0.0), (x - 1.2, 0.0, 0.0), None, f, 1.0)
+    r = compute_report(tr, scenario="s", subject=7, condition="adaptive", reached=True)
+    assert r["peak_hand_force_n"] == 150.0
+    assert r["max_hand_force_n"] == r["peak_hand_force_n"]
+    # numpy's linear interpolation over the 101 sorted values: rank 95 is 95 N
+    assert r["p95_hand_force_n"] == pytest.approx(95.0)
+    assert r["p95_hand_force_n"] < 140.0 < r["peak_hand_force_n"]
+    empty = compute_report(RunTrace(), scenario="s", subject=1, condition="a", reached=False)
+    assert empty["peak_hand_force_n"] == 0.0 and empty["p95_hand_force_n"] == 0.0

@@ -10,9 +10,11 @@
   depend on the tracker.
 - ``min_clearance_m``: the smallest distance of base, arm and person to any obstacle;
   ``collisions``: the number of contact *events* (a contact that lasts counts once).
-- ``max_hand_force_n``: the largest force between the hand and the handle;
-  ``mean_hand_force_n``, ``p95_hand_force_n``: its mean and 95th percentile (less sensitive to
-  the start-up transient than the maximum).
+- ``max_hand_force_n``: the largest force between the hand and the handle, also under the name
+  ``peak_hand_force_n`` (issue 12: ISO/TS 15066 allows 140 N quasi-static on the hand; the
+  controller bounds its own force at ``max_force_n``); ``mean_hand_force_n``,
+  ``p95_hand_force_n``: its mean and 95th percentile (less sensitive to a transient than the
+  peak).
 - ``path_length_m``, ``human_path_length_m``, ``samples``, ``duration_s``.
 """
 
@@ -104,4 +106,5 @@ def compute_report(
         "mean_hand_force_n": force["mean_hand_force_n"],
         "p95_hand_force_n": force["p95_hand_force_n"],
         "first_entry_s": foot["first_entry_s"],
+        "peak_hand_force_n": force["max_hand_force_n"],
     }
