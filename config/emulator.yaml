@@ -32,3 +32,7 @@ rates:
   joint_states_rate_hz: 50.0   # franka_state_controller publishes at 30 Hz by default
   ee_rate_hz: 100.0            # ee_pose and ee_wrench
   ground_truth_rate_hz: 50.0
+events:                        # how a scenario's fault events play out (docs/emulator.md)
+  clock_starts_at_goal: true   # at_s counts from the first /move_base_simple/goal (node only)
+  regrasp_reach_m: 0.3         # the hand takes the handle again within this of its rest point
+  step_aside_speed_mps: 0.4    # top speed of a step_aside

@@ -119,3 +119,103 @@ def test_same_seed_same_walk_other_seed_other_walk():
     s = subject(1)
     assert _free_drift(s, 4) == _free_drift(s, 4)
     assert _free_drift(s, 4) != _free_drift(s, 5)
+
+
+# ---------------------------------------------------------------- fault events (pure walker)
+def _guided(w: Walker, seconds: float, handle_speed_mps: float = 0.0, dt: float = 0.001):
+    """Close the hand loop on a handle point moving at handle_speed_mps along +x from where the
+    hand rests now (no robot: the handle is a kinematic point); returns the last force."""
+    (hx, hy, hz), _ = w.hand_rest()
+    f = (0.0, 0.0, 0.0)
+    for k in range(int(round(seconds / dt))):
+        ee = (hx + handle_speed_mps * k * dt, hy, hz)
+        f = w.hand_force(ee, (handle_speed_mps, 0.0, 0.0))
+        w.step(dt, f)
+    return f
+
+
+def test_let_go_drops_the_hand_force_and_the_person_stands():
+    s = subject(3)
+    w = Walker(s, 0.0, 0.0, 0.0, seed=0, holding=True)
+    _guided(w, 4.0, handle_speed_mps=0.6)
+    assert w.forward_speed() > 0.4  # guided walk
+    w.let_go()
+    assert w.hand_force((5.0, 5.0, 1.0), (1.0, 0.0, 0.0)) == (0.0, 0.0, 0.0)
+    for _ in range(4000):
+        w.step(0.001, w.hand_force((9.0, 0.0, 1.0), (0.6, 0.0, 0.0)))
+    # stands: the walk's damping m / c_x (0.7 s) brings 0.6 m/s below 1 cm/s in 4 s
+    assert abs(w.forward_speed()) < 0.01
+    assert w.last_hand_force == (0.0, 0.0, 0.0)
+
+
+def test_let_go_keep_walking_walks_on_alone_at_the_preferred_speed():
+    s = subject(3)
+    w = Walker(s, 0.0, 0.0, 0.0, seed=0, holding=True)
+    _guided(w, 2.0, handle_speed_mps=0.5)
+    w.let_go(keep_walking=True)
+    for _ in range(4000):
+        w.step(0.001, w.hand_force((0.0, 0.0, 1.0), (0.0, 0.0, 0.0)))
+    assert w.forward_speed() == pytest.approx(s.preferred_speed_mps, rel=0.02)
+
+
+def test_regrasp_holds_the_handle_only_once_it_is_within_reach():
+    s = subject(6)
+    w = Walker(s, 0.0, 0.0, 0.0, seed=0, holding=True)
+    w.let_go()
+    (hx, hy, hz), _ = w.hand_rest()
+    w.request_regrasp(0.3)
+    assert w.hand_force((hx + 0.6, hy, hz), (0.0, 0.0, 0.0)) == (0.0, 0.0, 0.0)
+    assert not w.holding  # 0.6 m away: out of reach
+    f = w.hand_force((hx + 0.25, hy, hz), (0.0, 0.0, 0.0))
+    assert w.holding and not w.stands_released
+    assert f[0] == pytest.approx(-0.25 * s.arm_stiffness_n_per_m)  # the spring again
+    # holding again, the person is guided by the pull again
+    _guided(w, 4.0, handle_speed_mps=0.5)
+    assert w.forward_speed() > 0.4
+
+
+def test_stop_walking_stands_against_the_pull_and_resume_walks_again():
+    s = subject(2)
+    w = Walker(s, 0.0, 0.0, 0.0, seed=0, holding=True)
+    v_ss = s.guided_speed_ratio * s.preferred_speed_mps + 30.0 / s.longitudinal_damping_ns_per_m
+    w.walking = False
+    for _ in range(4000):  # pulled forward with 30 N, but does not walk: only dragged
+        w.step(0.001, (-30.0, 0.0, 0.0))
+    assert w.forward_speed() == pytest.approx(30.0 / s.longitudinal_damping_ns_per_m, rel=0.05)
+    assert w.forward_speed() < 0.4 * v_ss
+    w.walking = True
+    for _ in range(4000):
+        w.step(0.001, (-30.0, 0.0, 0.0))
+    assert w.forward_speed() == pytest.approx(v_ss, rel=0.05)
+
+
+@pytest.mark.parametrize("distance_m", [0.5, -0.3])
+def test_step_aside_moves_the_person_sideways_by_its_distance(distance_m):
+    s = subject(4)
+    w = Walker(s, 1.0, 2.0, math.pi / 2, seed=0, holding=False)  # facing +y: left is -x
+    w.let_go()  # stands
+    w.theta = math.pi / 2
+    w.start_side_step(distance_m, 0.4)
+    t = 0.0
+    while w.side_stepping and t < 5.0:
+        w.step(0.001)
+        t += 0.001
+    assert not w.side_stepping
+    assert t < abs(distance_m) / 0.4 + 1.0  # at about its speed
+    assert w.x - 1.0 == pytest.approx(-distance_m, abs=0.015)
+    assert abs(w.y - 2.0) < 0.01
+    for _ in range(1000):  # and stays there
+        w.step(0.001)
+    assert w.x - 1.0 == pytest.approx(-distance_m, abs=0.02)
+
+
+def test_step_aside_while_holding_pulls_on_the_handle_and_ends():
+    s = subject(1)
+    w = Walker(s, 0.0, 0.0, 0.0, seed=0, holding=True)
+    w.walking = False
+    w.start_side_step(0.25, 0.4)
+    f = _guided(w, 1.5)  # a fixed handle
+    assert w.y > 0.1  # the body moved left ...
+    assert f[1] > 10.0  # ... and the hand pulls the handle to the left [N]
+    _guided(w, 6.0)
+    assert not w.side_stepping  # done or timed out: never an endless fault

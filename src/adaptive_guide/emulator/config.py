@@ -71,6 +71,21 @@ class RatesParams:
 
 
 @dataclass(frozen=True)
+class EventParams:
+    """How the scenario's fault events (``events:``) play out (docs/emulator.md)."""
+
+    # the node starts the at_s clock at the first /move_base_simple/goal it hears (the walk's
+    # start, as the bringup's fault injection counts); false: at the emulator's start. The
+    # in-process Emulator always counts from its start.
+    clock_starts_at_goal: bool = True
+    # regrasp: the hand takes the handle once it is this close to the relaxed hand point [m]
+    # (a forearm's length of groping around where the hand would rest)
+    regrasp_reach_m: float = param(0.3, lo=0.0, hi=2.0, lo_open=True)
+    # step_aside: the side step's top speed [m/s] (a deliberate sidestep, ~ half a walk)
+    step_aside_speed_mps: float = param(0.4, lo=0.0, hi=2.0, lo_open=True)
+
+
+@dataclass(frozen=True)
 class EmulatorParams:
     """config/emulator.yaml."""
 
@@ -83,3 +98,4 @@ class EmulatorParams:
     lidar: LidarParams = field(default_factory=LidarParams)
     arm: ArmParams = field(default_factory=ArmParams)
     rates: RatesParams = field(default_factory=RatesParams)
+    events: EventParams = field(default_factory=EventParams)

@@ -20,6 +20,7 @@ import pybullet as p
 from adaptive_guide import robot_description as rd
 from adaptive_guide.emulator.base_drive import BaseDrive
 from adaptive_guide.emulator.config import EmulatorParams
+from adaptive_guide.emulator.events import START, EventRecord, EventTimeline
 from adaptive_guide.emulator.lidar import Lidar2D
 from adaptive_guide.emulator.pedestrian import Pedestrian
 from adaptive_guide.emulator.robot import RobotSim
@@ -74,6 +75,7 @@ class Emulator:
         self._init_pedestrians()
         self._init_walker(prm.subject_id if subject_id is None else subject_id, walker_subject)
         self._update_legs()
+        self._init_events()
 
     # ================================================================ set-up helpers
     def _init_robot(self) -> None:
@@ -140,6 +142,17 @@ class Emulator:
                 self.world.add_leg(subj.leg_radius_m),
                 self.world.add_leg(subj.leg_radius_m),
             )
+
+    def _init_events(self) -> None:
+        """The scenario's fault-event timeline (None without events: nothing is added to the
+        physics step then). It draws nothing from the seeded generators."""
+        self.faults: EventTimeline | None = None
+        self.travelled_m = 0.0  # the base's path length since the start [m] (with events)
+        self.event_records: list[EventRecord] = []  # every start and end, in order
+        self._records_read = 0
+        if self.scenario.events:
+            self.faults = EventTimeline(self.scenario.events)
+            self._odo_xy = (self.base.x, self.base.y)
 
     def _place_walker(self, subj: Subject, holding: bool) -> Walker:
         """The walker placed so that its relaxed hand is at the handle."""
@@ -284,10 +297,60 @@ class Emulator:
         self.time = self.steps * dt
         self._q, self._dq, self._tau = q, dq, tau_l
         self._f_ee_arm = f_a
+        if self.faults is not None:
+            self._advance_faults()
         for name, t_next in self._next_scan.items():
             if self.time + 1e-9 >= t_next:
                 self._next_scan[name] = t_next + self._scan_period
                 self._scan(name)
+
+    # ================================================================ fault events
+    def _advance_faults(self) -> None:
+        """The base's odometer, then the timeline; a starting walker event acts at once."""
+        x, y = self.base.x, self.base.y
+        self.travelled_m += math.hypot(x - self._odo_xy[0], y - self._odo_xy[1])
+        self._odo_xy = (x, y)
+        w = self.walker
+        records = self.faults.step(
+            self.time,
+            self.travelled_m,
+            None if w is None else w.holding,
+            w is not None and w.side_stepping,
+        )
+        for rec in records:
+            self.event_records.append(rec)
+            log.info("fault event %s %s at %.3f s sim, %.2f m", rec.kind, rec.phase, rec.t_s,
+                     rec.travelled_m)  # fmt: skip
+            if rec.phase == START:
+                self._apply_to_walker(self.faults.events[rec.index])
+
+    def _apply_to_walker(self, ev) -> None:
+        """A walker event (let_go, regrasp, stop/resume_walking, step_aside) on the walker."""
+        w, ep = self.walker, self.params.events
+        if ev.kind not in ("let_go", "regrasp", "stop_walking", "resume_walking", "step_aside"):
+            return
+        if w is None:
+            log.warning("fault event %s: no walker in this run, nothing to do", ev.kind)
+        elif ev.kind == "let_go":
+            w.let_go(ev.keep_walking)
+        elif ev.kind == "regrasp":
+            w.request_regrasp(ep.regrasp_reach_m)
+        elif ev.kind in ("stop_walking", "resume_walking"):
+            w.walking = ev.kind == "resume_walking"
+        else:
+            w.start_side_step(ev.distance_m, ep.step_aside_speed_mps)
+
+    def start_event_clock(self, t_s: float | None) -> None:
+        """Where the events' at_s clock starts [s] sim (None: held until called again); the
+        in-process default is 0, the emulator's start."""
+        if self.faults is not None:
+            self.faults.origin_s = t_s
+
+    def new_event_records(self) -> list[EventRecord]:
+        """The event records since the last call (the node publishes them)."""
+        out = self.event_records[self._records_read :]
+        self._records_read = len(self.event_records)
+        return out
 
     def _sync_base(self) -> None:
         self.robot.set_base_pose(self.base.x, self.base.y, self.base.yaw)

@@ -1,4 +1,5 @@
-"""Scenario files (config/scenarios/*.yaml): static walls and boxes, pedestrians, start, goal.
+"""Scenario files (config/scenarios/*.yaml): static walls and boxes, pedestrians, start, goal,
+and fault events (``events:``, docs/emulator.md "Fault events").
 
 A bad file raises adaptive_guide.params.ParamError naming the key and the file, e.g.
 ``walls[2]/thickness_m: -0.1 is below its minimum 0.01 (in config/scenarios/x.yaml)``.
@@ -8,11 +9,13 @@ ROS-free and pybullet-free.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields
 from pathlib import Path
+from typing import Any, ClassVar
 
 from adaptive_guide.geometry import Pose2D
-from adaptive_guide.params import ParamError, load_yaml, param
+from adaptive_guide.params import ParamError, from_mapping, load_yaml, param
 from adaptive_guide.robot_description import PACKAGE_ROOT
 
 SCENARIO_DIR = PACKAGE_ROOT / "config" / "scenarios"
@@ -73,6 +76,154 @@ class PedestrianSpec:
             raise ValueError("waypoints_m needs at least 2 [x, y] pairs")
 
 
+# ==================================================================== fault events
+#: the scan topics a laser_dropout may silence
+SCAN_TOPICS = ("/scan_front", "/scan_rear")
+
+
+@dataclass(frozen=True, kw_only=True)
+class FaultEvent:
+    """One scheduled fault: fires once, ``at_s`` [s] of sim time after the event clock starts
+    (the emulator's start, or the first goal in the ROS graph: ``events/clock_starts_at_goal``)
+    or once the base has travelled ``after_m`` [m] (path length since the emulator's start).
+    Exactly one of the two is given. Subclasses add their kind's keys (SI units)."""
+
+    kind: ClassVar[str] = ""
+    at_s: float | None = param(None, lo=0.0, hi=1e6)
+    after_m: float | None = param(None, lo=0.0, hi=1e6)
+
+    def __post_init__(self) -> None:
+        if (self.at_s is None) == (self.after_m is None):
+            raise ValueError(f"{self.kind} needs exactly one of at_s [s] or after_m [m]")
+
+    @property
+    def duration(self) -> float | None:
+        """How long the fault lasts [s] sim, for the timed kinds; None otherwise."""
+        return getattr(self, "duration_s", None)
+
+    def details(self) -> dict[str, Any]:
+        """The kind's own keys and values (everything but the trigger)."""
+        return {f.name: getattr(self, f.name) for f in fields(self) if f.name not in _TRIGGER}
+
+
+_TRIGGER = ("at_s", "after_m")
+
+
+@dataclass(frozen=True, kw_only=True)
+class LetGo(FaultEvent):
+    """The hand leaves the handle (hand force 0); the person stands, or keeps walking alone."""
+
+    kind: ClassVar[str] = "let_go"
+    keep_walking: bool = False
+
+
+@dataclass(frozen=True, kw_only=True)
+class Regrasp(FaultEvent):
+    """The person reaches for the handle: the hand holds it again once it is within reach."""
+
+    kind: ClassVar[str] = "regrasp"
+
+
+@dataclass(frozen=True, kw_only=True)
+class StopWalking(FaultEvent):
+    """The person stops walking (stands; still holding if they held) until resume_walking."""
+
+    kind: ClassVar[str] = "stop_walking"
+
+
+@dataclass(frozen=True, kw_only=True)
+class ResumeWalking(FaultEvent):
+    """The person walks again (guided: when pulled; alone: at the preferred speed)."""
+
+    kind: ClassVar[str] = "resume_walking"
+
+
+@dataclass(frozen=True, kw_only=True)
+class StepAside(FaultEvent):
+    """The person steps sideways by distance_m [m] (+ = to their left, - = right)."""
+
+    kind: ClassVar[str] = "step_aside"
+    distance_m: float = param(lo=-3.0, hi=3.0)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if abs(self.distance_m) < 0.01:
+            raise ValueError("distance_m: a side step needs at least 0.01 m")
+
+
+@dataclass(frozen=True, kw_only=True)
+class LaserDropout(FaultEvent):
+    """One scanner's topic goes silent for duration_s [s] sim."""
+
+    kind: ClassVar[str] = "laser_dropout"
+    topic: str = param()
+    duration_s: float = param(lo=0.0, hi=1e5, lo_open=True)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.topic not in SCAN_TOPICS:
+            raise ValueError(f"topic: {self.topic!r} is not a scan topic {SCAN_TOPICS}")
+
+
+@dataclass(frozen=True, kw_only=True)
+class OdomFreeze(FaultEvent):
+    """/odom and the odom -> base_link tf stop updating (the last is held) for duration_s."""
+
+    kind: ClassVar[str] = "odom_freeze"
+    duration_s: float = param(lo=0.0, hi=1e5, lo_open=True)
+
+
+@dataclass(frozen=True, kw_only=True)
+class EStop(FaultEvent):
+    """/e_stop true (latched) at the event, false duration_s [s] sim later."""
+
+    kind: ClassVar[str] = "e_stop"
+    duration_s: float = param(lo=0.0, hi=1e5, lo_open=True)
+
+
+#: kind -> its dataclass
+EVENT_KINDS: dict[str, type[FaultEvent]] = {
+    c.kind: c
+    for c in (
+        LetGo,
+        Regrasp,
+        StopWalking,
+        ResumeWalking,
+        StepAside,
+        LaserDropout,
+        OdomFreeze,
+        EStop,
+    )
+}
+
+
+def parse_event(data: Any, namespace: str) -> FaultEvent:
+    """One ``events:`` entry (a mapping with ``kind``) as its validated dataclass; ParamError
+    names the key's full name (``events[2]/duration_s``)."""
+    if isinstance(data, FaultEvent):
+        return data
+    if not isinstance(data, Mapping):
+        raise ParamError(f"{namespace}: expected a mapping with a kind, got {data!r}")
+    if "kind" not in data:
+        raise ParamError(f"{namespace}/kind: missing parameter (one of {', '.join(EVENT_KINDS)})")
+    kind = data["kind"]
+    if kind not in EVENT_KINDS:
+        raise ParamError(
+            f"{namespace}/kind: unknown event kind {kind!r} (known: {', '.join(EVENT_KINDS)})"
+        )
+    rest = {k: v for k, v in data.items() if k != "kind"}
+    return from_mapping(EVENT_KINDS[kind], rest, namespace=namespace)
+
+
+def parse_events(data: Any, namespace: str = "events") -> tuple[FaultEvent, ...]:
+    """The ``events:`` list of a scenario (mappings or FaultEvents) as validated events."""
+    if data is None:
+        return ()
+    if not isinstance(data, list | tuple):
+        raise ParamError(f"{namespace}: expected a list of events, got {data!r}")
+    return tuple(parse_event(d, f"{namespace}[{i}]") for i, d in enumerate(data))
+
+
 @dataclass(frozen=True)
 class Scenario:
     """One world. The robot starts at ``start``; ``goal`` is X_B_goal for the planner;
@@ -86,10 +237,14 @@ class Scenario:
     boxes: list[Box] = field(default_factory=list)
     pedestrians: list[PedestrianSpec] = field(default_factory=list)
     reference_path_m: list[list[float]] = param([], lo=-1e4, hi=1e4)
+    # FaultEvents in the order of the file (given as mappings with a kind, parsed here: the
+    # parameter loader passes a bare ``tuple`` field through unconverted)
+    events: tuple = ()
 
     def __post_init__(self) -> None:
         if any(len(w) != 2 for w in self.reference_path_m):
             raise ValueError("reference_path_m needs [x, y] pairs")
+        object.__setattr__(self, "events", parse_events(self.events))
 
 
 def scenario_path(name_or_path: str | Path) -> Path:

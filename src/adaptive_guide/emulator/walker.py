@@ -13,6 +13,12 @@ State in odom: pelvis (x, y) [m], velocity (vx, vy) [m/s], heading theta [rad], 
 * Heading: d theta/dt = f_pull,lateral / c_turn (the person turns toward a sideways pull), and at
   each step theta += b + sigma xi, xi ~ N(0, 1): the random walk of heading of Kallie, Schrater
   & Legge (2007), plus an initial orientation error theta_0 ~ N(0, sigma_0).
+
+Fault events (docs/emulator.md "Fault events"): :meth:`Walker.let_go` (the hand leaves the
+handle; the person stands or walks on alone), :meth:`Walker.request_regrasp` (the hand takes the
+handle again once it is within reach), ``walking`` (stop_walking / resume_walking: v_int = 0
+while stopped) and :meth:`Walker.start_side_step` (a sideways step of a given distance). Without
+events none of these paths runs and the arithmetic is the one above, to the bit.
 """
 
 from __future__ import annotations
@@ -28,6 +34,33 @@ from adaptive_guide.geometry import wrap_angle
 MAX_HAND_FORCE_N = 200.0
 #: cross-section height of the legs that the scanners see [m]
 SCAN_HEIGHT_M = 0.28
+#: a side step slows down over its last this many metres (v = v_max * remaining / this)
+SIDE_STEP_BRAKE_M = 0.1
+#: a side step is done within this distance of its end [m] ...
+SIDE_STEP_DONE_M = 0.01
+#: ... or after this many times its nominal duration (an arm holding the person back)
+SIDE_STEP_TIMEOUT_FACTOR = 3.0
+
+
+class _SideStep:
+    """A sideways step of ``distance_m`` along the fixed unit vector (nx, ny) in odom (the
+    person's left at the event), from the pelvis at (x0, y0), at up to speed_mps."""
+
+    __slots__ = ("distance_m", "nx", "ny", "speed_mps", "t_left_s", "x0", "y0")
+
+    def __init__(self, heading: float, x0: float, y0: float, distance_m: float, speed: float):
+        self.nx, self.ny = -math.sin(heading), math.cos(heading)
+        self.x0, self.y0 = x0, y0
+        self.distance_m, self.speed_mps = distance_m, speed
+        self.t_left_s = SIDE_STEP_TIMEOUT_FACTOR * (abs(distance_m) / speed + 1.0)
+
+    def velocity(self, x: float, y: float) -> tuple[float, float] | None:
+        """The intended side velocity in odom [m/s], None once the step is done."""
+        remaining = self.distance_m - ((x - self.x0) * self.nx + (y - self.y0) * self.ny)
+        if abs(remaining) < SIDE_STEP_DONE_M or self.t_left_s <= 0.0:
+            return None
+        v = max(-1.0, min(1.0, remaining / SIDE_STEP_BRAKE_M)) * self.speed_mps
+        return v * self.nx, v * self.ny
 
 
 class Walker:
@@ -58,6 +91,43 @@ class Walker:
         self.last_hand_force = (0.0, 0.0, 0.0)  # on ee_link, odom axes [N]
         # relaxed hand height [m]; the emulator sets it to the handle's height at the grasp
         self.hand_height_m = subject.hand_height_m
+        # fault events (module docstring): all idle without events
+        self.walking = True  # False between stop_walking and resume_walking
+        self.stands_released = False  # let go and stands, until the hand holds again
+        self.regrasp_reach_m: float | None = None  # reaching for the handle within this [m]
+        self._side_step: _SideStep | None = None
+
+    # ------------------------------------------------------------------ fault events
+    def let_go(self, keep_walking: bool = False) -> None:
+        """The hand leaves the handle (force 0); the person stands unless keep_walking (then
+        they walk on alone at their preferred speed, veering)."""
+        self.holding = False
+        self.regrasp_reach_m = None
+        self.stands_released = not keep_walking
+
+    def request_regrasp(self, reach_m: float) -> None:
+        """The person reaches for the handle: the hand holds it once the handle is within
+        reach_m [m] of the relaxed hand point (at once if it is)."""
+        if not self.holding:
+            self.regrasp_reach_m = reach_m
+
+    def start_side_step(self, distance_m: float, speed_mps: float) -> None:
+        """A sideways step of distance_m [m] (+ = left of the current heading) at up to
+        speed_mps [m/s]; holding or not, the body's admittance carries it out."""
+        self._side_step = _SideStep(self.theta, self.x, self.y, distance_m, speed_mps)
+
+    @property
+    def side_stepping(self) -> bool:
+        return self._side_step is not None
+
+    def _try_regrasp(self, ee_pos: tuple[float, float, float]) -> None:
+        (hx, hy, hz), _ = self.hand_rest()
+        d = math.sqrt((hx - ee_pos[0]) ** 2 + (hy - ee_pos[1]) ** 2 + (hz - ee_pos[2]) ** 2)
+        if d <= self.regrasp_reach_m:
+            self.holding = True
+            self.regrasp_reach_m = None
+            self.stands_released = False
+            self.f_felt = 0.0  # a fresh grasp: nothing felt yet
 
     # ------------------------------------------------------------------ hand
     def hand_rest(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
@@ -74,6 +144,8 @@ class Walker:
         self, ee_pos: tuple[float, float, float], ee_vel: tuple[float, float, float]
     ) -> tuple[float, float, float]:
         """Force [N] (odom axes) the hand applies to ee_link; zero when not holding."""
+        if not self.holding and self.regrasp_reach_m is not None:
+            self._try_regrasp(ee_pos)
         if not self.holding:
             self.last_hand_force = (0.0, 0.0, 0.0)
             return self.last_hand_force
@@ -109,8 +181,15 @@ class Walker:
         else:
             v_int = s.preferred_speed_mps
             self.theta_rate = 0.0
+        if not self.walking or self.stands_released:
+            v_int = 0.0  # stands (stop_walking, or let go without walking on)
         a_long = (f_long + s.longitudinal_damping_ns_per_m * (v_int - v_long)) / s.mass_kg
-        a_lat = (f_lat - s.lateral_damping_ns_per_m * v_lat) / s.mass_kg
+        if self._side_step is None:
+            a_lat = (f_lat - s.lateral_damping_ns_per_m * v_lat) / s.mass_kg
+        else:
+            a_lat = (
+                f_lat + s.lateral_damping_ns_per_m * (self._side_lat(dt_s) - v_lat)
+            ) / s.mass_kg
         v_long += a_long * dt_s
         v_lat += a_lat * dt_s
         self.vx = c * v_long - sn * v_lat
@@ -126,6 +205,16 @@ class Walker:
             self.theta += s.step_bias_rad + self.rng.gauss(0.0, s.step_sigma_rad)
         self.phase = new_phase
         self.theta = wrap_angle(self.theta)
+
+    def _side_lat(self, dt_s: float) -> float:
+        """The side step's intended velocity across the heading [m/s] (0 once done)."""
+        st = self._side_step
+        st.t_left_s -= dt_s
+        v = st.velocity(self.x, self.y)
+        if v is None:
+            self._side_step = None
+            return 0.0
+        return -math.sin(self.theta) * v[0] + math.cos(self.theta) * v[1]
 
     # ------------------------------------------------------------------ legs
     def forward_speed(self) -> float:
