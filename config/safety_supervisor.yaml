@@ -1,0 +1,41 @@
+# Safety supervisor (issue 12; docs/safety.md). Output: /safety/alpha_limit (virtual_torques
+# runs eqs. 22-24 on min(alpha_B, limit)), /safety/state, /diagnostics (one status per check).
+# Policies: slow (limit = slow_alpha_limit), stop (limit = 0), off. The worst active check wins.
+rate_hz: 50.0
+slow_alpha_limit: 0.3      # alpha_B bound while a slow check is active (0.15 m/s at F = 80 N)
+ramp_down_per_s: 10.0      # the limit falls at most 1.0 per 0.1 s: a stop from 0.28 m/s ends
+                           # below 0.05 m/s in 0.49 s, decelerating at <= 1 m/s^2 (base_admittance's bound)
+ramp_up_per_s: 0.5         # and rises over 2 s after a release: the walk resumes without a jerk
+# a topic never seen, or silent longer than timeout_s: its policy; released after off_s of arrivals.
+# A message the supervisor cannot use (NaN odom, pose, wrench) counts as silence.
+sources:
+  - {name: scan_front, topic: /scan_front, timeout_s: 0.5, policy: stop, off_s: 0.3}
+  - {name: scan_rear, topic: /scan_rear, timeout_s: 0.5, policy: stop, off_s: 0.3}
+  - {name: odom, topic: /odom, timeout_s: 0.5, policy: stop, off_s: 0.3}
+  - {name: human_pose, topic: /human_pose, timeout_s: 0.5, policy: stop, off_s: 0.3}
+  - {name: ee_wrench, topic: /cartesian_impedance_controller/ee_wrench, timeout_s: 0.3, policy: stop, off_s: 0.3}
+  - {name: targets, topic: /obstacle_avoidance/targets, timeout_s: 1.0, policy: stop, off_s: 0.3}
+  # the nodes that must not go silent, by their outputs
+  - {name: human_guidance, topic: /human_guidance/base_target, timeout_s: 0.5, policy: stop, off_s: 0.3}
+  - {name: adaptive_pulling, topic: /adaptive_pulling/alpha_base, timeout_s: 0.5, policy: stop, off_s: 0.3}
+  - {name: virtual_torques, topic: /base/virtual_torques, timeout_s: 0.5, policy: stop, off_s: 0.3}
+  - {name: base_admittance, topic: /cmd_vel, timeout_s: 0.5, policy: stop, off_s: 0.3}
+# /legs_tracker/status lost, searching, unknown or none yet
+tracker_lost: {policy: stop, on_s: 0.0, off_s: 0.5}
+# coasting (no leg pair seen, the track predicted) longer than on_s
+tracker_coasting: {policy: slow, on_s: 1.0, off_s: 0.3}
+# |hand force| < grip_force_n while the person's centre is > grip_distance_m from the handle
+# (normally 0.35-0.50 m: D3 = 0.40 m); released when either is false for off_s (regrasp)
+grip_released: {policy: stop, on_s: 0.2, off_s: 0.5}
+grip_force_n: 2.0
+grip_distance_m: 0.8
+# |hand force| above the limit (ISO/TS 15066: 140 N quasi-static on the hand): slow down,
+# released below hand_force_release_n for off_s
+hand_force: {policy: slow, on_s: 0.0, off_s: 1.0}
+hand_force_limit_n: 120.0
+hand_force_release_n: 100.0
+input_timeout_s: 0.5       # wrench, Σ_H, handle older than this are not used by the checks
+base_frame: base_link
+odom_frame: odom
+arm_frame: arm_link0
+nominal_handle_in_base_m: [-0.80, 0.0]   # ee_link in the default posture, when no fresh ee_pose
