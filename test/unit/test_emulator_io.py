@@ -141,3 +141,61 @@ def test_stiffness_values_reject_negative_and_non_finite():
     for bad in (-1.0, float("nan"), float("inf")):
         m.vector.y = bad
         assert io.stiffness_values(m) is None, bad
+
+
+class _FakePub:
+    """Stands in for rospy.Publisher (no roscore): keeps what is published."""
+
+    def __init__(self, topic, msg_type, **kw):
+        self.topic, self.kw, self.sent = topic, kw, []
+
+    def publish(self, msg):
+        self.sent.append(msg)
+
+
+def test_fault_outputs_silence_hold_and_e_stop(monkeypatch):
+    import json
+
+    from adaptive_guide.emulator.events import EventTimeline
+    from adaptive_guide.emulator.scenario import parse_events
+
+    monkeypatch.setattr(io.rospy, "Publisher", _FakePub)
+    monkeypatch.setattr(io.rospy, "loginfo", lambda *a: None)
+    # without events everything passes and nothing is published
+    none = io.FaultOutputs(None)
+    assert none.scan_allowed("front") and none.scan_allowed("rear") and none.base_tf_allowed
+    m = io.odom_msg(1.0, (1, 2, 0.5), (0.1, 0, 0))
+    assert none.odom(m) is m and none.pub_events is None and none.pub_e_stop is None
+    tl = EventTimeline(
+        parse_events(
+            [
+                {"kind": "laser_dropout", "at_s": 1.0, "topic": "/scan_rear", "duration_s": 1.0},
+                {"kind": "odom_freeze", "at_s": 1.0, "duration_s": 1.0},
+                {"kind": "e_stop", "at_s": 1.0, "duration_s": 1.0},
+            ]
+        )
+    )
+    out = io.FaultOutputs(tl)
+    assert out.pub_e_stop.topic == "/e_stop" and out.pub_e_stop.kw["latch"]
+    held = io.odom_msg(0.98, (1.0, 2.0, 0.5), (0.3, 0.0, 0.0))
+    assert out.odom(held) is held  # not frozen yet
+    out.publish_records(tl.step(1.0, 0.0))
+    assert not out.scan_allowed("rear") and out.scan_allowed("front")
+    assert not out.base_tf_allowed
+    later = io.odom_msg(1.5, (1.4, 2.0, 0.5), (0.3, 0.0, 0.0))
+    assert out.odom(later) is held  # same pose, same stamp
+    assert [b.data for b in out.pub_e_stop.sent] == [True]
+    out.publish_records(tl.step(2.0, 0.0))
+    assert out.scan_allowed("rear") and out.base_tf_allowed
+    assert out.odom(later) is later
+    assert [b.data for b in out.pub_e_stop.sent] == [True, False]
+    sent = [json.loads(s.data) for s in out.pub_events.sent]
+    assert [(d["kind"], d["phase"], d["t_s"]) for d in sent] == [
+        ("laser_dropout", "start", 1.0),
+        ("odom_freeze", "start", 1.0),
+        ("e_stop", "start", 1.0),
+        ("laser_dropout", "end", 2.0),
+        ("odom_freeze", "end", 2.0),
+        ("e_stop", "end", 2.0),
+    ]
+    assert sent[0]["topic"] == "/scan_rear" and sent[2]["duration_s"] == 1.0

@@ -4,7 +4,9 @@ summary text, ROS-free.
 The figures of the walk come from :func:`adaptive_guide.evaluation.report.compute_report`, each
 computed once; :func:`run_report` adds the run's own keys. ``outside_footprint_after_entry_pct``
 (the bringup's name) is the same number as ``outside_footprint_walking_pct`` (the experiments'
-name): both names stay in report.json.
+name): both names stay in report.json. ``events`` are the emulator's fault events (start, end)
+and ``stalls`` the spells of a still base while no fault was active
+(:func:`adaptive_guide.evaluation.stalls.find_stalls`).
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from adaptive_guide.bringup.run_folder import RunFolder
 from adaptive_guide.emulator.scenario import Scenario
 from adaptive_guide.evaluation.judge import REACHED
 from adaptive_guide.evaluation.report import compute_report
+from adaptive_guide.evaluation.stalls import fault_intervals, find_stalls
 from adaptive_guide.evaluation.trace import RunTrace
 from adaptive_guide.robot_description import PACKAGE_ROOT
 
@@ -124,6 +127,8 @@ def _monitor_keys(extras: dict) -> dict:
     part = extras.get("part_min_clearance_m", {})
     te = extras.get("tracking_error") or {}
     return {
+        "goal_sent_sim_s": extras.get("goal_sent_s"),
+        "events": list(extras.get("events") or []),
         "min_clearance_base_m": part.get("base"),
         "min_clearance_arm_m": part.get("arm"),
         "min_clearance_person_m": part.get("person"),
@@ -186,6 +191,8 @@ def run_report(
         bag=bag,
         commit=git_commit(),
     )
+    # the trace ends at the outcome, so every still spell in it is before the goal was reached
+    report["stalls"] = find_stalls(trace.t_s, trace.base, fault_intervals(report["events"]))
     if fault is not None:
         report["fault"] = fault
     return finite_or_none(report)
@@ -244,6 +251,13 @@ def format_summary(report: dict, folder: RunFolder) -> str:
         f"|p_y| mean {f('mean_abs_py_m', ' m', 3)} max {f('max_abs_py_m', ' m', 3)}",
         f"  hand force     max {f('max_hand_force_n', ' N', 1)}",
     ]
+    events, stalls = report.get("events") or [], report.get("stalls") or {}
+    if events or stalls.get("count"):
+        kinds = ", ".join(
+            f"{e['kind']}@{e['t_s']:.1f}s" for e in events if e.get("t_s") is not None
+        )
+        lines.append(f"  fault events   {len(events)}{': ' + kinds if kinds else ''}")
+        lines.append(f"  stalls         {stalls.get('count', 0)} {stalls.get('intervals', [])}")
     if report.get("node_death"):
         d = report["node_death"]
         lines.append(

@@ -1,7 +1,9 @@
-"""Message conversion for nodes/emulator (standard messages only; frames per INTERFACES.md)."""
+"""Message conversion for nodes/emulator (standard messages only; frames per INTERFACES.md),
+and the fault events' ROS side (:class:`FaultOutputs`)."""
 
 from __future__ import annotations
 
+import json
 import math
 
 import rospy
@@ -15,8 +17,10 @@ from geometry_msgs.msg import (
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState, LaserScan
+from std_msgs.msg import Bool, String
 
 from adaptive_guide import robot_description as rd
+from adaptive_guide.emulator.events import START, EventRecord, EventTimeline
 from adaptive_guide.emulator.scan import ScanData
 from adaptive_guide.geometry import YawFrame, quat_from_yaw
 
@@ -131,3 +135,57 @@ def stiffness_values(m: Vector3Stamped) -> tuple[float, float, float] | None:
     if not all(math.isfinite(v) and v >= 0.0 for v in k):
         return None
     return k
+
+
+# ==================================================================== fault events
+EVENTS_TOPIC = "/emulator/events"
+E_STOP_TOPIC = "/e_stop"
+#: the emulator's scanner names -> their topics
+SCAN_TOPIC = {"front": "/scan_front", "rear": "/scan_rear"}
+
+
+def event_msg(rec: EventRecord) -> String:
+    """An event record as JSON in a std_msgs/String (ground truth for the run's report)."""
+    return String(data=json.dumps(rec.as_dict(), sort_keys=True))
+
+
+class FaultOutputs:
+    """What the scenario's fault events do to the node's outputs: a silenced scan topic, the
+    held /odom (same message, same stamp) without the odom -> base_link tf, /e_stop true then
+    false (latched). Every record also goes out on /emulator/events. Without events
+    (``timeline`` None) it lets everything through and publishes nothing."""
+
+    def __init__(self, timeline: EventTimeline | None):
+        self.timeline = timeline
+        self._held_odom: Odometry | None = None
+        self.pub_events = self.pub_e_stop = None
+        if timeline is None:
+            return
+        self.pub_events = rospy.Publisher(EVENTS_TOPIC, String, queue_size=50, latch=True)
+        if any(e.kind == "e_stop" for e in timeline.events):
+            self.pub_e_stop = rospy.Publisher(E_STOP_TOPIC, Bool, queue_size=5, latch=True)
+
+    def publish_records(self, records: list[EventRecord]) -> None:
+        for rec in records:
+            rospy.loginfo("emulator: fault event %s %s at %.3f s sim", rec.kind, rec.phase,
+                          rec.t_s)  # fmt: skip
+            self.pub_events.publish(event_msg(rec))
+            if rec.kind == "e_stop":
+                self.pub_e_stop.publish(Bool(data=rec.phase == START))
+
+    def scan_allowed(self, scanner: str) -> bool:
+        """Is the scanner's (``front`` / ``rear``) topic published now?"""
+        tl = self.timeline
+        return tl is None or not tl.laser_dropped(SCAN_TOPIC[scanner])
+
+    def odom(self, fresh: Odometry) -> Odometry:
+        """The /odom to publish: ``fresh``, or during an odom_freeze the one held at its start
+        (a driver republishing its cached message)."""
+        if self.timeline is not None and self.timeline.odom_frozen and self._held_odom:
+            return self._held_odom
+        self._held_odom = fresh
+        return fresh
+
+    @property
+    def base_tf_allowed(self) -> bool:
+        return self.timeline is None or not self.timeline.odom_frozen

@@ -9,10 +9,13 @@ odometry in the emulator, odom = map), /ground_truth/human_pose, the handle from
 The end of the walk is the :class:`adaptive_guide.evaluation.judge.GoalJudge`'s, the judge of
 the in-process lane too; the runner (:mod:`adaptive_guide.bringup.running`) builds both and
 gets this monitor through a factory, so the bringup package never imports this module.
+The emulator's fault events (/emulator/events, JSON records) are merged per event for the
+report's ``events`` (:class:`adaptive_guide.evaluation.fault_events.FaultEventLog`).
 """
 
 from __future__ import annotations
 
+import json
 import math
 import threading
 from collections import deque
@@ -25,6 +28,7 @@ from nav_msgs.msg import OccupancyGrid, Odometry, Path
 from std_msgs.msg import Float64, String
 
 from adaptive_guide.evaluation.clearance import ClearanceModel, ee_in_odom
+from adaptive_guide.evaluation.fault_events import FaultEventLog
 from adaptive_guide.evaluation.judge import ABORTED, GoalJudge
 from adaptive_guide.evaluation.trace import RunTrace
 from adaptive_guide.geometry import Pose2D
@@ -95,6 +99,7 @@ class RunMonitor:
         self.all_targets: dict[tuple[int, int], tuple[float, float]] = {}
         self.tracking_error = {"n": 0, "sum_m": 0.0, "max_m": 0.0}  # /human_pose vs truth
         self.tracker_status: list[tuple[float, str]] = []  # (t, /legs_tracker/status) changes
+        self.fault_events = FaultEventLog()  # the emulator's /emulator/events
         self.part_min = {"base": math.inf, "arm": math.inf, "person": math.inf}
         self.lock = threading.Lock()
         self.map_msg: OccupancyGrid | None = None
@@ -139,6 +144,7 @@ class RunMonitor:
         sub("/obstacle_avoidance/costmap", OccupancyGrid, self._count("costmap"), queue_size=1)
         sub("/map", OccupancyGrid, self._on_map, queue_size=1)
         sub("/legs_tracker/status", String, self._on_tracker_status, queue_size=5)
+        sub("/emulator/events", String, self._on_fault_event, queue_size=50)
 
     # ------------------------------------------------------------------ callbacks
     def _now(self) -> float:
@@ -191,6 +197,16 @@ class RunMonitor:
         with self.lock:
             if len(self.tracker_status) < 1000:
                 self.tracker_status.append((self._now(), msg.data))
+
+    def _on_fault_event(self, msg: String) -> None:
+        try:
+            rec = json.loads(msg.data)
+        except ValueError:
+            rec = None
+        with self.lock:
+            ok = isinstance(rec, dict) and self.fault_events.add(rec)
+        if not ok:
+            rospy.logwarn_throttle(5.0, "monitor: bad /emulator/events record %r", msg.data[:200])
 
     def _on_ee(self, msg: PoseStamped) -> None:
         p = msg.pose.position
@@ -386,6 +402,7 @@ class RunMonitor:
                 "goals_reached": self.goals_reached,
                 "tracking_error": dict(self.tracking_error),
                 "tracker_status": list(self.tracker_status),
+                "events": self.fault_events.events(self.goal_sent_s),
             }
 
     def shutdown(self) -> None:
