@@ -103,6 +103,18 @@ def test_map_is_looked_up_as_odom_without_a_map_to_odom_tf():
     assert _close(r.resolve("map", "base_link"), Pose2D(-1.0, 0.5, 0.2).compose(BASE))
 
 
+def test_without_the_fallback_flag_map_is_not_odom():
+    tf = _tf()
+    warned: list[str] = []
+    strict = FrameResolver(tf, warn=warned.append, map_equals_odom_fallback=False)
+    assert strict.resolve("map", "front_laser", 7.0) is None
+    assert strict.resolve("map", "base_link") is None
+    assert all(t == "map" for t, _, _ in tf.calls)  # never asked for odom instead
+    assert warned == []
+    tf.edges["odom"] = ("map", Pose2D(-1.0, 0.5, 0.2))  # a localisation appears
+    assert _close(strict.resolve("map", "base_link"), Pose2D(-1.0, 0.5, 0.2).compose(BASE))
+
+
 def test_the_last_odom_pose_when_tf_has_no_base():
     tf = FakeTf({"front_laser": ("base_link", LASER)})  # no odom -> base_link yet
     r = FrameResolver(tf)

@@ -5,8 +5,8 @@
 node's fallbacks, in this order:
 
 1. the transform at ``stamp`` (when given and non-zero), then the latest one;
-2. no tf ``map -> ...`` (nobody runs a localisation): ``map`` is looked up as ``odom``, logged
-   once (the emulator's odom is the scenario's map frame);
+2. no tf ``map -> ...`` (nobody runs a localisation) and ``map_equals_odom_fallback``: ``map``
+   is looked up as ``odom``, logged once (the emulator's odom is the scenario's map frame);
 3. the pose of the base in odom: the last ``/odom`` pose (:meth:`FrameResolver.set_odom`);
 4. two frames that are one (equal, or map and odom with ``map_equals_odom_fallback``): the
    identity;
@@ -75,8 +75,13 @@ class FrameResolver:
             return None
         if pose is not None:
             return pose
-        # (same(target, map) with target != odom is target == map, whatever the fallback flag)
-        if target != source and self.same(target, MAP_FRAME) and target != self.odom_frame:
+        # without a localisation map = odom (the emulator): only with the fallback flag on
+        if (
+            self.map_equals_odom_fallback
+            and target == MAP_FRAME
+            and target != source
+            and target != self.odom_frame
+        ):
             self._warn_once(
                 "map_odom", f"no tf {target} -> {self.odom_frame}: treating them as one frame"
             )
