@@ -2,6 +2,7 @@
 # runs eqs. 22-24 on min(alpha_B, limit)), /safety/state, /diagnostics (one status per check).
 # Policies: slow (limit = slow_alpha_limit), stop (limit = 0), off. The worst active check wins.
 rate_hz: 50.0
+diagnostics_period_s: 1.0  # /diagnostics this often, and at once when a check's level changes
 slow_alpha_limit: 0.3      # alpha_B bound while a slow check is active (0.15 m/s at F = 80 N)
 ramp_down_per_s: 10.0      # the limit falls at most 1.0 per 0.1 s: a stop from 0.28 m/s ends
                            # below 0.05 m/s in 0.49 s, decelerating at <= 1 m/s^2 (base_admittance's bound)

@@ -282,3 +282,37 @@ def test_human_guidance_predefined_trajectory(ros_client, node_procs, tmp_path):
     finally:
         odom.stop()
         target.close()
+
+
+def test_virtual_torques_honours_the_safety_limit(ros_client, node_procs, tmp_path):
+    """α_B <= /safety/alpha_limit; with require_alpha_limit a silent supervisor is a stop."""
+    import yaml
+
+    from adaptive_guide.robot_description import PACKAGE_ROOT
+
+    cfg = yaml.safe_load((PACKAGE_ROOT / "config" / "virtual_torques.yaml").read_text())
+    cfg["require_alpha_limit"] = True
+    (tmp_path / "vt.yaml").write_text(yaml.safe_dump(cfg))
+    tau = Last("/base/virtual_torques", WrenchStamped)
+    limit = {"value": 0.25}
+    odom = Repeater("/odom", Odometry, lambda: odom_msg(0.0, 0.0, 0.0))
+    tgt = Repeater("/human_guidance/base_target", PoseStamped, lambda: pose_msg("odom", 2.0, 0.0))
+    alpha = Repeater("/adaptive_pulling/alpha_base", Float64, lambda: Float64(0.5))
+    lim = Repeater("/safety/alpha_limit", Float64, lambda: Float64(limit["value"]))
+    try:
+        node_procs("virtual_torques", f"_config_file:={tmp_path / 'vt.yaml'}")
+        # f_x = 80 N * min(α_B = 0.5, limit = 0.25)
+        m = tau.wait(lambda m: near(m.wrench.force.x, 20.0, 1e-6), 20.0)
+        assert m is not None, f"virtual torques: {tau.msg}"
+        limit["value"] = 0.9  # above α_B: α_B itself
+        assert tau.wait(lambda m: near(m.wrench.force.x, 40.0, 1e-6), 5.0) is not None
+        limit["value"] = math.nan  # bad input: the safe side
+        assert tau.wait(lambda m: m.wrench.force.x == 0.0, 5.0) is not None
+        limit["value"] = 1.0
+        assert tau.wait(lambda m: near(m.wrench.force.x, 40.0, 1e-6), 5.0) is not None
+        lim.stop()  # the required supervisor goes silent: stop
+        assert tau.wait(lambda m: m.wrench.force.x == 0.0, 5.0) is not None
+    finally:
+        for r in (odom, tgt, alpha, lim):
+            r.stop()  # a second stop is harmless (unregister is idempotent)
+        tau.close()

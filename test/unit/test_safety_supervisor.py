@@ -224,3 +224,30 @@ def test_time_running_back_does_not_release_a_stop():
     w.t = 0.0  # a sim restart
     w.run(1.0)
     assert w.out.state == "estop" and w.out.alpha_limit == 0.0
+
+
+def test_a_frozen_odom_resent_with_its_old_stamp_counts_as_silence():
+    w = walking()
+    sup, t = w.sup, w.t
+    w.silent = {ODOM_TOPIC}  # the World's own odom off: fed stamped below
+    stamp = 100.0
+    for k in range(25):  # fresh stamps: alive
+        stamp += DT
+        assert sup.on_odom(t + k * DT, w.odom, stamp) is None
+    frozen = stamp
+    t0 = w.t = t + 25 * DT
+
+    def feed_frozen(out_pred, max_s):
+        while True:
+            sup.on_odom(w.t, w.odom, frozen)  # held message: same stamp
+            out = w.run(DT)
+            if out_pred(out):
+                return w.t - t0
+            assert w.t - t0 < max_s, out.state
+
+    assert feed_frozen(lambda o: o.state == "stop: odom silent", 1.0) == pytest.approx(
+        0.5, abs=2 * DT + 1e-9
+    )
+    # two messages of one instant are no freeze; a stamp far in the past is a sim restart
+    assert sup.on_topic("/x", 1.0, 5.0) and not sup.on_topic("/x", 1.0, 5.0)
+    assert sup.on_topic("/x", 1.1, 5.02) and sup.on_topic("/x", 1.2, 0.5)

@@ -49,6 +49,8 @@ class SafetySupervisorParams:
     """config/safety_supervisor.yaml."""
 
     rate_hz: float = param(50.0, lo=1.0, hi=1000.0)  # checks and /safety/alpha_limit
+    # /diagnostics at this period, and at once when a check's level changes
+    diagnostics_period_s: float = param(1.0, lo=0.0, hi=60.0, lo_open=True)
     slow_alpha_limit: float = param(0.3, lo=0.0, hi=1.0)  # the limit while a slow check is on
     # the limit moves toward its target at most this fast [1/s] (docs/safety.md: the stop)
     ramp_down_per_s: float = param(10.0, lo=0.0, hi=1000.0, lo_open=True)

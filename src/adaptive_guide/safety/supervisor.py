@@ -5,7 +5,8 @@ Checks (config/safety_supervisor.yaml; docs/safety.md):
 
 - one per source (``sources``): a topic never seen or silent for its ``timeout_s``. A message
   the core cannot use (NaN odom, pose or wrench) does not count as arrived, so a sensor that
-  sends garbage trips its source's check like a silent one (the safe side);
+  sends garbage trips its source's check like a silent one (the safe side); nor does a stamped
+  message whose header stamp does not advance (a frozen /odom re-sent with its old stamp);
 - ``tracker_lost``: /legs_tracker/status ``lost`` or ``searching`` (or none yet);
 - ``tracker_coasting``: ``coasting`` for longer than its ``on_s``;
 - ``grip_released``: the hand force below ``grip_force_n`` while Σ_H is farther than
@@ -101,6 +102,7 @@ class SafetySupervisor:
         self.p = params
         self.ramp = AlphaLimitRamp(params.ramp_down_per_s, params.ramp_up_per_s, initial=0.0)
         self.seen: dict[str, float] = {}  # topic -> when a usable message last arrived
+        self.stamps: dict[str, float] = {}  # topic -> the newest header stamp [s] seen
         self.e_stop = False
         self.tracker: str | None = None
         to = params.input_timeout_s
@@ -117,9 +119,19 @@ class SafetySupervisor:
         ]
 
     # --- inputs -----------------------------------------------------------------------
-    def on_topic(self, topic: str, now_s: float) -> None:
-        """A message on a topic whose content the core does not read (liveness only)."""
+    def on_topic(self, topic: str, now_s: float, stamp_s: float = 0.0) -> bool:
+        """A message arrived on ``topic``: alive (True), unless its header stamp [s] (0: none)
+        is not newer than the newest seen, which is how a frozen sensor re-sending its last
+        message looks (two messages of one instant, e.g. Σ_H from both lasers, are fine: the
+        next newer one refreshes). A stamp older by more than 1 s is a restart (sim time
+        reset): accepted."""
+        if stamp_s > 0.0:
+            last = self.stamps.get(topic, -math.inf)
+            if last - 1.0 <= stamp_s <= last:
+                return False
+            self.stamps[topic] = stamp_s
         self.seen[topic] = now_s
+        return True
 
     def on_e_stop(self, now_s: float, engaged: bool) -> None:
         self.e_stop = bool(engaged)
@@ -132,26 +144,29 @@ class SafetySupervisor:
             return f"unknown tracker status {status!r}: counts as lost"
         return None
 
-    def on_wrench(self, now_s: float, force: Sequence[float]) -> str | None:
+    def on_wrench(self, now_s: float, force: Sequence[float], stamp_s: float = 0.0) -> str | None:
         """The hand's force [N] (any frame: only its norm is used)."""
         if not _finite(force):
             return "non-finite ee_wrench ignored (counts as silence)"
-        self.force.set(math.sqrt(sum(f * f for f in force)), now_s)
-        self.seen[WRENCH_TOPIC] = now_s
+        if self.on_topic(WRENCH_TOPIC, now_s, stamp_s):
+            self.force.set(math.sqrt(sum(f * f for f in force)), now_s)
         return None
 
-    def on_odom(self, now_s: float, pose: Pose2D | None) -> str | None:
+    def on_odom(self, now_s: float, pose: Pose2D | None, stamp_s: float = 0.0) -> str | None:
         if pose is None or not _finite(pose):
             return "non-finite /odom ignored (counts as silence)"
-        self.odom.set(pose, now_s)
-        self.seen[ODOM_TOPIC] = now_s
+        if self.on_topic(ODOM_TOPIC, now_s, stamp_s):
+            self.odom.set(pose, now_s)
         return None
 
-    def on_human(self, now_s: float, xy: Sequence[float] | None, frame_id: str) -> str | None:
+    def on_human(
+        self, now_s: float, xy: Sequence[float] | None, frame_id: str, stamp_s: float = 0.0
+    ) -> str | None:
         """Σ_H [m] in base_link (or no frame), or in odom (moved with the latest /odom)."""
         if xy is None or not _finite(xy):
             return "non-finite /human_pose ignored (counts as silence)"
-        self.seen[HUMAN_TOPIC] = now_s
+        if not self.on_topic(HUMAN_TOPIC, now_s, stamp_s):
+            return None  # not newer: the source's check judges the silence
         if frame_id in (self.p.base_frame, ""):
             self.human.set((xy[0], xy[1]), now_s)
         elif frame_id == self.p.odom_frame:
