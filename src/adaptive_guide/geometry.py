@@ -60,17 +60,19 @@ def wrap_angle(a, *, trig=False):
     """
     if trig:
         # numpy's ufuncs for a float too: the TEB's scalars took them (libm may differ by an ulp)
-        r = np.arctan2(np.sin(a), np.cos(a))  # in [-pi, pi]
+        r = np.arctan2(np.sin(a), np.cos(a))  # in [-pi, pi]; NaN (numpy warns) for inf
         if isinstance(a, np.ndarray):
             r -= TWO_PI * (r >= math.pi)
             return r
         return -math.pi if r >= math.pi else float(r)
     if isinstance(a, np.ndarray):
         # in place on fmod's fresh array: as cheap as atan2(sin, cos)
-        r = np.fmod(a, TWO_PI)
+        r = np.fmod(a, TWO_PI)  # NaN (numpy warns) for inf: bad input stays visible
         r -= TWO_PI * (r >= math.pi)
         r += TWO_PI * (r < -math.pi)
         return r
+    if not math.isfinite(a):
+        return math.nan  # as the array path gives (math.fmod raises on inf)
     r = math.fmod(a, TWO_PI)
     if r >= math.pi:
         return r - TWO_PI

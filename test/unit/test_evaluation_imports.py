@@ -13,11 +13,12 @@ import adaptive_guide
 PKG = Path(adaptive_guide.__file__).resolve().parent
 
 
-def _imports(path: Path, module_level_only: bool = False) -> set[str]:
-    """Absolute module names imported by a file (relative imports resolved)."""
+def _imports(path: Path, module_level_only: bool = False, package: str | None = None) -> set[str]:
+    """Absolute module names imported by a file (relative imports resolved in ``package``,
+    by default the file's own)."""
     tree = ast.parse(path.read_text())
     nodes = tree.body if module_level_only else list(ast.walk(tree))
-    pkg = ".".join(("adaptive_guide", *path.relative_to(PKG).parent.parts))
+    pkg = package or ".".join(("adaptive_guide", *path.relative_to(PKG).parent.parts))
     out = set()
     for n in nodes:
         if isinstance(n, ast.Import):
@@ -25,9 +26,12 @@ def _imports(path: Path, module_level_only: bool = False) -> set[str]:
         elif isinstance(n, ast.ImportFrom):
             if n.level:
                 base = pkg.rsplit(".", n.level - 1)[0] if n.level > 1 else pkg
-                out.add(f"{base}.{n.module}" if n.module else base)
+                mod = f"{base}.{n.module}" if n.module else base
             else:
-                out.add(n.module)
+                mod = n.module
+            out.add(mod)
+            # `from adaptive_guide import ros` imports the module adaptive_guide.ros
+            out |= {f"{mod}.{a.name}" for a in n.names}
     return out
 
 
@@ -44,10 +48,15 @@ def _offending(subpackage: str, banned: tuple[str, ...], module_level_only: bool
     return bad
 
 
-def test_the_import_scanner_sees_imports():
+def test_the_import_scanner_sees_imports(tmp_path):
     # run_monitor imports rospy and the evaluation: the scanner must report both
     found = _imports(PKG / "ros" / "run_monitor.py")
     assert "rospy" in found and "adaptive_guide.evaluation.judge" in found
+    # a submodule imported by name, locally, is seen too
+    f = tmp_path / "probe.py"
+    f.write_text("def f():\n    from adaptive_guide import ros\n    from . import judge\n")
+    found = _imports(f, package="adaptive_guide.bringup")
+    assert {"adaptive_guide.ros", "adaptive_guide.bringup.judge"} <= found
 
 
 def test_evaluation_imports_no_ros_bringup_or_experiments():

@@ -72,6 +72,17 @@ def test_wrap_of_an_array_is_the_float_path_to_the_bit():
     assert wrap_angle(np.array([math.pi]))[0] == -math.pi
 
 
+@pytest.mark.parametrize("trig", [False, True])
+def test_wrap_of_non_finite_is_nan_for_floats_and_arrays(trig):
+    bad = [math.inf, -math.inf, math.nan]
+    for v in bad:
+        with np.errstate(invalid="ignore"):
+            assert math.isnan(wrap_angle(v, trig=trig))
+    with np.errstate(invalid="ignore"):  # numpy warns on inf, as it should
+        w = wrap_angle(np.array([*bad, 1.0]), trig=trig)
+    assert np.all(np.isnan(w[:3])) and w[3] == pytest.approx(1.0, abs=1e-15)
+
+
 def test_trig_wrap_has_the_same_range_and_is_the_optimisers_form():
     a = _angles()
     w = wrap_angle(a, trig=True)

@@ -4,8 +4,9 @@ Sources: the URDF (base footprint, arm mount, laser height), read by robot_descr
 import; robot_description's nominal D2 (handle distance, checked here against the forward
 kinematics of DEFAULT_ARM_POSTURE), handle height and D3 (person distance behind the handle).
 Copies: the node YAMLs and the params defaults and module constants of the cores. A copy that
-is not there (any more: its owner now imports robot_description) is skipped; a copy that is
-there and disagrees fails the test, naming the file and the key.
+disagrees fails the test, naming the file and the key; so does a listed copy that is not found
+(renamed, or replaced by an import of robot_description: then drop it from the list here), so
+that no check silently compares nothing.
 """
 
 from __future__ import annotations
@@ -89,9 +90,11 @@ def check(
     tol: float,
     angle: bool = False,
 ) -> int:
-    """Every present copy equals ``truth`` within ``tol`` (an ``angle`` modulo 2 pi); the failure
-    names each culprit. Returns how many copies are present."""
-    present = [(w, v) for w, v in copies if v is not MISSING]
+    """Every copy is found and equals ``truth`` within ``tol`` (an ``angle`` modulo 2 pi); the
+    failure names each culprit. Returns how many copies were compared."""
+    gone = [w for w, v in copies if v is MISSING]
+    assert not gone, f"{what}: copies not found (renamed or removed? update this list): {gone}"
+    present = copies
 
     def off(v: Any) -> float:
         d = float(v) - truth
@@ -291,10 +294,13 @@ def test_handle_orientation_copy_is_the_default_posture(handle_in_base):
 
 
 def test_check_names_the_culprit():
-    """The helper itself: a disagreeing copy fails with its file and key; a missing one does not."""
+    """The helper itself: a disagreeing copy fails with its file and key, and so does a copy
+    that is not found (a check must never compare nothing)."""
     with pytest.raises(AssertionError, match=r"config/x.yaml: a.b = 0.81"):
-        check("D2", 0.80, "source", [("config/x.yaml: a.b", 0.81), ("gone", MISSING)], 1e-12)
-    assert check("D2", 0.80, "source", [("ok", 0.80), ("gone", MISSING)], 1e-12) == 1
+        check("D2", 0.80, "source", [("config/x.yaml: a.b", 0.81), ("ok", 0.80)], 1e-12)
+    with pytest.raises(AssertionError, match=r"not found.*gone"):
+        check("D2", 0.80, "source", [("ok", 0.80), ("gone", MISSING)], 1e-12)
+    assert check("D2", 0.80, "source", [("ok", 0.80), ("also", 0.80 + 1e-13)], 1e-12) == 2
     where, value = yaml_copy("config/obstacle_avoidance.yaml", "footprint.no_such_key")
     assert value is MISSING and where.endswith("footprint.no_such_key")
     assert attr_copy("adaptive_guide.no_such_module", "X")[1] is MISSING
