@@ -34,6 +34,7 @@ __all__ = [
     "quat_from_yaw",
     "quat_mul",
     "rot2",
+    "rpy_matrix",
     "se2_apply",
     "se2_compose",
     "se2_inverse",
@@ -115,6 +116,19 @@ def rot2(x: float, y: float, yaw: float) -> tuple[float, float]:
     """The vector (x, y) rotated by ``yaw`` [rad]."""
     c, s = math.cos(yaw), math.sin(yaw)
     return c * x - s * y, s * x + c * y
+
+
+def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """URDF's fixed-axis roll-pitch-yaw [rad] as a rotation: R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
 
 
 # -- vectorised SE(2) on arrays (..., 3) = (x [m], y [m], yaw [rad]) ---------------------------

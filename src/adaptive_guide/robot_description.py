@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from adaptive_guide.geometry import Pose2D, wrap_angle
+from adaptive_guide.geometry import Pose2D, rpy_matrix, wrap_angle
 
 PACKAGE_ROOT = Path(__file__).resolve().parents[2]
 URDF_PATH = PACKAGE_ROOT / "urdf" / "adaptive_guide.urdf"
@@ -45,35 +45,25 @@ def _floats(text: str | None, n: int) -> np.ndarray:
     return values
 
 
-def _rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
-    """URDF's fixed-axis roll-pitch-yaw: R = Rz(yaw) Ry(pitch) Rx(roll)."""
-    cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(yaw), math.sin(yaw)
-    return np.array(
-        [
-            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr],
-        ]
-    )
-
-
-def fixed_link_pose(link: str, root: ET.Element | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Position [m] (3,) and rotation (3, 3) of ``link`` in base_link, composed from the URDF's
-    joint origins. Raises ValueError if the link is unknown or a joint on the way moves."""
+def fixed_link_pose(
+    link: str, root: ET.Element | None = None, parent: str = BASE_LINK
+) -> tuple[np.ndarray, np.ndarray]:
+    """Position [m] (3,) and rotation (3, 3) of ``link`` in ``parent`` (base_link), composed
+    from the URDF's joint origins (``root``: another robot description's XML tree). Raises
+    ValueError if the link is not below ``parent`` or a joint on the way moves."""
     root = ET.fromstring(urdf_xml()) if root is None else root
     parent_joint = {j.find("child").get("link"): j for j in root.iter("joint")}
     position, rotation = np.zeros(3), np.eye(3)
-    while link != BASE_LINK:
+    while link != parent:
         joint = parent_joint.get(link)
         if joint is None:
-            raise ValueError(f"{URDF_PATH}: no joint leads from {BASE_LINK} to link '{link}'")
+            raise ValueError(f"{URDF_PATH}: no joint leads from {parent} to link '{link}'")
         if joint.get("type") != "fixed":
             raise ValueError(f"{URDF_PATH}: joint '{joint.get('name')}' above '{link}' moves")
         origin = joint.find("origin")
         xyz = _floats(None if origin is None else origin.get("xyz"), 3)
         rpy = _floats(None if origin is None else origin.get("rpy"), 3)
-        r_joint = _rpy_matrix(*rpy)
+        r_joint = rpy_matrix(*rpy)
         # T_parent_link @ T_link_child: prepend the joint's transform
         position = r_joint @ position + xyz
         rotation = r_joint @ rotation

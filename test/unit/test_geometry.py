@@ -13,6 +13,8 @@ from adaptive_guide.geometry import (
     YawFrame,
     quat_from_yaw,
     quat_mul,
+    rot2,
+    rpy_matrix,
     se2_apply,
     se2_compose,
     se2_inverse,
@@ -190,3 +192,25 @@ def test_yaw_frame_round_trips_and_composes():
         assert np.allclose(planar[:2], ref[:2], atol=1e-9)
         assert _ang_err(planar.yaw, ref.yaw) < 1e-12
         assert both.yaw == f.yaw + child.yaw  # the plain sum (cos/sin take any angle)
+
+
+def test_rpy_matrix_is_urdfs_fixed_axis_rotation():
+    def rx(a):
+        c, s_ = math.cos(a), math.sin(a)
+        return np.array([[1, 0, 0], [0, c, -s_], [0, s_, c]])
+
+    def ry(a):
+        c, s_ = math.cos(a), math.sin(a)
+        return np.array([[c, 0, s_], [0, 1, 0], [-s_, 0, c]])
+
+    def rz(a):
+        c, s_ = math.cos(a), math.sin(a)
+        return np.array([[c, -s_, 0], [s_, c, 0], [0, 0, 1]])
+
+    for r, p, y in RNG.uniform(-math.pi, math.pi, size=(100, 3)):
+        m = rpy_matrix(r, p, y)
+        assert np.allclose(m, rz(y) @ ry(p) @ rx(r), atol=1e-12)
+        assert np.allclose(m @ m.T, np.eye(3), atol=1e-12) and np.linalg.det(m) > 0
+    # a pure yaw is the planar rotation and its quaternion's yaw
+    yaw = 0.7
+    assert np.allclose(rpy_matrix(0.0, 0.0, yaw)[:2, 0], rot2(1.0, 0.0, yaw), atol=1e-15)

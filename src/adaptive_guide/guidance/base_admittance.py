@@ -159,25 +159,6 @@ def quat_to_matrix(q: Sequence[float]) -> np.ndarray:
     )
 
 
-def _rpy_matrix(r: float, p: float, y: float) -> np.ndarray:
-    """URDF rpy [rad]: R = Rz(y) Ry(p) Rx(r)."""
-    cr, sr, cp, sp, cy, sy = (
-        math.cos(r),
-        math.sin(r),
-        math.cos(p),
-        math.sin(p),
-        math.cos(y),
-        math.sin(y),
-    )
-    return np.array(
-        [
-            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr],
-        ]
-    )
-
-
 def urdf_fixed_transform(urdf_xml: str, parent: str, child: str) -> tuple[np.ndarray, np.ndarray]:
     """(R_parent_child, child origin in parent [m]) along a chain of fixed URDF joints.
 
@@ -185,22 +166,9 @@ def urdf_fixed_transform(urdf_xml: str, parent: str, child: str) -> tuple[np.nda
     """
     import xml.etree.ElementTree as ET
 
-    joints = {}
-    for j in ET.fromstring(urdf_xml).iter("joint"):
-        joints[j.find("child").get("link")] = j
-    rot, pos, link = np.eye(3), np.zeros(3), child
-    while link != parent:
-        j = joints.get(link)
-        if j is None or j.get("type") != "fixed":
-            raise ValueError(f"{child} is not fixed below {parent} (at {link})")
-        o = j.find("origin")
-        xyz = [float(v) for v in (o.get("xyz", "0 0 0") if o is not None else "0 0 0").split()]
-        rpy = [float(v) for v in (o.get("rpy", "0 0 0") if o is not None else "0 0 0").split()]
-        r = _rpy_matrix(*rpy)
-        # walking up from the child: T_parent_child = T_joint @ T_so_far
-        pos = r @ pos + np.array(xyz)
-        rot = r @ rot
-        link = j.find("parent").get("link")
+    from adaptive_guide.robot_description import fixed_link_pose
+
+    pos, rot = fixed_link_pose(child, ET.fromstring(urdf_xml), parent)
     return rot, pos
 
 
