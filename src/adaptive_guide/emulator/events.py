@@ -61,9 +61,27 @@ class EventTimeline:
 
     def __init__(self, events: Sequence[FaultEvent], origin_s: float | None = 0.0):
         self.events = tuple(events)
-        self.origin_s = origin_s
         self._pending = list(range(len(self.events)))  # not fired yet, in file order
         self._active: dict[int, float] = {}  # index -> when it ends [s] (inf: on a condition)
+        self.origin_s = origin_s  # (sets the next firing's time and travel)
+
+    @property
+    def origin_s(self) -> float | None:
+        return self._origin_s
+
+    @origin_s.setter
+    def origin_s(self, t_s: float | None) -> None:
+        self._origin_s = t_s
+        self._next_due()
+
+    def _next_due(self) -> None:
+        """The earliest time [s] and travel [m] at which a pending event may fire: stepped at
+        1 kHz, the timeline does nothing else until then while no event is active."""
+        evs = [self.events[i] for i in self._pending]
+        at = [e.at_s for e in evs if e.at_s is not None]
+        o = self._origin_s
+        self._next_t = o + min(at) - _EPS_S if at and o is not None else math.inf
+        self._next_m = min((e.after_m for e in evs if e.after_m is not None), default=math.inf)
 
     # ------------------------------------------------------------------ queries
     def active(self, kind: str | None = None) -> list[FaultEvent]:
@@ -104,10 +122,15 @@ class EventTimeline:
         ends first, then the starts, each in file order. The ends are judged before the starts,
         so an event's condition is first checked at the next step, once the emulator has
         applied it to the walker."""
+        if not self._active and t_s < self._next_t and travelled_m < self._next_m:
+            return []
         out = self._end_due(t_s, travelled_m, holding, side_stepping)
-        for i in [i for i in self._pending if self._due(self.events[i], t_s, travelled_m)]:
+        due = [i for i in self._pending if self._due(self.events[i], t_s, travelled_m)]
+        for i in due:
             self._pending.remove(i)
             out += self._fire(i, t_s, travelled_m)
+        if due:
+            self._next_due()
         return out
 
     def _due(self, ev: FaultEvent, t_s: float, travelled_m: float) -> bool:
