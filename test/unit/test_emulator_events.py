@@ -45,8 +45,16 @@ def test_every_kind_parses_with_its_si_keys():
 def test_the_faults_corridor_scenario_has_every_kind():
     s = load_scenario("faults_corridor")
     assert {e.kind for e in s.events} == set(EVENT_KINDS)
-    # the same world as the corridor of the demo
-    assert s.walls == load_scenario("corridor_two_turns").walls
+    # the same world as the corridor of the demo, and the same map for the planner
+    corridor = load_scenario("corridor_two_turns")
+    assert (s.walls, s.boxes, s.start, s.goal) == (corridor.walls, corridor.boxes,
+                                                   corridor.start, corridor.goal)  # fmt: skip
+    from adaptive_guide.navigation.map_io import load_map
+    from adaptive_guide.robot_description import PACKAGE_ROOT
+
+    maps = PACKAGE_ROOT / "config" / "maps"
+    a, b = load_map(maps / "faults_corridor.yaml"), load_map(maps / "corridor_two_turns.yaml")
+    assert (a.data == b.data).all() and (a.origin_x_m, a.origin_y_m) == (b.origin_x_m, b.origin_y_m)
 
 
 def test_no_events_key_means_no_events():
