@@ -29,7 +29,7 @@ tracker_coasting: {policy: slow, on_s: 1.0, off_s: 0.3}
 # (normally 0.35-0.50 m: D3 = 0.40 m); released when either is false for off_s (regrasp)
 grip_released: {policy: stop, on_s: 0.2, off_s: 0.5}
 grip_force_n: 2.0
-grip_distance_m: 0.8
+grip_distance_m: 0.7        # walking: 0.30-0.56 m (lane, subjects 3 and 7); |f| < 2 N 5 % of the time
 # |hand force| above the limit (ISO/TS 15066: 140 N quasi-static on the hand): slow down,
 # released below hand_force_release_n for off_s
 hand_force: {policy: slow, on_s: 0.0, off_s: 1.0}

@@ -63,7 +63,7 @@ class SafetySupervisorParams:
     # grip_distance_m from the handle (the person let go and is not at the handle)
     grip_released: CheckParams = param(CheckParams("stop", 0.2, 0.5))
     grip_force_n: float = param(2.0, lo=0.0, hi=100.0)
-    grip_distance_m: float = param(0.8, lo=0.0, hi=10.0, lo_open=True)
+    grip_distance_m: float = param(0.7, lo=0.0, hi=10.0, lo_open=True)
     # hand force over the limit: trips above hand_force_limit_n, releases below
     # hand_force_release_n (value hysteresis on top of the time hysteresis)
     hand_force: CheckParams = param(CheckParams("slow", 0.0, 1.0))
