@@ -21,8 +21,13 @@ Within one 50 Hz tick the chain runs in the nodes' data order, human_guidance us
 y_A_adaptive of the previous tick (the loop human_guidance -> adaptive_pulling ->
 human_guidance has one tick of delay, as two timers on ROS have).
 
+The target source (:class:`TargetSource`) is a predefined list (the validation study) or
+nodes/obstacle_avoidance's core (:class:`adaptive_guide.experiments.poc.PlannerTargets`), which
+gets /odom, every scan and /human_pose as they happen and runs its cycle at its timer's rate.
+
 A trial ends by the ROS lane's judge (:class:`adaptive_guide.evaluation.judge.GoalJudge`: the
-base and the ground-truth Σ_H in the goal region of config/goal_region.yaml), on the planner's
+base and the ground-truth Σ_H in the goal region of config/goal_region.yaml; with the planner,
+as in the ROS lane, the base has arrived when the planner reports SUCCEEDED), on the planner's
 abort, or at the timeout. The metrics come from
 :func:`adaptive_guide.evaluation.report.compute_report` on a
 :class:`~adaptive_guide.evaluation.trace.RunTrace` recorded at ``record_rate_hz``
@@ -44,6 +49,7 @@ from threadpoolctl import threadpool_limits
 from adaptive_guide import robot_description as rd
 from adaptive_guide.evaluation.clearance import ClearanceModel
 from adaptive_guide.evaluation.judge import (
+    ABORTED,
     REACHED,
     TIMEOUT,
     GoalJudge,
@@ -110,10 +116,41 @@ def load_node_params() -> NodeParams:
 
 
 class TargetSource(Protocol):
-    """Where X_B_targets come from: a predefined list, or the obstacle avoidance planner."""
+    """Where X_B_targets come from: a predefined list, or the obstacle avoidance planner
+    (nodes/obstacle_avoidance's core). The lane hands it what that node subscribes to, as it
+    happens (``on_odom``, ``on_scan``, ``on_human``), and calls ``update`` every tick."""
 
-    def update(self, t_s: float, base: Pose2D, scans: list) -> list[Pose2D] | None:
-        """New X_B_targets (odom), or None to keep the last ones."""
+    @property
+    def uses_planner(self) -> bool:
+        """The targets come from the planner: the base has arrived when it reports SUCCEEDED
+        (GoalJudge's ``base_from_planner``, as the ROS lane with the planner node)."""
+
+    @property
+    def aborted(self) -> bool:
+        """The planner gave up (ABORTED, or the goal was rejected): the trial ends."""
+
+    @property
+    def succeeded(self) -> bool:
+        """The planner reports SUCCEEDED (the base within its goal tolerance)."""
+
+    @property
+    def text(self) -> str:
+        """The planner's status text (why it aborted)."""
+
+    def bind(self, emu) -> None:
+        """The trial's emulator exists (before the first tick)."""
+
+    def on_odom(self, t_s: float, pose: Pose2D, twist: tuple[float, float, float]) -> None:
+        """/odom at sim time ``t_s`` [s]: base_link in odom and its velocity in base_link."""
+
+    def on_scan(self, now_s: float, scan) -> None:
+        """A scan of the emulator (its frame, its stamp) received at sim time ``now_s``."""
+
+    def on_human(self, now_s: float, stamp_s: float, xy: Sequence[float], frame_id: str) -> None:
+        """/human_pose: Σ_H (x, y) [m] in ``frame_id`` stamped ``stamp_s``, at ``now_s``."""
+
+    def update(self, t_s: float) -> list[Pose2D] | None:
+        """New X_B_targets (odom) at sim time ``t_s`` [s], or None to keep the last ones."""
 
     def goal(self) -> Pose2D:
         """X_B_goal: the trial has reached it when the base and the person are in the goal
@@ -121,13 +158,31 @@ class TargetSource(Protocol):
 
 
 class FixedTargets:
-    """The validation study's predefined trajectory (paper Sec. III-B): set once."""
+    """The validation study's predefined trajectory (paper Sec. III-B): set once, as
+    nodes/human_guidance's ``targets_file``; no planner (so never aborted or succeeded)."""
+
+    uses_planner = False
+    aborted = False
+    succeeded = False
+    text = ""
 
     def __init__(self, targets: Sequence[Pose2D]):
         self.targets = list(targets)
         self._sent = False
 
-    def update(self, t_s: float, base: Pose2D, scans: list) -> list[Pose2D] | None:
+    def bind(self, emu) -> None:
+        pass
+
+    def on_odom(self, t_s: float, pose: Pose2D, twist: tuple[float, float, float]) -> None:
+        pass
+
+    def on_scan(self, now_s: float, scan) -> None:
+        pass
+
+    def on_human(self, now_s: float, stamp_s: float, xy: Sequence[float], frame_id: str) -> None:
+        pass
+
+    def update(self, t_s: float) -> list[Pose2D] | None:
         if self._sent:
             return None
         self._sent = True
@@ -197,8 +252,9 @@ def run_trial(
     targets: X_B_targets in odom (default: the predefined trajectory of config/experiment.yaml)
     or a TargetSource (the obstacle avoidance planner). scenario_obj: a Scenario overriding the
     name (e.g. with an added pedestrian). goal_region: the end of the trial, as the ROS lane's
-    (config/goal_region.yaml; default its "validation" radii). Returns the report, the trace
-    and extras (``wall_time_s``, ``sim_time_s``, ``scans``).
+    (config/goal_region.yaml; default its "validation" radii; with the planner only the person
+    radius matters: the base has arrived on SUCCEEDED). Returns the report, the trace and extras
+    (``wall_time_s``, ``sim_time_s``, ``scans``).
     """
     import pybullet as p
 
@@ -213,8 +269,7 @@ def run_trial(
     cid = p.connect(p.DIRECT)
     try:
         emu = _make_emulator(cid, nodes, params.trial, meta, scenario_obj)
-        if hasattr(source, "bind"):  # e.g. the planner takes the lasers' mounts
-            source.bind(emu)
+        source.bind(emu)  # e.g. the planner takes the lasers' mounts
         run = LaneRun(
             emu=emu,
             steps=LaneSteps(nodes, condition),
@@ -350,7 +405,9 @@ class ScanFeed:
         self.last_front = None  # the latest front scan, merged into the next rear scan
         self.n_scans = 0
 
-    def feed(self, scans: list, steps: LaneSteps) -> None:
+    def feed(self, scans: list, steps: LaneSteps, source: TargetSource, now_s: float) -> None:
+        """The scans cast during the last tick; Σ_H to adaptive_pulling's step and to the
+        target source (obstacle_avoidance's /human_pose), received at ``now_s`` [s]."""
         for s in scans:
             self.n_scans += 1
             if self.merge_scans and s.frame_id != rd.REAR_LASER:
@@ -362,6 +419,7 @@ class ScanFeed:
             if res.person_xy is not None:
                 xy = (float(res.person_xy[0]), float(res.person_xy[1]))
                 steps.ap.on_human(s.stamp_s, s.stamp_s, xy, steps.base_frame)
+                source.on_human(now_s, s.stamp_s, xy, steps.base_frame)
 
 
 def _sensor_poses(emu) -> dict[str, Pose2D]:
@@ -462,61 +520,79 @@ def _settle(emu, steps: LaneSteps, tp: TrialParams) -> None:
 
 def _run(run: LaneRun) -> TrialResult:
     """The trial's loop: per tick the target source, the nodes' steps, the measurements, then
-    1 / t_s of physics (1 kHz inside) and the legs tracker on the scans cast meanwhile."""
-    emu, st, tp = run.emu, run.steps, run.trial
+    1 / t_s of physics (1 kHz inside), /odom, and the scans cast meanwhile to the target source
+    and the legs tracker."""
+    emu, st, tp, src = run.emu, run.steps, run.trial, run.source
     rec = Recorder(emu, tp, st.ts)
     feed = ScanFeed(run.tracker, _sensor_poses(emu), run.meta.merge_scans)
     ground_truth = run.meta.human_pose == "ground_truth"
     _settle(emu, st, tp)
     t0 = emu.time
-    st.on_odom(emu.time, Pose2D(*emu.base_pose()))
-    judge: GoalJudge | None = None  # once the source has a goal
-    outcome, new_scans, k = TIMEOUT, [], 0
+    _publish_odom(emu, st, src)
+    judge = goal_judge(src, run.goal_region)
+    outcome, k = TIMEOUT, 0
     for k in range(int(math.ceil(run.timeout_s / st.ts))):
         t = emu.time
         base = Pose2D(*emu.base_pose())
-        tg = run.source.update(t - t0, base, new_scans)  # predefined: once; planner: its rate
+        tg = src.update(t)  # predefined: once; the planner: at its timer's rate
         if tg is not None:
             st.hg.set_targets(tg)
             # every target ever sent (the predefined list once; the planner's bands over time)
             rec.trace.targets.extend((q.x, q.y) for q in tg)
-            goal = run.source.goal()
-            judge = GoalJudge((goal.x, goal.y), run.goal_region)
-        if getattr(run.source, "aborted", False):  # the planner gave up: nothing will move
-            outcome = _verdict(judge, t, emu, run.source) or "aborted"
+        if src.aborted:  # the planner gave up: nothing will move
+            outcome = _verdict(judge, t, emu, src) or ABORTED
             break
         if ground_truth:  # Σ_H from the emulator (the bringup's --human-pose ground_truth)
             hp = emu.human_pose()
             st.ap.on_human(t, t, None if hp is None else hp[:2], st.odom_frame)
+            if hp is not None:
+                src.on_human(t, t, hp[:2], st.odom_frame)
         h_fresh = st.ap.human.fresh(t)
         st.tick(k, t, emu)
         rec.clearance(k, t, base)
         if rec.record(k, t - t0, base, st, h_fresh) and run.on_tick is not None:
             run.on_tick(t - t0, {"base": base, "guidance": st.out, "pull": st.pull, "emu": emu})
         new_scans = emu.step(st.ts)
-        st.on_odom(emu.time, Pose2D(*emu.base_pose()))  # /odom after each physics tick
+        _publish_odom(emu, st, src)  # /odom after each physics tick
+        for s in new_scans:  # obstacle_avoidance's scan subscribers
+            src.on_scan(emu.time, s)
         if not ground_truth:
-            feed.feed(new_scans, st)
-        verdict = _verdict(judge, emu.time, emu, run.source)
+            feed.feed(new_scans, st, src, emu.time)
+        verdict = _verdict(judge, emu.time, emu, src)
         if verdict is not None:
             outcome = verdict
             break
     return _result(run, rec, outcome, k, t0, feed.n_scans)
 
 
-def _verdict(judge: GoalJudge | None, t: float, emu, source) -> str | None:
+def goal_judge(source: TargetSource, region: GoalRegion) -> GoalJudge:
+    """The run's judge as the ROS lane builds it (bringup/running.py): around the source's
+    X_B_goal; with the planner the base's arrival is its SUCCEEDED (``base_from_planner``)."""
+    goal = source.goal()
+    return GoalJudge((goal.x, goal.y), region, base_from_planner=source.uses_planner)
+
+
+def _publish_odom(emu, steps: LaneSteps, source: TargetSource) -> None:
+    """/odom now: the base pose to its subscribers' steps, pose and the emulator's measured
+    twist (base_link, as the emulator node publishes it) to the target source."""
+    pose = Pose2D(*emu.base_pose())
+    steps.on_odom(emu.time, pose)
+    source.on_odom(emu.time, pose, emu.base_velocity())
+
+
+def _verdict(judge: GoalJudge, t: float, emu, source: TargetSource) -> str | None:
     """The shared judge (both lanes): the outcome once the run is over (the base and the
-    ground-truth Σ_H in the goal region: "reached"; the planner aborted: "aborted"), else None."""
-    if judge is None:
-        return None
+    ground-truth Σ_H in the goal region: "reached", the base's arrival being the planner's
+    SUCCEEDED when it plans; the planner aborted: "aborted"), else None."""
     bx, by, _ = emu.base_pose()
     hp = emu.human_pose()
     v = judge.step(
         t,
         (bx, by),
         None if hp is None else hp[:2],
-        planner_aborted=bool(getattr(source, "aborted", False)),
-        planner_text=str(getattr(source, "text", "")),
+        planner_aborted=source.aborted,
+        planner_succeeded=source.succeeded,
+        planner_text=source.text,
     )
     return None if v is None else v.outcome
 
@@ -575,6 +651,7 @@ __all__ = [
     "TrialResult",
     "default_targets",
     "drifted_subject",
+    "goal_judge",
     "load_node_params",
     "run_trial",
 ]

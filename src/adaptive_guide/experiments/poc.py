@@ -1,104 +1,203 @@
 """The proof of concept (paper Sec. III-C): the corridor with two 90 deg turns, boxes and a
 crossing pedestrian, with the obstacle avoidance planner ON, for every subject.
 
-:class:`PlannerTargets` is the in-process stand-in of nodes/obstacle_avoidance: the same
-:class:`~adaptive_guide.navigation.planner.NavigationPlanner` core, fed the emulator's scans
-(placed in odom with the base pose and the lasers' mounts) and stepped at its
-``controller_frequency_hz``; its X_B_targets go to the human guidance (Algorithm 1), exactly as
-/obstacle_avoidance/targets does. The static map is the scenario's own (map_publisher's).
+:class:`PlannerTargets` is nodes/obstacle_avoidance in the in-process lane: the node's own core
+(:class:`~adaptive_guide.navigation.node_core.ObstacleAvoidanceCore`, with
+config/obstacle_avoidance.yaml) fed what the node subscribes to, as the lane produces it: the
+scans with their frames and stamps, /odom (pose and the emulator's measured twist), the legs
+tracker's /human_pose (Σ_H in base_link at the scan's stamp), the goal once. Its frame questions
+go through the core's :class:`~adaptive_guide.navigation.frames.FrameResolver` over
+:class:`EmulatorFrames` (the tf tree the emulator node publishes, without tf). The core's cycle
+runs at ``controller_frequency_hz`` (the node's timer); its X_B_targets go to the human guidance
+(Algorithm 1) as /obstacle_avoidance/targets does, its status to the judge. The static map is
+the scenario's own (map_publisher's).
 """
 
 from __future__ import annotations
 
 import json
+import logging
 import time
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import replace
 from multiprocessing import get_context
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from adaptive_guide import robot_description as rd
 from adaptive_guide.experiments.config import ExperimentParams, load_experiment_params
-from adaptive_guide.geometry import Pose2D, wrap_angle
-from adaptive_guide.guidance.steps import to_odom
+from adaptive_guide.geometry import Pose2D, YawFrame
+from adaptive_guide.guidance.history import StampedPoseBuffer
+from adaptive_guide.navigation.frames import TransformUnavailableError
+from adaptive_guide.navigation.node_core import CycleOutput, ObstacleAvoidanceCore
+from adaptive_guide.navigation.planner import ABORTED, SUCCEEDED, NavigationParams
+
+log = logging.getLogger("adaptive_guide.experiments")
+
+#: the frame of X_B_goal as the ROS lane sends it (RunMonitor's goal_frame)
+GOAL_FRAME = "odom"
+
+
+class EmulatorFrames:
+    """The emulator node's tf tree as a :data:`~adaptive_guide.navigation.frames.LookupFn`
+    (``lookup(target, source, stamp) -> Pose2D``), without tf: odom -> base_link from the base
+    poses the lane hands it after every tick (at a stamp: interpolated, as tf2 between the
+    emulator's /tf messages; past the newest: unavailable, as tf2's extrapolation error) and
+    base_link -> the lasers (static, the URDF's, :meth:`bind`). Like the emulator it publishes
+    no ``map -> odom`` (no localisation): a ``map`` lookup is unavailable and the resolver treats
+    map as odom, as it does in the ROS graph."""
+
+    def __init__(self, odom_frame: str, base_frame: str, buffer_s: float):
+        self.odom_frame = odom_frame
+        self.base_frame = base_frame
+        self.static: dict[str, Pose2D] = {}  # frame -> its pose in base_link (planar)
+        self.base = StampedPoseBuffer(max_age_s=buffer_s)  # base_link in odom over time
+
+    def bind(self, static_frames: dict[str, YawFrame]) -> None:
+        """The robot's static frames in base_link (``Emulator.static_frames``)."""
+        self.static = {n: Pose2D(f.x, f.y, f.yaw) for n, f in static_frames.items()}
+
+    def add_base(self, t_s: float, pose: Pose2D) -> None:
+        """base_link in odom at sim time ``t_s`` [s] (the tf odom -> base_link)."""
+        self.base.add(t_s, pose)
+
+    def _in_odom(self, frame: str, stamp: float | None) -> Pose2D:
+        if frame == self.odom_frame:
+            return Pose2D()
+        if frame != self.base_frame and frame not in self.static:
+            raise TransformUnavailableError(f'"{frame}" is not a frame of the emulator\'s tree')
+        newest = self.base.newest
+        base = (newest[1] if newest else None) if stamp is None else self.base.at(stamp, 0.0)
+        if base is None:
+            raise TransformUnavailableError(f"no {self.base_frame} in {self.odom_frame} at {stamp}")
+        return base if frame == self.base_frame else base.compose(self.static[frame])
+
+    def __call__(self, target: str, source: str, stamp: Any = None) -> Pose2D:
+        """The pose of ``source`` in ``target`` at ``stamp`` [s] (None: the latest)."""
+        stamp_s = None if stamp is None else float(stamp)
+        if target == source:
+            return Pose2D()
+        if target == self.base_frame and source in self.static:
+            return self.static[source]
+        if target == self.odom_frame:
+            return self._in_odom(source, stamp_s)
+        return self._in_odom(target, stamp_s).inverse().compose(self._in_odom(source, stamp_s))
+
+
+class _LaneLog:
+    """The core's log lines: warnings kept (distinct texts, for the report) and at debug level,
+    errors (a failing cycle) as warnings of the lane's logger."""
+
+    def __init__(self) -> None:
+        self.warnings: list[str] = []
+
+    def info(self, text: str) -> None:
+        log.debug("obstacle_avoidance: %s", text)
+
+    def warn(self, text: str) -> None:
+        log.debug("obstacle_avoidance: %s", text)
+        if text not in self.warnings and len(self.warnings) < 20:
+            self.warnings.append(text)
+
+    def error(self, text: str) -> None:
+        log.warning("obstacle_avoidance: %s", text)
+        self.warn(text)
+
+
+def load_navigation_params() -> NavigationParams:
+    """config/obstacle_avoidance.yaml (the node's parameters)."""
+    from adaptive_guide.params import load_yaml
+
+    cfg = rd.PACKAGE_ROOT / "config" / "obstacle_avoidance.yaml"
+    return load_yaml(NavigationParams, cfg, strict=False) if cfg.exists() else NavigationParams()
 
 
 class PlannerTargets:
-    """X_B_targets from the navigation core (a :class:`~lane.TargetSource`)."""
+    """X_B_targets from nodes/obstacle_avoidance's core (a :class:`~lane.TargetSource`): the
+    lane's /odom, scans and /human_pose in, the core's cycle at its node's timer rate, its
+    targets (odom) and status out (module doc)."""
 
-    def __init__(self, scenario, goal: Pose2D, params=None):
+    uses_planner = True  # the base has arrived when the planner reports SUCCEEDED
+
+    def __init__(self, scenario, goal: Pose2D, params: NavigationParams | None = None):
         from adaptive_guide.navigation.map_io import map_from_scenario
-        from adaptive_guide.navigation.planner import NavigationParams, NavigationPlanner
-        from adaptive_guide.params import load_yaml
 
-        cfg = rd.PACKAGE_ROOT / "config" / "obstacle_avoidance.yaml"
-        if params is None:
-            params = (
-                load_yaml(NavigationParams, cfg, strict=False) if cfg.exists() else None
-            )  # fmt: skip
-        self.core = NavigationPlanner(params)
-        self.core.set_map(map_from_scenario(scenario))
-        self.frames: dict = {}  # laser frame name -> YawFrame in base_link (bind)
-        self.period_s = 1.0 / self.core.p.controller_frequency_hz
+        p = params or load_navigation_params()
+        self.log = _LaneLog()
+        self.frames = EmulatorFrames(p.odom_frame, p.base_frame, p.tf_cache_s)
+        self.core = ObstacleAvoidanceCore(p, self.frames, start_s=0.0, log=self.log)
+        self.core.on_map(map_from_scenario(scenario))  # map_publisher's latched /map
+        self.period_s = 1.0 / p.controller_frequency_hz  # the node's timer
         self._goal = goal
         self._goal_sent = False
-        self._next_s = 0.0
-        self._prev: tuple[float, Pose2D] | None = None
-        self.status: int | None = None
+        self._next_s = -np.inf
+        self.status: int | None = None  # the last /obstacle_avoidance/status (GoalStatus)
         self.text = ""
+        self.last: CycleOutput | None = None  # the last cycle's output
         self.cycles = 0
-        self.plan_time_s = 0.0
+        self.plan_time_s = 0.0  # wall time in the core's cycles [s]
 
     def goal(self) -> Pose2D:
         return self._goal
 
     @property
     def aborted(self) -> bool:
-        """The planner aborted the goal (ABORTED): the trial ends."""
-        from adaptive_guide.navigation.planner import ABORTED
-
+        """The planner aborted (or rejected) the goal: the trial ends."""
         return self.status == ABORTED
 
-    def bind(self, emu) -> None:
-        """The trial's emulator exists: take the lasers' mounts (URDF) from it."""
-        fr = emu.static_frames()
-        self.frames = {rd.FRONT_LASER: fr[rd.FRONT_LASER], rd.REAR_LASER: fr[rd.REAR_LASER]}
+    @property
+    def succeeded(self) -> bool:
+        """The planner reports SUCCEEDED: the base is within its goal tolerance."""
+        return self.status == SUCCEEDED
 
-    def update(self, t_s: float, base: Pose2D, scans: list) -> list[Pose2D] | None:
-        core = self.core
-        for s in scans:  # the scans cast during the last tick, stamped in sim time
-            f = self.frames[s.frame_id]  # the laser in odom: X_B ∘ (its mount in base_link)
-            pose = (*to_odom(base, (f.x, f.y)), base.yaw + f.yaw)
-            core.add_scan(
-                t_s, pose, np.asarray(s.ranges, float), s.angle_min, s.angle_increment,
-                s.range_min, s.range_max,
-            )  # fmt: skip
-        if not self._goal_sent:
-            g = self._goal
-            self.status, self.text = core.set_goal(t_s, g.x, g.y, g.yaw)
+    def bind(self, emu) -> None:
+        """The trial's emulator exists: its static frames (the lasers' mounts, URDF)."""
+        self.frames.bind(emu.static_frames())
+
+    def on_odom(self, t_s: float, pose: Pose2D, twist: tuple[float, float, float]) -> None:
+        """/odom at sim time ``t_s`` [s]: base_link in odom and its velocity (vx, vy, wz) in
+        base_link [m/s, rad/s] (the emulator's measured one); also the tf odom -> base_link."""
+        self.frames.add_base(t_s, pose)
+        self.core.on_odom(t_s, pose, twist)
+
+    def on_scan(self, now_s: float, scan) -> None:
+        """A scan (emulator ScanData, in its laser's frame, stamped) received at ``now_s``."""
+        self.core.on_scan(
+            now_s, scan.frame_id, scan.stamp_s, scan.stamp_s, scan.ranges, scan.angle_min,
+            scan.angle_increment, scan.range_min, scan.range_max,
+        )  # fmt: skip
+
+    def on_human(self, now_s: float, stamp_s: float, xy: Sequence[float], frame_id: str) -> None:
+        """/human_pose (Σ_H at (x, y) [m] in ``frame_id``, stamped ``stamp_s``) at ``now_s``."""
+        self.core.on_human(now_s, frame_id, stamp_s, float(xy[0]), float(xy[1]))
+
+    def update(self, t_s: float) -> list[Pose2D] | None:
+        """The node at sim time ``t_s`` [s]: the goal once, then a cycle every 1 /
+        controller_frequency_hz; the targets it publishes (empty: hold), else None."""
+        if not self._goal_sent:  # /move_base_simple/goal, in odom as the ROS lane sends it
+            report = self.core.on_goal(t_s, GOAL_FRAME, t_s, self._goal)
+            self.status, self.text = report.status, report.text
             self._goal_sent = True
         if t_s + 1e-9 < self._next_s:
             return None
         self._next_s = t_s + self.period_s
-        vel = np.zeros(3)
-        if self._prev is not None and t_s > self._prev[0]:
-            p0 = self._prev[1]
-            dt = t_s - self._prev[0]
-            vel = np.array([(base.x - p0.x) / dt, (base.y - p0.y) / dt,
-                            wrap_angle(base.yaw - p0.yaw) / dt])  # fmt: skip
-        self._prev = (t_s, base)
         w0 = time.perf_counter()
-        res = core.step(t_s, np.array(base, float), vel)
+        out = self.core.cycle(t_s)
         self.plan_time_s += time.perf_counter() - w0
         self.cycles += 1
-        self.status, self.text = res.status, res.text
-        return [Pose2D(float(x), float(y), float(a)) for x, y, a in res.targets]
+        if out is None:
+            return None
+        self.last = out
+        self.status, self.text = out.status.status, out.status.text
+        if out.targets is None:
+            return None
+        return [Pose2D(float(x), float(y), float(a)) for x, y, a in out.targets]
 
     def costmap(self) -> tuple[np.ndarray, tuple[float, float], float] | None:
-        cm = self.core.costmap
+        cm = self.core.planner.costmap
         if cm is None:
             return None
         return np.asarray(cm.cost).copy(), (cm.origin_x_m, cm.origin_y_m), cm.resolution_m
@@ -126,6 +225,7 @@ def _run_poc_trial(subject: int, params: ExperimentParams) -> tuple[dict, dict, 
     import os
 
     os.environ.setdefault("OMP_NUM_THREADS", "1")
+    from adaptive_guide.evaluation.judge import load_goal_region
     from adaptive_guide.evaluation.trace import trace_to_arrays
     from adaptive_guide.experiments.lane import run_trial
 
@@ -133,16 +233,17 @@ def _run_poc_trial(subject: int, params: ExperimentParams) -> tuple[dict, dict, 
     scn = poc_scenario(params)
     goal = Pose2D(scn.goal.x_m, scn.goal.y_m, scn.goal.yaw_rad)
     src = PlannerTargets(scn, goal)
+    # the ROS lane's goal region; with the planner its SUCCEEDED is the base's arrival
     res = run_trial(
         pc.scenario, subject, pc.condition, pc.seed + subject, targets=src, params=params,
-        timeout_s=pc.timeout_s, scenario_obj=scn,
+        timeout_s=pc.timeout_s, scenario_obj=scn, goal_region=load_goal_region("bringup"),
     )  # fmt: skip
-    inner = src
-    res.report["planner_status"] = None if inner is None else inner.status
-    res.report["planner_text"] = None if inner is None else inner.text
-    res.report["planner_cycles"] = 0 if inner is None else inner.cycles
-    res.report["planner_time_s"] = 0.0 if inner is None else inner.plan_time_s
-    cm = None if inner is None else inner.costmap()
+    res.report["planner_status"] = src.status
+    res.report["planner_text"] = src.text
+    res.report["planner_cycles"] = src.cycles
+    res.report["planner_time_s"] = src.plan_time_s
+    res.report["planner_warnings"] = list(src.log.warnings)
+    cm = src.costmap()
     return res.report, trace_to_arrays(res.trace), cm
 
 
