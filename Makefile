@@ -20,16 +20,17 @@ help:
 	@echo "make bench       the benchmarks (JSON lines)"
 	@echo "make experiment  the paper's validation study (ARGS=... passes options)"
 
+# The set-up's messages go to stderr, so that `make bench`'s stdout is JSON lines only.
 $(STAMPS)/system: scripts/setup
-	scripts/setup system
+	@echo "scripts/setup system" >&2 && scripts/setup system >&2
 	@mkdir -p $(STAMPS) && touch $@
 
 $(STAMPS)/venv: requirements.txt $(STAMPS)/system
-	scripts/setup venv
+	@echo "scripts/setup venv" >&2 && scripts/setup venv >&2
 	@touch $@
 
 $(STAMPS)/build: $(CPP_SOURCES) $(STAMPS)/venv
-	scripts/setup build
+	@echo "scripts/setup build" >&2 && scripts/setup build >&2
 	@touch $@
 
 setup: $(STAMPS)/build
@@ -61,8 +62,9 @@ demo: setup
 demo-controller: setup
 	$(PY) -m adaptive_guide.demo_controller $(ARGS)
 
+# stdout: JSON lines only (bench/run.py sends everything else to stderr; the recipe is silent)
 bench: setup
-	$(PY) bench/run.py $(ARGS)
+	@$(PY) bench/run.py $(ARGS)
 
 # The paper's validation study and proof of concept, in-process (scripts/experiment --help).
 experiment: setup

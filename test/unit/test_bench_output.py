@@ -157,3 +157,25 @@ def test_real_controller_benchmark_is_pure_json():
     if (ROOT / "build" / "pinocchio_ref" / "pinocchio_ref").exists():
         assert got["cpp_update_median"]["ratio"] > 0.0
     print(f"controller benchmark through bench/run.py: {time.monotonic() - t0:.1f} s")
+
+
+def test_make_bench_writes_json_lines_only():
+    """`make bench` itself (the set-up and the recipe included): stdout is JSON lines only."""
+    if subprocess.run(["make", "-q", "build/stamps/build"], cwd=ROOT).returncode != 0:
+        pytest.skip("the set-up is not up to date: `make bench` would rebuild inside a test")
+    exe = ROOT / "build" / "cpp" / "cpp_controller" / "bench_update"
+    if not exe.exists():
+        pytest.skip(f"{exe} not built (scripts/setup build)")
+    env = {**os.environ, "BENCH_CONTROLLER_BUILD_REFERENCE": "0"}
+    env.pop("MAKEFLAGS", None)  # under `make test`: no jobserver or flags of the outer make
+    res = subprocess.run(
+        ["make", "--no-print-directory", "bench", "ARGS=controller"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300.0,
+        env=env,
+    )
+    assert res.returncode == 0, res.stderr[-2000:]
+    got = figures(res.stdout)
+    assert len(got) >= 5 and {f["bench"] for f in got} == {"controller_update"}
