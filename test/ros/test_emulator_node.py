@@ -14,6 +14,7 @@ from adaptive_guide.robot_description import PACKAGE_ROOT
 
 pytestmark = pytest.mark.ros
 
+CTRL_WRENCH = "/cartesian_impedance_controller/ee_wrench"
 RTF = 2.0  # throttled, so that a 100 Hz /cmd_vel from this process is fresh in sim time
 
 
@@ -153,3 +154,120 @@ def test_emulator_node_publishes_everything_at_its_rate(
     truth = snap["/ground_truth/human_pose"]
     assert truth[-1].pose.position.x - truth[0].pose.position.x > 0.3
     assert "NaN" in log_path.read_text()
+
+
+def test_fault_events_silence_a_scan_hold_odom_and_publish_e_stop(
+    ros_graph, ros_client, node_procs, tmp_path
+):
+    """laser_dropout stops /scan_front for its duration, then it resumes; odom_freeze holds
+    /odom (same stamp) and the odom->base_link tf; e_stop publishes true, then false; the at_s
+    clock starts at the goal; let_go drops the hand force; every start and end goes out on
+    /emulator/events with its sim time."""
+    import json
+
+    rospy = ros_client
+    from geometry_msgs.msg import PoseStamped, WrenchStamped
+    from nav_msgs.msg import Odometry
+    from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import LaserScan
+    from std_msgs.msg import Bool, String
+    from tf2_msgs.msg import TFMessage
+
+    scn = yaml.safe_load((PACKAGE_ROOT / "config" / "scenarios" / "open_lab.yaml").read_text())
+    scn["events"] = [
+        {"kind": "laser_dropout", "at_s": 1.0, "topic": "/scan_front", "duration_s": 1.0},
+        {"kind": "odom_freeze", "at_s": 2.5, "duration_s": 1.0},
+        {"kind": "e_stop", "at_s": 4.0, "duration_s": 1.0},
+        {"kind": "let_go", "at_s": 0.5},
+    ]
+    scn_path = tmp_path / "faults.yaml"
+    scn_path.write_text(yaml.safe_dump(scn))
+    cfg, path = _config(tmp_path)
+    cfg["scenario"] = str(scn_path)
+    path.write_text(yaml.safe_dump(cfg))
+    got = {k: [] for k in ("front", "rear", "odom", "tf", "wrench", "events", "estop")}
+    clock: list[float] = []
+    lock = threading.Lock()
+
+    def keep(key, f=lambda m: m):
+        def cb(m):
+            with lock:
+                got[key].append(f(m))
+
+        return cb
+
+    def stamp(m):
+        return m.header.stamp.to_sec()
+
+    def base_tf_stamps(m):
+        return [stamp(t) for t in m.transforms if t.child_frame_id == "base_link"]
+
+    def wrench(m):
+        f = m.wrench.force
+        return (stamp(m), f.x, f.y, f.z)
+
+    Sub = rospy.Subscriber
+    subs = [
+        Sub("/scan_front", LaserScan, keep("front", stamp)),
+        Sub("/scan_rear", LaserScan, keep("rear", stamp)),
+        Sub("/odom", Odometry, keep("odom", stamp), queue_size=500),
+        Sub("/tf", TFMessage, keep("tf", base_tf_stamps), queue_size=500),
+        Sub(CTRL_WRENCH, WrenchStamped, keep("wrench", wrench), queue_size=500),
+        Sub("/emulator/events", String, keep("events", lambda m: json.loads(m.data))),
+        Sub("/e_stop", Bool, keep("estop", lambda m: m.data)),
+        Sub("/clock", Clock, lambda m: clock.append(m.clock.to_sec())),
+    ]
+    goal = rospy.Publisher("/move_base_simple/goal", PoseStamped, queue_size=1, latch=True)
+    proc = node_procs("emulator", f"_config_file:={path}")
+
+    def wait(pred, what: str, timeout_s: float = 60.0) -> None:
+        wait_until(pred, what, timeout_s, alive=lambda: proc.poll() is None)
+
+    try:
+        wait(lambda: len(clock) > 10 and got["front"] and got["odom"], "/clock and the topics")
+        t_before_goal = clock[-1]
+        time.sleep(0.5)  # wall; nothing fires before the goal however long it takes
+        with lock:
+            assert got["events"] == []
+        msg = PoseStamped()
+        msg.header.frame_id = "odom"
+        goal.publish(msg)
+        wait(lambda: sum(e["phase"] == "end" for e in got["events"]) >= 3, "the faults' ends")
+        t_last_end = max(e["t_s"] for e in got["events"] if e["phase"] == "end")
+        wait(lambda: clock[-1] > t_last_end + 1.0, "1 s of sim time after the faults")
+        wait(lambda: got["odom"][-1] > t_last_end + 0.5, "/odom after the faults")
+    finally:
+        for s in subs:
+            s.unregister()
+    with lock:
+        snap = {k: list(v) for k, v in got.items()}
+    ev = {(e["kind"], e["phase"]): e["t_s"] for e in snap["events"]}
+    t0 = ev[("let_go", "start")] - 0.5  # the event clock's origin: the goal's arrival
+    assert t0 >= t_before_goal
+    for kind, at, dur in (("laser_dropout", 1.0, 1.0), ("odom_freeze", 2.5, 1.0),
+                          ("e_stop", 4.0, 1.0)):  # fmt: skip
+        assert ev[(kind, "start")] - t0 == pytest.approx(at, abs=0.002), kind
+        assert ev[(kind, "end")] - ev[(kind, "start")] == pytest.approx(dur, abs=0.002), kind
+    # laser_dropout: no /scan_front stamp inside the dropout, /scan_rear goes on, then resumes
+    a, b = ev[("laser_dropout", "start")], ev[("laser_dropout", "end")]
+    front, rear = np.array(snap["front"]), np.array(snap["rear"])
+    assert not np.any((front > a + 0.005) & (front < b - 0.005))
+    assert np.sum((rear > a) & (rear < b)) >= 20  # 25 Hz for 1 s
+    assert np.sum(front > b) >= 10
+    # odom_freeze: /odom keeps coming with the held stamp, the base tf stops; both go on after
+    a, b = ev[("odom_freeze", "start")], ev[("odom_freeze", "end")]
+    odom = np.array(snap["odom"])
+    assert np.all(np.diff(odom) >= 0.0)  # held, never back in time
+    held = odom[int(np.searchsorted(odom, a, side="right")) - 1]
+    assert a - 0.021 < held <= a  # the last message before the freeze ...
+    assert np.sum(odom == held) >= 45  # ... repeated at 50 Hz for the 1 s
+    assert not np.any((odom > a + 1e-6) & (odom < b - 0.005))
+    tf_stamps = np.array([s for m in snap["tf"] for s in m])
+    assert not np.any((tf_stamps > a + 0.005) & (tf_stamps < b - 0.005))
+    assert np.sum(tf_stamps > b) >= 20 and np.sum(odom > b) >= 10
+    # e_stop: true, then false, latched Bools
+    assert snap["estop"] == [True, False]
+    # let_go: the hand force is 0 from 0.5 s on (the ee_wrench's stamps)
+    w = np.array(snap["wrench"])
+    after = w[w[:, 0] > ev[("let_go", "start")] + 0.011]
+    assert len(after) > 100 and np.abs(after[:, 1:]).max() == 0.0
