@@ -35,4 +35,6 @@ rates:
 events:                        # how a scenario's fault events play out (docs/emulator.md)
   clock_starts_at_goal: true   # at_s counts from the first /move_base_simple/goal (node only)
   regrasp_reach_m: 0.3         # the hand takes the handle again within this of its rest point
+  regrasp_search_m: 1.5        # a handle farther but within this the person walks toward ...
+  regrasp_speed_mps: 0.3       # ... at this speed
   step_aside_speed_mps: 0.4    # top speed of a step_aside

@@ -219,3 +219,24 @@ def test_step_aside_while_holding_pulls_on_the_handle_and_ends():
     assert f[1] > 10.0  # ... and the hand pulls the handle to the left [N]
     _guided(w, 6.0)
     assert not w.side_stepping  # done or timed out: never an endless fault
+
+
+def test_regrasp_walks_to_a_handle_within_the_search_radius_and_not_beyond():
+    s = subject(1)
+    for ahead_m, expect in ((1.0, True), (2.0, False)):
+        w = Walker(s, 0.0, 0.0, 0.0, seed=0, holding=True)
+        w.theta = 0.0
+        w.let_go()
+        (hx, hy, hz), _ = w.hand_rest()
+        handle = (hx + ahead_m, hy + 0.2, hz)  # ahead and a bit to the left
+        w.request_regrasp(0.3, search_m=1.5, speed_mps=0.3)
+        t = 0.0
+        while not w.holding and t < 6.0:
+            w.step(0.001, w.hand_force(handle, (0.0, 0.0, 0.0)))
+            t += 0.001
+        assert w.holding == expect, ahead_m
+        if expect:  # walked the ~0.72 m out of reach at about 0.3 m/s, then grasped
+            assert 1.5 < t < (math.hypot(ahead_m, 0.2) - 0.3) / 0.3 + 1.5
+            assert w.x > 0.6 and 0.05 < w.y < 0.25
+        else:
+            assert math.hypot(w.x, w.y) < 0.01  # too far: stands where they let go

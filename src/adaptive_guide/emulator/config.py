@@ -81,6 +81,10 @@ class EventParams:
     # regrasp: the hand takes the handle once it is this close to the relaxed hand point [m]
     # (a forearm's length of groping around where the hand would rest)
     regrasp_reach_m: float = param(0.3, lo=0.0, hi=2.0, lo_open=True)
+    # ... and walks toward a handle farther than that but within regrasp_search_m [m], at
+    # regrasp_speed_mps (a careful blind walk toward where the handle was / the robot waits)
+    regrasp_search_m: float = param(1.5, lo=0.0, hi=10.0)
+    regrasp_speed_mps: float = param(0.3, lo=0.0, hi=1.5)
     # step_aside: the side step's top speed [m/s] (a deliberate sidestep, ~ half a walk)
     step_aside_speed_mps: float = param(0.4, lo=0.0, hi=2.0, lo_open=True)
 

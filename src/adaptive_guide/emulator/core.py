@@ -334,7 +334,7 @@ class Emulator:
         elif ev.kind == "let_go":
             w.let_go(ev.keep_walking)
         elif ev.kind == "regrasp":
-            w.request_regrasp(ep.regrasp_reach_m)
+            w.request_regrasp(ep.regrasp_reach_m, ep.regrasp_search_m, ep.regrasp_speed_mps)
         elif ev.kind in ("stop_walking", "resume_walking"):
             w.walking = ev.kind == "resume_walking"
         else:

@@ -95,6 +95,8 @@ class Walker:
         self.walking = True  # False between stop_walking and resume_walking
         self.stands_released = False  # let go and stands, until the hand holds again
         self.regrasp_reach_m: float | None = None  # reaching for the handle within this [m]
+        self._approach: tuple[float, float] | None = None  # regrasp: (search [m], speed [m/s])
+        self._handle_xy: tuple[float, float] | None = None  # where the hand last felt for it
         self._side_step: _SideStep | None = None
 
     # ------------------------------------------------------------------ fault events
@@ -105,11 +107,16 @@ class Walker:
         self.regrasp_reach_m = None
         self.stands_released = not keep_walking
 
-    def request_regrasp(self, reach_m: float) -> None:
+    def request_regrasp(
+        self, reach_m: float, search_m: float = 0.0, speed_mps: float = 0.0
+    ) -> None:
         """The person reaches for the handle: the hand holds it once the handle is within
-        reach_m [m] of the relaxed hand point (at once if it is)."""
+        reach_m [m] of the relaxed hand point (at once if it is). A handle farther than reach
+        but within search_m [m] the person walks toward at speed_mps [m/s] (they know about
+        where it is: they just let go of it, and a guide robot tells where it waits)."""
         if not self.holding:
             self.regrasp_reach_m = reach_m
+            self._approach = (search_m, speed_mps) if search_m > reach_m and speed_mps else None
 
     def start_side_step(self, distance_m: float, speed_mps: float) -> None:
         """A sideways step of distance_m [m] (+ = left of the current heading) at up to
@@ -123,9 +130,11 @@ class Walker:
     def _try_regrasp(self, ee_pos: tuple[float, float, float]) -> None:
         (hx, hy, hz), _ = self.hand_rest()
         d = math.sqrt((hx - ee_pos[0]) ** 2 + (hy - ee_pos[1]) ** 2 + (hz - ee_pos[2]) ** 2)
+        self._handle_xy = (ee_pos[0], ee_pos[1])
         if d <= self.regrasp_reach_m:
             self.holding = True
             self.regrasp_reach_m = None
+            self._approach = self._handle_xy = None
             self.stands_released = False
             self.f_felt = 0.0  # a fresh grasp: nothing felt yet
 
@@ -183,13 +192,17 @@ class Walker:
             self.theta_rate = 0.0
         if not self.walking or self.stands_released:
             v_int = 0.0  # stands (stop_walking, or let go without walking on)
+        approach = self._approach_velocity(c, sn) if self._approach is not None else None
+        if approach is not None:
+            v_int = approach[0]
         a_long = (f_long + s.longitudinal_damping_ns_per_m * (v_int - v_long)) / s.mass_kg
-        if self._side_step is None:
+        if self._side_step is None and approach is None:
             a_lat = (f_lat - s.lateral_damping_ns_per_m * v_lat) / s.mass_kg
         else:
-            a_lat = (
-                f_lat + s.lateral_damping_ns_per_m * (self._side_lat(dt_s) - v_lat)
-            ) / s.mass_kg
+            v_lat_int = (0.0 if approach is None else approach[1]) + (
+                0.0 if self._side_step is None else self._side_lat(dt_s)
+            )
+            a_lat = (f_lat + s.lateral_damping_ns_per_m * (v_lat_int - v_lat)) / s.mass_kg
         v_long += a_long * dt_s
         v_lat += a_lat * dt_s
         self.vx = c * v_long - sn * v_lat
@@ -205,6 +218,21 @@ class Walker:
             self.theta += s.step_bias_rad + self.rng.gauss(0.0, s.step_sigma_rad)
         self.phase = new_phase
         self.theta = wrap_angle(self.theta)
+
+    def _approach_velocity(self, c: float, sn: float) -> tuple[float, float] | None:
+        """Regrasp: the intended (forward, leftward) velocity [m/s] toward the handle, None
+        when it is out of the search radius, unknown yet, or the person was told to stop."""
+        if self._handle_xy is None or not self.walking:
+            return None
+        search_m, speed = self._approach
+        (hx, hy, _), _ = self.hand_rest()
+        dx, dy = self._handle_xy[0] - hx, self._handle_xy[1] - hy
+        d = math.hypot(dx, dy)
+        if d > search_m or d < 1e-9:
+            return None
+        v = speed * min(1.0, d / SIDE_STEP_BRAKE_M)  # slows down over the last 0.1 m
+        ux, uy = dx / d, dy / d
+        return v * (c * ux + sn * uy), v * (-sn * ux + c * uy)
 
     def _side_lat(self, dt_s: float) -> float:
         """The side step's intended velocity across the heading [m/s] (0 once done)."""
