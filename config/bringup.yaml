@@ -7,6 +7,7 @@ condition: adaptive            # adaptive | baseline (adaptive_pulling ~mode, pa
 planner: obstacle_avoidance    # obstacle_avoidance | reference (the scenario's reference_path_m
                                # as a predefined trajectory) | a CSV/YAML targets file
 human_pose_source: legs_tracker  # legs_tracker | ground_truth (relay /ground_truth/human_pose)
+safety_supervisor: false       # true: nodes/safety_supervisor bounds alpha_B (issue 12; docs/safety.md)
 real_time_factor: 1.0          # emulator: 1.0 = wall time, 0 = as fast as possible
 timeout_s: 180.0               # sim time after the goal is sent: outcome "timeout"
 wall_timeout_s: 900.0          # wall-clock guard (a stalled /clock cannot hang the bringup)

@@ -70,3 +70,74 @@ def test_no_events_no_fault_lines_but_stalls_still_counted(tmp_path):
     assert rep["events"] == []
     assert rep["stalls"]["count"] == 1  # 12..62 s still, nothing active: the freeze of issue 12
     assert "stalls         1" in format_summary(rep, folder)
+
+
+def test_safety_stops_from_the_state_changes():
+    from adaptive_guide.evaluation.safety_log import safety_stops
+
+    changes = [
+        (0.0, "stop: no odom yet; no tracker status"),
+        (1.5, "ok"),
+        (10.0, "stop: scan_front silent"),
+        (10.6, "ok"),
+        (20.0, "slow: hand force over 120 N"),
+        (21.0, "stop: grip released; slow: hand force over 120 N"),
+        (23.0, "estop"),
+    ]
+    got = safety_stops(changes, t_from_s=2.0)  # the start-up's stop ended before the goal
+    assert got == [
+        {"reason": "stop: scan_front silent", "start_s": 10.0, "end_s": 10.6},
+        {"reason": "slow: hand force over 120 N", "start_s": 20.0, "end_s": 21.0},
+        {"reason": "stop: grip released; slow: hand force over 120 N", "start_s": 21.0,
+         "end_s": 23.0},
+        {"reason": "estop", "start_s": 23.0, "end_s": None},  # still on at the end
+    ]  # fmt: skip
+    # a stop on at the goal starts there
+    assert safety_stops(changes, t_from_s=1.0)[0] == {
+        "reason": "stop: no odom yet; no tracker status", "start_s": 1.0, "end_s": 1.5}  # fmt: skip
+    assert safety_stops([]) == []
+
+
+def test_safety_stops_in_the_report_and_the_summary(tmp_path):
+    cfg = load_yaml(BringupParams, CONFIG_PATH)
+    extras = {"goal_sent_s": 2.0, "safety_state": [(0.0, "stop: no odom yet"), (1.0, "ok"),
+                                                   (12.0, "estop"), (14.5, "ok")]}  # fmt: skip
+    rep = run_report(cfg, load_scenario("faults_corridor"), _trace(2.0), extras, run_id="r",
+                     outcome="timeout", reason="t", goal=(14.0, 6.0, 0.0),
+                     timing=RunTiming(0.0))  # fmt: skip
+    assert rep["safety_stops"] == [{"reason": "estop", "start_s": 12.0, "end_s": 14.5}]
+    assert rep["safety_supervisor"] is False
+    assert "safety stops   1: estop@12.0s" in format_summary(
+        rep, RunFolder.create(None, tmp_path, "x")
+    )
+
+
+def test_plan_nodes_with_the_safety_supervisor(tmp_path):
+    from adaptive_guide.bringup.planning import node_yaml, plan_nodes
+
+    s = load_scenario("faults_corridor")
+    specs, _ = plan_nodes(BringupParams(safety_supervisor=True), tmp_path / "s.yaml", s, tmp_path)
+    p = {n.name: n.params for n in specs}
+    assert [n.name for n in specs].index("safety_supervisor") < len(specs) - 1  # before the clock
+    assert p["virtual_torques"]["require_alpha_limit"] is True
+    assert p["safety_supervisor"] == node_yaml("safety_supervisor")  # the full graph: as is
+    assert p["map_publisher"]["map_file"].endswith("maps/faults_corridor.yaml")
+    # a predefined trajectory and the ground truth: no targets source, no tracker checks
+    cfg = BringupParams(safety_supervisor=True, planner="reference",
+                        human_pose_source="ground_truth")  # fmt: skip
+    specs, _ = plan_nodes(cfg, tmp_path / "s.yaml", s, tmp_path)
+    ss = {n.name: n.params for n in specs}["safety_supervisor"]
+    names = [src["name"] for src in ss["sources"]]
+    assert "targets" not in names and "odom" in names and len(names) == 9
+    assert ss["tracker_lost"]["policy"] == ss["tracker_coasting"]["policy"] == "off"
+    assert ss["tracker_lost"]["off_s"] == node_yaml("safety_supervisor")["tracker_lost"]["off_s"]
+    # the node loads what it gets strictly (every key, validated)
+    from adaptive_guide.params import from_mapping
+    from adaptive_guide.safety.params import SafetySupervisorParams
+
+    prm = from_mapping(SafetySupervisorParams, ss, "/safety_supervisor", strict=True)
+    assert prm.tracker_lost.policy == "off"
+    # without the supervisor: virtual_torques as configured (no limit required)
+    specs, _ = plan_nodes(BringupParams(), tmp_path / "s.yaml", s, tmp_path)
+    p = {n.name: n.params for n in specs}
+    assert "safety_supervisor" not in p and p["virtual_torques"]["require_alpha_limit"] is False

@@ -27,6 +27,8 @@ class BringupParams:
     # obstacle_avoidance | reference | path of a CSV/YAML targets file
     planner: str = PLANNER_NODE
     human_pose_source: str = "legs_tracker"
+    # nodes/safety_supervisor in the graph (issue 12), virtual_torques then requires its limit
+    safety_supervisor: bool = False
     real_time_factor: float = param(1.0, lo=0.0, hi=100.0)
     timeout_s: float = param(180.0, lo=0.0, lo_open=True)  # sim time after the goal
     wall_timeout_s: float = param(900.0, lo=0.0, lo_open=True)

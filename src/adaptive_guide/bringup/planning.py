@@ -3,6 +3,8 @@
 :func:`plan_nodes` lists the nodes (config/<node>.yaml as their private parameters, the run's
 overrides on top) and, with a predefined trajectory, the X_B_targets human_guidance reads;
 :func:`goal_of` is X_B_goal; :func:`patrol_goals` the goals of a patrol (benchmarks).
+With ``safety_supervisor`` the supervisor joins (:func:`safety_supervisor_params`) and
+virtual_torques requires its /safety/alpha_limit (a silent supervisor stops the base).
 """
 
 from __future__ import annotations
@@ -98,7 +100,11 @@ def plan_nodes(
     specs.append(NodeSpec("human_guidance", hg))
     ap = {**node_yaml("adaptive_pulling"), "mode": cfg.condition}
     specs.append(NodeSpec("adaptive_pulling", ap))
-    specs.append(NodeSpec("virtual_torques", node_yaml("virtual_torques")))
+    vt = node_yaml("virtual_torques")
+    if cfg.safety_supervisor:
+        specs.append(NodeSpec("safety_supervisor", safety_supervisor_params(cfg)))
+        vt["require_alpha_limit"] = True
+    specs.append(NodeSpec("virtual_torques", vt))
     specs.append(NodeSpec("base_admittance", node_yaml("base_admittance")))
     emu = node_yaml("emulator")
     emu.update(
@@ -109,6 +115,19 @@ def plan_nodes(
     )
     specs.append(NodeSpec("emulator", emu))
     return specs, static_targets
+
+
+def safety_supervisor_params(cfg: BringupParams) -> dict[str, Any]:
+    """config/safety_supervisor.yaml fitted to the graph: without the planner node nobody
+    publishes targets (that source goes); with the ground truth as Σ_H there is no tracker
+    status (the tracker checks are off)."""
+    ss = node_yaml("safety_supervisor")
+    if not cfg.uses_planner_node:
+        ss["sources"] = [s for s in ss.get("sources", []) if s.get("name") != "targets"]
+    if cfg.human_pose_source == "ground_truth":
+        for check in ("tracker_lost", "tracker_coasting"):
+            ss[check] = {**ss.get(check, {}), "policy": "off"}
+    return ss
 
 
 def patrol_goals(scenario: Scenario) -> list[Target]:

@@ -25,6 +25,7 @@ from adaptive_guide.bringup.run_folder import RunFolder
 from adaptive_guide.emulator.scenario import Scenario
 from adaptive_guide.evaluation.judge import REACHED
 from adaptive_guide.evaluation.report import compute_report
+from adaptive_guide.evaluation.safety_log import safety_stops
 from adaptive_guide.evaluation.stalls import fault_intervals, find_stalls
 from adaptive_guide.evaluation.trace import RunTrace
 from adaptive_guide.robot_description import PACKAGE_ROOT
@@ -129,6 +130,10 @@ def _monitor_keys(extras: dict) -> dict:
     return {
         "goal_sent_sim_s": extras.get("goal_sent_s"),
         "events": list(extras.get("events") or []),
+        "safety_stops": safety_stops(
+            extras.get("safety_state") or [],
+            extras["goal_sent_s"] if extras.get("goal_sent_s") is not None else -math.inf,
+        ),
         "min_clearance_base_m": part.get("base"),
         "min_clearance_arm_m": part.get("arm"),
         "min_clearance_person_m": part.get("person"),
@@ -173,6 +178,7 @@ def run_report(
         reason=reason,
         planner=cfg.planner,
         human_pose_source=cfg.human_pose_source,
+        safety_supervisor=cfg.safety_supervisor,
         seed=cfg.seed,
         goal=list(goal),
         timeout_s=cfg.timeout_s,
@@ -252,6 +258,10 @@ def format_summary(report: dict, folder: RunFolder) -> str:
         f"  hand force     max {f('max_hand_force_n', ' N', 1)}",
     ]
     events, stalls = report.get("events") or [], report.get("stalls") or {}
+    if report.get("safety_stops"):
+        stops = report["safety_stops"]
+        first = ", ".join(f"{s['reason']}@{s['start_s']:.1f}s" for s in stops[:4])
+        lines.append(f"  safety stops   {len(stops)}: {first}{' ...' if len(stops) > 4 else ''}")
     if events or stalls.get("count"):
         kinds = ", ".join(
             f"{e['kind']}@{e['t_s']:.1f}s" for e in events if e.get("t_s") is not None

@@ -225,7 +225,8 @@ class Bringup:
         if self.cfg.uses_planner_node:
             if not mon.subscribe_status() or c.get("costmap", 0) == 0:
                 return False
-        return True
+        # the supervisor's first (latched) state: it is judging, so the limit flows
+        return not self.cfg.safety_supervisor or c.get("safety_state", 0) > 0
 
     # ------------------------------------------------------------------ supervise
     def _sample_resources(self, sim_s: float, force: bool = False) -> None:

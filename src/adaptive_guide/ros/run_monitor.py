@@ -32,29 +32,17 @@ from adaptive_guide.evaluation.fault_events import FaultEventLog
 from adaptive_guide.evaluation.judge import ABORTED, GoalJudge
 from adaptive_guide.evaluation.trace import RunTrace
 from adaptive_guide.geometry import Pose2D
+from adaptive_guide.guidance.steps import Input
+from adaptive_guide.navigation.planner import ABORTED as ABORTED_CODE
+from adaptive_guide.navigation.planner import SUCCEEDED
 from adaptive_guide.ros.geometry_msgs_io import pose2d_of_pose, quaternion_msg
 
 CTRL = "/cartesian_impedance_controller"
 STATUS_TOPIC = "/obstacle_avoidance/status"
 # actionlib_msgs/GoalStatus codes
-SUCCEEDED, ABORTED_CODE, REJECTED = 3, 4, 5
+REJECTED = 5  # actionlib_msgs/GoalStatus (the planner's own codes are navigation.planner's)
 FRESH_S = 0.5  # an input older than this (sim time) is missing in a sample
-
-
-class _Latest:
-    """The latest value of an input and its time [s] (sim)."""
-
-    __slots__ = ("t", "v")
-
-    def __init__(self) -> None:
-        self.v = None
-        self.t = -math.inf
-
-    def set(self, v, t: float) -> None:
-        self.v, self.t = v, t
-
-    def get(self, now: float, max_age_s: float = FRESH_S):
-        return self.v if self.v is not None and abs(now - self.t) <= max_age_s else None
+TRUTH_SYNC_S = 0.05  # the ground truth paired with a tracked /human_pose is at most this old
 
 
 def _pose3(msg: PoseStamped) -> Pose2D | None:
@@ -100,14 +88,16 @@ class RunMonitor:
         self.tracking_error = {"n": 0, "sum_m": 0.0, "max_m": 0.0}  # /human_pose vs truth
         self.tracker_status: list[tuple[float, str]] = []  # (t, /legs_tracker/status) changes
         self.fault_events = FaultEventLog()  # the emulator's /emulator/events
+        self.safety_state: list[tuple[float, str]] = []  # (t, /safety/state) changes
         self.part_min = {"base": math.inf, "arm": math.inf, "person": math.inf}
         self.lock = threading.Lock()
         self.map_msg: OccupancyGrid | None = None
         self.counts: dict[str, int] = {}
         self.last = {
-            k: _Latest()
+            k: Input(FRESH_S)
             for k in ("human", "hdes", "eedes", "ee", "force", "psat", "k", "alpha", "odom")
         }
+        self.last["human_sync"] = Input(TRUTH_SYNC_S)
         self.speed_mps = 0.0
         self.speed_log: deque[tuple[float, float]] = deque(maxlen=20000)  # (t [s], |v| [m/s])
         self.sim_now_s = 0.0
@@ -145,6 +135,7 @@ class RunMonitor:
         sub("/map", OccupancyGrid, self._on_map, queue_size=1)
         sub("/legs_tracker/status", String, self._on_tracker_status, queue_size=5)
         sub("/emulator/events", String, self._on_fault_event, queue_size=50)
+        sub("/safety/state", String, self._on_safety_state, queue_size=20)
 
     # ------------------------------------------------------------------ callbacks
     def _now(self) -> float:
@@ -169,7 +160,9 @@ class RunMonitor:
     def _on_truth(self, msg: PoseStamped) -> None:
         self.counts["truth"] = self.counts.get("truth", 0) + 1
         pose = _pose3(msg)
-        self.last["human"].set(None if pose is None else pose[:2], self._now())
+        xy, now = None if pose is None else pose[:2], self._now()
+        self.last["human"].set(xy, now)
+        self.last["human_sync"].set(xy, now)
         if self._pub_human is not None:
             self._pub_human.publish(msg)
 
@@ -178,13 +171,13 @@ class RunMonitor:
         if self._pub_human is not None:
             return
         pose = _pose3(msg)
-        base = self.last["odom"].v
+        base = self.last["odom"].value
         if pose is None or base is None:
             return
         if msg.header.frame_id.lstrip("/") in ("base_link", ""):
             pose = (*Pose2D(*base).transform_point(pose.x, pose.y), 0.0)
         now = self._now()
-        truth = self.last["human"].get(now, max_age_s=0.05)
+        truth = self.last["human_sync"].fresh(now)
         with self.lock:
             if truth is not None:
                 e = math.hypot(pose[0] - truth[0], pose[1] - truth[1])
@@ -197,6 +190,13 @@ class RunMonitor:
         with self.lock:
             if len(self.tracker_status) < 1000:
                 self.tracker_status.append((self._now(), msg.data))
+
+    def _on_safety_state(self, msg: String) -> None:
+        self.counts["safety_state"] = self.counts.get("safety_state", 0) + 1
+        with self.lock:
+            if not self.safety_state or self.safety_state[-1][1] != msg.data:
+                if len(self.safety_state) < 100000:  # bounded; a change per fault
+                    self.safety_state.append((self._now(), msg.data))
 
     def _on_fault_event(self, msg: String) -> None:
         try:
@@ -276,12 +276,12 @@ class RunMonitor:
     # ------------------------------------------------------------------ sampling
     def _sample(self, t: float, base: tuple[float, float, float]) -> None:
         L = self.last
-        human = L["human"].get(t)
-        ee = L["ee"].get(t)
+        human = L["human"].fresh(t)
+        ee = L["ee"].fresh(t)
         ee_xy = None if ee is None else ee_in_odom(base, ee)
         c = self.model.evaluate(t, base, ee_xy, human)
-        eedes = L["eedes"].get(t)
-        force = L["force"].get(t)
+        eedes = L["eedes"].fresh(t)
+        force = L["force"].fresh(t)
         with self.lock:
             for k, v in (("base", c.base_m), ("arm", c.arm_m), ("person", c.person_m)):
                 self.part_min[k] = min(self.part_min[k], v)
@@ -289,13 +289,13 @@ class RunMonitor:
                 t,
                 base,
                 human,
-                L["hdes"].get(t),
+                L["hdes"].fresh(t),
                 None if eedes is None else eedes[:2],
                 0.0 if force is None else force,
                 c.min_m,
-                L["psat"].get(t),
-                L["k"].get(t),
-                L["alpha"].get(t),
+                L["psat"].fresh(t),
+                L["k"].fresh(t),
+                L["alpha"].fresh(t),
             )
         self._judge(t, base, human)
 
@@ -403,6 +403,7 @@ class RunMonitor:
                 "tracking_error": dict(self.tracking_error),
                 "tracker_status": list(self.tracker_status),
                 "events": self.fault_events.events(self.goal_sent_s),
+                "safety_state": list(self.safety_state),
             }
 
     def shutdown(self) -> None:
