@@ -32,7 +32,7 @@ from adaptive_guide.experiments.config import ExperimentParams, load_experiment_
 from adaptive_guide.geometry import Pose2D, YawFrame
 from adaptive_guide.guidance.history import StampedPoseBuffer
 from adaptive_guide.navigation.frames import TransformUnavailableError
-from adaptive_guide.navigation.node_core import CycleOutput, ObstacleAvoidanceCore
+from adaptive_guide.navigation.node_core import ObstacleAvoidanceCore
 from adaptive_guide.navigation.planner import ABORTED, SUCCEEDED, NavigationParams
 
 log = logging.getLogger("adaptive_guide.experiments")
@@ -136,7 +136,6 @@ class PlannerTargets:
         self._next_s = -np.inf
         self.status: int | None = None  # the last /obstacle_avoidance/status (GoalStatus)
         self.text = ""
-        self.last: CycleOutput | None = None  # the last cycle's output
         self.cycles = 0
         self.plan_time_s = 0.0  # wall time in the core's cycles [s]
 
@@ -190,7 +189,6 @@ class PlannerTargets:
         self.cycles += 1
         if out is None:
             return None
-        self.last = out
         self.status, self.text = out.status.status, out.status.text
         if out.targets is None:
             return None
