@@ -78,7 +78,8 @@ int main(int argc, char** argv) {
   }
 
   CartesianImpedanceController c(urdf.str(), "arm_link0", "ee_link");
-  c.configure(0.005, 10.0, 1.0, 1000.0);
+  // max_force_n = 120 N as in config/cartesian_impedance_controller.yaml
+  c.configure(0.005, 10.0, 1.0, 1000.0, 120.0);
   c.setStiffness(Eigen::Vector3d(1000, 200, 500), Eigen::Vector3d(30, 30, 30));
   Eigen::Vector3d p;
   Eigen::Quaterniond o;

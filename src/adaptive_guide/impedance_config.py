@@ -35,6 +35,10 @@ class ImpedanceControllerParams:
     min_axis_step_m: float = param(1e-7, lo=0.0, hi=0.01)
     # bound of X_dot_d, the equilibrium's own velocity used in eq. 3
     max_desired_speed_mps: float = param(2.0, lo=0.0, hi=10.0)
+    # bound of the translational part of F_c (eq. 3), direction kept (issue 12): ISO/TS 15066
+    # allows 140 N quasi-static on the hand; the person's pull can exceed the arm's force for a
+    # moment (the handle's inertia), hence the margin (docs/experiments.md, "Force bound")
+    max_force_n: float = param(120.0, lo=0.0, hi=140.0, lo_open=True)
 
     def __post_init__(self) -> None:
         if len(self.translational_stiffness_n_per_m) != 3:
@@ -58,6 +62,7 @@ def make_controller(params: ImpedanceControllerParams | None = None, urdf_xml: s
         nullspace_stiffness=p.nullspace_stiffness_nm_per_rad,
         damping_ratio=p.damping_ratio,
         max_torque_rate=p.max_torque_rate_nm_per_s,
+        max_force_n=p.max_force_n,
     )
     c.set_stiffness_bounds(
         p.min_translational_stiffness_n_per_m,

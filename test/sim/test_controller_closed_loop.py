@@ -106,3 +106,37 @@ def test_lateral_compliance_along_a_y_and_stiff_along_a_x(bullet):
     d_x = static_displacement([1, 0, 0])
     assert d_x[0] == pytest.approx(force_n / k[0], rel=0.10)  # F / k_x = 1 cm
     assert abs(d_y[1]) > 4.0 * abs(d_x[0])  # compliant sideways, stiff along the motion
+
+
+def test_pull_beyond_the_force_bound_makes_the_arm_yield(bullet):
+    """Issue 12: a hand (a 400 N/m spring, 40 Ns/m) pulls the handle sideways with 120 N at
+    first, against a controller bounded at 60 N: |F_c| (translational) never exceeds the bound,
+    and the arm yields until the hand's pull is down to the bound (0.15 m), where the unbounded
+    1000 N/m spring would have held the handle at 0.086 m with an 86 N pull."""
+    bound_n, k_hand, d_hand, reach_m = 60.0, 400.0, 40.0, 0.30
+    arm, ctrl = make_arm(
+        bullet,
+        translational_stiffness_n_per_m=[1000.0, 1000.0, 500.0],
+        nullspace_stiffness_nm_per_rad=2.0,
+        max_force_n=bound_n,
+    )
+    assert ctrl.max_force == bound_n
+    s0 = arm.state()
+    _, R_arm = arm.arm_base_pose_world()
+    hand = s0.ee_position + [0.0, reach_m, 0.0]  # the hand's rest point, arm_link0
+    force_c, pull = [], []
+    prev = s0.ee_position
+    for _ in range(1500):
+        s = arm.state()
+        f = k_hand * (hand - s.ee_position) - d_hand * (s.ee_position - prev) / arm.dt
+        prev = s.ee_position
+        arm.external_force_world = R_arm @ f
+        arm.step()
+        force_c.append(np.linalg.norm(np.asarray(ctrl.cartesian_force())[:3]))
+        pull.append(np.linalg.norm(f))
+    assert pull[0] == pytest.approx(k_hand * reach_m)  # 120 N: twice the bound
+    assert max(force_c) <= bound_n + 1e-9
+    assert ctrl.saturated_count > 500  # the bound binds
+    d = arm.state().ee_position - s0.ee_position
+    assert d[1] == pytest.approx(reach_m - bound_n / k_hand, abs=0.01)  # 0.15 m
+    assert np.mean(pull[-200:]) == pytest.approx(bound_n, rel=0.05)
