@@ -14,7 +14,7 @@ sources:
   - {name: scan_rear, topic: /scan_rear, timeout_s: 0.5, policy: stop, off_s: 0.3}
   - {name: odom, topic: /odom, timeout_s: 0.5, policy: stop, off_s: 0.3}
   - {name: human_pose, topic: /human_pose, timeout_s: 0.5, policy: stop, off_s: 0.3}
-  - {name: ee_wrench, topic: /cartesian_impedance_controller/ee_wrench, timeout_s: 0.3, policy: stop, off_s: 0.3}
+  - {name: ee_wrench, topic: /cartesian_impedance_controller/ee_wrench, timeout_s: 0.5, policy: stop, off_s: 0.3}
   - {name: targets, topic: /obstacle_avoidance/targets, timeout_s: 1.0, policy: stop, off_s: 0.3}
   # the nodes that must not go silent, by their outputs
   - {name: human_guidance, topic: /human_guidance/base_target, timeout_s: 0.5, policy: stop, off_s: 0.3}
