@@ -50,6 +50,23 @@ def _children(pgid: int) -> list[int]:
     return out
 
 
+def test_children_stop_on_sigint_even_if_the_parent_ignores_it(tmp_path):
+    # a shell without job control starts background commands with SIGINT ignored: the nodes
+    # must still stop politely (KeyboardInterrupt) rather than by the SIGKILL after the grace
+    sup = Supervisor(dict(os.environ), tmp_path, stop_timeout_s=10.0)
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        sup.start("child", [sys.executable, "-c", "import time; time.sleep(60)"])
+    finally:
+        signal.signal(signal.SIGINT, old)
+    try:
+        time.sleep(1.0)  # the child's python is up (its SIGINT handler installed)
+        codes = sup.stop_all(last=())
+        assert codes["child"] in (1, -signal.SIGINT)  # KeyboardInterrupt, not -SIGKILL
+    finally:
+        sup.stop_all(last=())
+
+
 def test_free_port_and_env(tmp_path):
     port = free_port()
     assert port != DEFAULT_ROS_PORT and 1024 < port < 65536

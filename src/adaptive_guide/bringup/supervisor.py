@@ -60,6 +60,9 @@ def _child_setup() -> None:  # pragma: no cover - runs in the child between fork
     try:
         libc = ctypes.CDLL("libc.so.6", use_errno=True)
         libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+        # SIGINT back to its default: a shell without job control starts background commands
+        # with SIGINT ignored, which the children would inherit and then only stop by SIGKILL
+        libc.signal(signal.SIGINT, 0)  # 0 = SIG_DFL (libc's call: safe in any thread)
     except OSError:
         pass
 
@@ -271,10 +274,13 @@ def start_roscore(sup: Supervisor, port: int, timeout_s: float) -> Managed:
 
 def install_signal_handlers() -> None:
     """SIGTERM and SIGHUP raise KeyboardInterrupt in the main thread, as Ctrl-C does, so the
-    bringup's ``finally`` stops every child."""
+    bringup's ``finally`` stops every child. SIGINT raises it too even when the bringup was
+    started with SIGINT ignored (a background command of a shell without job control: Python
+    then leaves it ignored and `kill -INT` would not stop the run)."""
 
     def handler(signum, _frame):
         raise KeyboardInterrupt(f"signal {signum}")
 
     for s in (signal.SIGTERM, signal.SIGHUP):
         signal.signal(s, handler)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
