@@ -1,8 +1,10 @@
 """Benchmark of the whole ROS graph through scripts/bringup (issue 6).
 
-A long guided patrol (the person walks with the robot around a 16-gon of radius 4 m in an
-open room, goal after goal, each pre-empted 1.5 m before it: smooth turns, the person stays
-behind the base) with real_time_factor 0, so the emulator runs as fast as the graph allows.
+A long guided patrol (the person walks with the robot around a 6 m x 6 m square in an open
+room, goal after goal, pre-empting each goal 1.5 m before it: the 90 deg corners are the sharp
+turns after which the tracker could report lost and the base stall, issue 12; wave 1 had
+bent the patrol into a 16-gon to avoid them) with real_time_factor 0, so the emulator runs as
+fast as the graph allows.
 Prints JSON lines (bench/run.py, INTERFACES.md):
 
 - real_time_factor: simulated seconds per wall second of the whole graph (goal >= 1.0);
@@ -12,7 +14,8 @@ Prints JSON lines (bench/run.py, INTERFACES.md):
   goal is sent, after WARMUP_S = 60 s of sim (imports, costmap allocation, first plans done) and
   at the end; rss_growth_<process> = end - warm, rss_growth_second_half_<process> = end - the
   sample halfway between warm and end (flat: histories, costmaps and logs are bounded);
-- goals_reached, collisions, sim_duration.
+- goals_reached, collisions, stalls (report.json: the base still > 30 s sim, no fault active),
+  patrol_aborted (1 when a stall ended the patrol), sim_duration.
 
 BENCH_GRAPH_KEEP=DIR keeps the run folder (report.json, resources.json, logs) in DIR/run.
 BENCH_GRAPH_HUMAN_POSE=ground_truth takes Σ_H from the emulator instead of the legs tracker.
@@ -36,33 +39,17 @@ WARMUP_S = 60.0  # sim seconds after the goal before the "warm" memory sample
 
 ROOM = """\
 name: bench_patrol_room
-description: open 14 m x 14 m room; the patrol loops a 16-gon of radius 4 m (bench/bench_graph.py)
+description: open 14 m x 14 m room; the patrol loops a 6 m square, 90 deg corners (bench_graph)
 start: {x_m: 0.0, y_m: 0.0, yaw_rad: 0.0}
-goal: {x_m: 4.0, y_m: 4.0, yaw_rad: 1.5708}
+goal: {x_m: 6.0, y_m: 0.0, yaw_rad: 0.0}
 walls:
-  - {x0_m: -7.0, y0_m: -3.0, x1_m: 7.0, y1_m: -3.0}
-  - {x0_m: 7.0, y0_m: -3.0, x1_m: 7.0, y1_m: 11.0}
-  - {x0_m: 7.0, y0_m: 11.0, x1_m: -7.0, y1_m: 11.0}
-  - {x0_m: -7.0, y0_m: 11.0, x1_m: -7.0, y1_m: -3.0}
+  - {x0_m: -4.0, y0_m: -4.0, x1_m: 10.0, y1_m: -4.0}
+  - {x0_m: 10.0, y0_m: -4.0, x1_m: 10.0, y1_m: 10.0}
+  - {x0_m: 10.0, y0_m: 10.0, x1_m: -4.0, y1_m: 10.0}
+  - {x0_m: -4.0, y0_m: 10.0, x1_m: -4.0, y1_m: -4.0}
 boxes: []
 pedestrians: []
-reference_path_m:
-  - [0.0, 0.0]
-  - [1.531, 0.304]
-  - [2.828, 1.172]
-  - [3.696, 2.469]
-  - [4.0, 4.0]
-  - [3.696, 5.531]
-  - [2.828, 6.828]
-  - [1.531, 7.696]
-  - [0.0, 8.0]
-  - [-1.531, 7.696]
-  - [-2.828, 6.828]
-  - [-3.696, 5.531]
-  - [-4.0, 4.0]
-  - [-3.696, 2.469]
-  - [-2.828, 1.172]
-  - [-1.531, 0.304]
+reference_path_m: [[0.0, 0.0], [6.0, 0.0], [6.0, 6.0], [0.0, 6.0]]
 """
 
 
@@ -118,6 +105,8 @@ def main() -> int:
         emit("wall_duration", res.get("wall_s", 0.0), "s")
         emit("goals_reached", rep.get("goals_reached") or 0, "goals")
         emit("collisions", rep.get("collisions", 0), "contacts")
+        emit("stalls", (rep.get("stalls") or {}).get("count", 0), "stalls")
+        emit("patrol_aborted", int(rep["outcome"] == "aborted"), "runs")
         samples = json.loads((out / "resources.json").read_text())
         # warm-up: imports, costmap allocation, first plans; the growth is measured after it
         t_warm = samples[0]["sim_s"] + min(WARMUP_S, 0.25 * res.get("sim_s", 0.0))
