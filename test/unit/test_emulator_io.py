@@ -199,3 +199,66 @@ def test_fault_outputs_silence_hold_and_e_stop(monkeypatch):
         ("e_stop", "end", 2.0),
     ]
     assert sent[0]["topic"] == "/scan_rear" and sent[2]["duration_s"] == 1.0
+
+
+class _FakeEmulator:
+    """What apply_inputs and ee_messages use of adaptive_guide.emulator.Emulator: records the
+    inputs and answers like the core (set_* return False / a message on bad input)."""
+
+    time = 2.5
+
+    def __init__(self):
+        self.calls: list[tuple] = []
+
+    def set_cmd_vel(self, vx, vy, wz):
+        self.calls.append(("cmd_vel", vx, vy, wz))
+        return "vx 9.0 clamped to 0.5" if vx > 0.5 else None
+
+    def set_equilibrium(self, pos, quat, frame):
+        self.calls.append(("eq", frame, tuple(pos)))
+        return frame in ("arm_link0", "base_link", "odom")
+
+    def set_stiffness(self, k):
+        self.calls.append(("k", k))
+        return True
+
+    def ee_pose(self):
+        return (0.6, 0.0, 0.36), (1.0, 0.0, 0.0, 0.0)
+
+    def base_pose(self):
+        return (1.0, 2.0, math.pi / 2)
+
+    def ee_wrench(self):
+        return (3.0, -4.0, 1.0), (0.0, 0.0, 0.0)
+
+
+def test_apply_inputs_hands_each_input_over_and_names_what_was_dropped():
+    emu = _FakeEmulator()
+    twist = Twist()
+    twist.linear.x = 0.3
+    eq = PoseStamped()
+    eq.header.frame_id = "map"  # a frame the emulator does not know
+    eq.pose.orientation.w = 1.0
+    k = Vector3Stamped()
+    k.vector.x, k.vector.y, k.vector.z = -1.0, 100.0, 100.0  # negative: rejected before the core
+    warnings = io.apply_inputs(emu, {"cmd_vel": twist, "eq": eq, "k": k})
+    assert emu.calls == [("cmd_vel", 0.3, 0.0, 0.0), ("eq", "map", (0.0, 0.0, 0.0))]
+    assert warnings == ["equilibrium pose in 'map' dropped", "bad stiffness dropped"]
+    twist.linear.x = 9.0
+    assert io.apply_inputs(emu, {"cmd_vel": twist}) == ["vx 9.0 clamped to 0.5"]
+    assert io.apply_inputs(emu, {}) == []
+
+
+@pytest.mark.parametrize("base_tf", [True, False])
+def test_ee_messages_pose_wrench_and_the_tf_at_sim_now(base_tf):
+    pose, wrench, tfs = io.ee_messages(_FakeEmulator(), base_tf)
+    assert pose.header.stamp == wrench.header.stamp == io.stamp(2.5)
+    assert pose.header.frame_id == "arm_link0" and pose.pose.position.z == 0.36
+    assert wrench.wrench.force.y == -4.0
+    pairs = [(t.header.frame_id, t.child_frame_id) for t in tfs.transforms]
+    ee = ("arm_link0", "ee_link")
+    assert pairs == ([("odom", "base_link"), ee] if base_tf else [ee])
+    if base_tf:
+        base = tfs.transforms[0].transform
+        assert (base.translation.x, base.translation.y) == (1.0, 2.0)
+        assert yaw_from_quat(_quat(base.rotation)) == pytest.approx(math.pi / 2, abs=1e-12)

@@ -69,6 +69,16 @@ class RatesParams:
     ee_rate_hz: float = param(100.0, lo=1.0, hi=1000.0)
     ground_truth_rate_hz: float = param(50.0, lo=1.0, hi=1000.0)
 
+    def publication_rates_hz(self) -> dict[str, float]:
+        """The node's outputs and their rates [Hz], for :class:`~.schedule.Schedule`."""
+        return {
+            "clock": self.clock_rate_hz,
+            "odom": self.odom_rate_hz,
+            "joints": self.joint_states_rate_hz,
+            "ee": self.ee_rate_hz,
+            "truth": self.ground_truth_rate_hz,
+        }
+
 
 @dataclass(frozen=True)
 class EventParams:

@@ -18,6 +18,7 @@ from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState, LaserScan
 from std_msgs.msg import Bool, String
+from tf2_msgs.msg import TFMessage
 
 from adaptive_guide import robot_description as rd
 from adaptive_guide.emulator.events import START, EventRecord, EventTimeline
@@ -142,6 +143,42 @@ EVENTS_TOPIC = "/emulator/events"
 E_STOP_TOPIC = "/e_stop"
 #: the emulator's scanner names -> their topics
 SCAN_TOPIC = {"front": "/scan_front", "rear": "/scan_rear"}
+
+
+def apply_inputs(emu, pending: dict) -> list[str]:
+    """The latest /cmd_vel ("cmd_vel"), equilibrium pose ("eq") and stiffness ("k") messages
+    handed to the Emulator ``emu``; returns a warning line for each input it dropped or
+    clamped (NaN, a frame it does not know, negative stiffness)."""
+    warnings = []
+    if "cmd_vel" in pending:
+        msg = emu.set_cmd_vel(*twist_values(pending["cmd_vel"]))
+        if msg:
+            warnings.append(msg)
+    if "eq" in pending:
+        frame, pos, quat = pose_values(pending["eq"])
+        if not emu.set_equilibrium(pos, quat, frame):
+            warnings.append(f"equilibrium pose in {frame!r} dropped")
+    if "k" in pending:
+        k = stiffness_values(pending["k"])
+        if k is None or not emu.set_stiffness(k):
+            warnings.append("bad stiffness dropped")
+    return warnings
+
+
+def ee_messages(emu, base_tf: bool = True) -> tuple[PoseStamped, WrenchStamped, TFMessage]:
+    """ee_pose, ee_wrench and one /tf message at the ee rate (odom -> base_link unless
+    ``base_tf`` is False, as during an odom freeze, and arm_link0 -> ee_link), at sim now."""
+    t = emu.time
+    pos, quat = emu.ee_pose()
+    x, y, yaw = emu.base_pose()
+    tfs = [transform(t, rd.ARM_BASE_LINK, rd.EE_LINK, pos, quat)]
+    if base_tf:
+        tfs.insert(0, transform(t, ODOM, rd.BASE_LINK, (x, y, 0.0), quat_from_yaw(yaw)))
+    return (
+        pose_msg(t, rd.ARM_BASE_LINK, pos, quat),
+        wrench_msg(t, *emu.ee_wrench()),
+        TFMessage(transforms=tfs),
+    )
 
 
 def event_msg(rec: EventRecord) -> String:
