@@ -229,14 +229,17 @@ def test_regrasp_walks_to_a_handle_within_the_search_radius_and_not_beyond():
         w.let_go()
         (hx, hy, hz), _ = w.hand_rest()
         handle = (hx + ahead_m, hy + 0.2, hz)  # ahead and a bit to the left
-        w.request_regrasp(0.3, search_m=1.5, speed_mps=0.3)
+        reach_m, speed_mps = 0.3, 0.3
+        w.request_regrasp(reach_m, search_m=1.5, speed_mps=speed_mps)
         t = 0.0
         while not w.holding and t < 6.0:
             w.step(0.001, w.hand_force(handle, (0.0, 0.0, 0.0)))
             t += 0.001
         assert w.holding == expect, ahead_m
         if expect:  # walked the ~0.72 m out of reach at about 0.3 m/s, then grasped
-            assert 1.5 < t < (math.hypot(ahead_m, 0.2) - 0.3) / 0.3 + 1.5
+            walk_s = (math.hypot(ahead_m, 0.2) - reach_m) / speed_mps  # 2.40 s at full speed
+            # measured 2.71 s: no sooner than at full speed, at most 1 s more to start and turn
+            assert walk_s <= t <= walk_s + 1.0, t
             assert w.x > 0.6 and 0.05 < w.y < 0.25
         else:
             assert math.hypot(w.x, w.y) < 0.01  # too far: stands where they let go
