@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 from adaptive_guide import robot_description as rd
 from adaptive_guide.geometry import Pose2D
+from adaptive_guide.guidance.steps import Input
 from adaptive_guide.safety.checks import AlphaLimitRamp, CheckStatus, Hysteresis, Level
 from adaptive_guide.safety.params import CheckParams, SafetySupervisorParams, SourceParams
 
@@ -74,22 +75,6 @@ class _Check:
         return CheckStatus(self.name, self.level, self.reason)
 
 
-class _Stamped:
-    """A value and when it arrived; fresh within ``timeout_s`` (time run back: stale)."""
-
-    def __init__(self, timeout_s: float):
-        self.timeout_s = timeout_s
-        self.value = None
-        self.t = -math.inf
-
-    def set(self, value, now_s: float) -> None:
-        self.value, self.t = value, now_s
-
-    def fresh(self, now_s: float):
-        age = now_s - self.t
-        return self.value if -self.timeout_s <= age <= self.timeout_s else None
-
-
 def _finite(values: Sequence[float]) -> bool:
     return all(math.isfinite(v) for v in values)
 
@@ -106,10 +91,10 @@ class SafetySupervisor:
         self.e_stop = False
         self.tracker: str | None = None
         to = params.input_timeout_s
-        self.force = _Stamped(to)  # |f| at the hand [N]
-        self.odom = _Stamped(to)  # X_B (odom)
-        self.human = _Stamped(to)  # Σ_H in base_link [m]
-        self.handle = _Stamped(to)  # the handle in base_link [m]
+        self.force = Input(to)  # |f| at the hand [N]
+        self.odom = Input(to)  # X_B (odom)
+        self.human = Input(to)  # Σ_H in base_link [m]
+        self.handle = Input(to)  # the handle in base_link [m]
         self.checks = [self._source_check(s) for s in params.sources]
         self.checks += [
             self._check("tracker_lost", params.tracker_lost, self._tracker_lost),
