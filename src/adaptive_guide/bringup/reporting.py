@@ -24,7 +24,7 @@ from adaptive_guide.bringup.config import BringupParams
 from adaptive_guide.bringup.run_folder import RunFolder
 from adaptive_guide.emulator.scenario import Scenario
 from adaptive_guide.evaluation.judge import REACHED
-from adaptive_guide.evaluation.report import compute_report
+from adaptive_guide.evaluation.report import compute_report, finite_or_none
 from adaptive_guide.evaluation.safety_log import safety_stops
 from adaptive_guide.evaluation.stalls import fault_intervals, find_stalls
 from adaptive_guide.evaluation.trace import RunTrace
@@ -63,17 +63,6 @@ class RunTiming:
     @property
     def startup_wall_s(self) -> float | None:
         return (self.goal_wall_s - self.wall0_s) if self.goal_wall_s else None
-
-
-def finite_or_none(obj: Any) -> Any:
-    """JSON has no NaN/inf: they become null."""
-    if isinstance(obj, float):
-        return obj if math.isfinite(obj) else None
-    if isinstance(obj, dict):
-        return {k: finite_or_none(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [finite_or_none(v) for v in obj]
-    return obj
 
 
 def _fmt(v: float | None) -> str:

@@ -20,6 +20,9 @@
 
 from __future__ import annotations
 
+import math
+from typing import Any
+
 import numpy as np
 
 from adaptive_guide.evaluation.deviation import lateral_deviation
@@ -108,3 +111,17 @@ def compute_report(
         "first_entry_s": foot["first_entry_s"],
         "peak_hand_force_n": force["max_hand_force_n"],
     }
+
+
+def finite_or_none(obj: Any) -> Any:
+    """JSON-safe copy of a report: NaN/inf -> None (JSON has no NaN), numpy scalars -> Python,
+    through dicts, lists and tuples."""
+    if isinstance(obj, dict):
+        return {k: finite_or_none(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [finite_or_none(v) for v in obj]
+    if isinstance(obj, np.generic):
+        obj = obj.item()
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj

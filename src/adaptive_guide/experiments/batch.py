@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import datetime as _dt
 import json
-import math
 import os
 import random
 import time
@@ -21,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from adaptive_guide.evaluation.report import finite_or_none
 from adaptive_guide.experiments.config import ExperimentParams, load_experiment_params
 from adaptive_guide.robot_description import PACKAGE_ROOT
 
@@ -149,19 +149,6 @@ def run_trials(
         bar.close()
     reports.sort(key=lambda r: r["order"])
     return reports
-
-
-def finite_or_none(obj):
-    """JSON-safe: NaN/inf -> None (JSON has no NaN), numpy scalars -> Python."""
-    if isinstance(obj, dict):
-        return {k: finite_or_none(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [finite_or_none(v) for v in obj]
-    if isinstance(obj, np.generic):
-        obj = obj.item()
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
 
 
 def by_condition(reports: Sequence[dict], figures: Sequence[str] = FIGURES) -> dict:

@@ -248,7 +248,7 @@ def _run_poc_trial(subject: int, params: ExperimentParams) -> tuple[dict, dict, 
 def summarize_poc(reports: Sequence[dict], params: ExperimentParams, wall_time_s: float) -> dict:
     """poc.json: the pedestrian, how many subjects reached the goal, the collisions (contact
     events of base, arm or person) in total and per subject, the smallest clearance [m]."""
-    from adaptive_guide.experiments.batch import finite_or_none
+    from adaptive_guide.evaluation.report import finite_or_none
 
     pc = params.poc
     return {
@@ -280,8 +280,8 @@ def run_poc(
     """Every subject through the corridor; writes poc/poc.json, poc/trials/*, fig7_poc.png."""
     from tqdm import tqdm
 
+    from adaptive_guide.evaluation.report import finite_or_none
     from adaptive_guide.evaluation.trace import trace_from_arrays
-    from adaptive_guide.experiments.batch import finite_or_none
     from adaptive_guide.experiments.figures import fig7_poc
 
     params = params or load_experiment_params(config_path)
