@@ -45,11 +45,6 @@ FRESH_S = 0.5  # an input older than this (sim time) is missing in a sample
 TRUTH_SYNC_S = 0.05  # the ground truth paired with a tracked /human_pose is at most this old
 
 
-def _pose3(msg: PoseStamped) -> Pose2D | None:
-    """Planar pose of a PoseStamped (None: NaN or a zero quaternion)."""
-    return pose2d_of_pose(msg.pose)
-
-
 class RunMonitor:
     """One per bringup process (rospy allows one node per process)."""
 
@@ -153,13 +148,13 @@ class RunMonitor:
             if msg.header.frame_id.lstrip("/") not in ("odom", "map", ""):
                 rospy.logwarn_throttle(5.0, "monitor: %s in %r ignored", key, msg.header.frame_id)
                 return
-            self.last[key].set(_pose3(msg), self._now())
+            self.last[key].set(pose2d_of_pose(msg.pose), self._now())
 
         return cb
 
     def _on_truth(self, msg: PoseStamped) -> None:
         self.counts["truth"] = self.counts.get("truth", 0) + 1
-        pose = _pose3(msg)
+        pose = pose2d_of_pose(msg.pose)
         xy, now = None if pose is None else pose[:2], self._now()
         self.last["human"].set(xy, now)
         self.last["human_sync"].set(xy, now)
@@ -170,7 +165,7 @@ class RunMonitor:
         self.counts["human_pose"] = self.counts.get("human_pose", 0) + 1
         if self._pub_human is not None:
             return
-        pose = _pose3(msg)
+        pose = pose2d_of_pose(msg.pose)
         base = self.last["odom"].value
         if pose is None or base is None:
             return
