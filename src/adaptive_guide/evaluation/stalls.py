@@ -15,6 +15,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from adaptive_guide.geometry import wrap_angle
+
 #: below this linear speed the base is still [m/s] (issue 12: "below 0.05 m/s")
 STILL_SPEED_MPS = 0.05
 #: ... and below this yaw rate [rad/s] (about 6 deg/s)
@@ -52,7 +54,7 @@ def still_mask(
         return np.zeros(t.size, dtype=bool)
     dt = np.maximum(np.diff(t), 1e-9)
     v = np.hypot(np.diff(b[:, 0]), np.diff(b[:, 1])) / dt
-    dyaw = np.angle(np.exp(1j * np.diff(b[:, 2])))  # wrapped to (-pi, pi]
+    dyaw = wrap_angle(np.diff(b[:, 2]))
     w = np.abs(dyaw) / dt
     still = (v < speed_mps) & (w < yaw_rate_radps)
     return np.concatenate([still[:1], still])
