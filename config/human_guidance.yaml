@@ -14,3 +14,4 @@ y_adaptive_timeout_s: 0.5    # no /adaptive_pulling/y_adaptive: shift 0
 odom_frame: odom
 targets_file: ""             # predefined trajectory (CSV/YAML, odom); "" = /obstacle_avoidance/targets
 targets_spacing_m: 0.10         # predefined trajectory resampled to targets <= 0.10 m apart
+start_on_goal: true          # with targets_file: hold until the first /move_base_simple/goal

@@ -259,7 +259,8 @@ def test_base_admittance_and_stop_when_its_input_dies(ros_client, node_procs, ro
 
 
 def test_human_guidance_predefined_trajectory(ros_client, node_procs, tmp_path):
-    """targets_file: the validation study's predefined path, resampled every 0.1 m."""
+    """targets_file: the validation study's predefined path, resampled every 0.1 m; with
+    start_on_goal (default) the base holds until the first /move_base_simple/goal."""
     import yaml
 
     from adaptive_guide.robot_description import PACKAGE_ROOT
@@ -271,8 +272,13 @@ def test_human_guidance_predefined_trajectory(ros_client, node_procs, tmp_path):
     target = Last("/human_guidance/base_target", PoseStamped)
     base = {"x": 1.0, "y": 0.0}
     odom = Repeater("/odom", Odometry, lambda: odom_msg(base["x"], base["y"], 0.0))
+    goal = rospy.Publisher("/move_base_simple/goal", PoseStamped, queue_size=1, latch=True)
     try:
         node_procs("human_guidance", f"_config_file:={tmp_path / 'hg.yaml'}")
+        # before the goal: the base's own pose (zero virtual torque), for several cycles
+        m = target.wait(lambda m: target.count > 10, 20.0)
+        assert m is not None and m.pose.position.x == pytest.approx(1.0, abs=1e-9), target.msg
+        goal.publish(pose_msg("odom", 8.0, 6.0))
         m = target.wait(lambda m: near(m.pose.position.x, 2.0, 1e-6), 20.0)
         assert m is not None, f"base target: {target.msg}"  # first >= D1 = 1 m ahead
         assert m.pose.position.y == pytest.approx(0.0, abs=1e-9)
@@ -280,6 +286,7 @@ def test_human_guidance_predefined_trajectory(ros_client, node_procs, tmp_path):
         m = target.wait(lambda m: near(m.pose.position.y, 1.5, 1e-6), 5.0)
         assert m is not None and m.pose.position.x == pytest.approx(8.0)
     finally:
+        goal.unregister()
         odom.stop()
         target.close()
 

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 #: max(|a|, |b|). Chosen from the lanes' timing differences: the ROS graph's hops add ~20-40 ms
 #: of loop delay, which moves the lateral deviations by a few mm and the time to goal by a few %.
 TOLERANCES: dict[str, tuple[float, float]] = {
+    "duration_s": (1.0, 0.10),
     "departure_duration_s": (1.0, 0.10),
     "mean_abs_py_m": (0.015, 0.25),
     "outside_footprint_walking_pct": (3.0, 0.25),
@@ -35,9 +36,9 @@ TOLERANCES: dict[str, tuple[float, float]] = {
 #: max 0.12 m in-process, 0.04 m through ROS, means 0.048 and 0.024 m, within tolerance).
 #: ``max_hand_force_n`` is not compared: a single peak, set by the start-up transient, which
 #: the bringup's trace may or may not include (it starts at the goal message); the mean is.
-#: ``duration_s`` is not compared: the bringup counts from the goal message, when with a
-#: predefined trajectory the base may already roll (human_guidance publishes targets from its
-#: start), the lane from rest; ``departure_duration_s`` (from the base's first 0.1 m) is.
+#: ``duration_s`` is compared: both lanes count from rest at the goal (with a predefined
+#: trajectory human_guidance holds until the goal message, its ~start_on_goal), so the ROS
+#: trace cannot start when the walk is already under way and miss its first figures.
 
 #: figures that must be equal
 EXACT = ("reached", "collisions", "scenario", "subject", "condition")

@@ -67,6 +67,10 @@ class HumanGuidanceParams:
     targets_file: str = param("")
     # the predefined trajectory is resampled to targets at most this far apart
     targets_spacing_m: float = param(0.10, lo=0.0, hi=1.0, lo_open=True)
+    # with a targets_file: hold (no targets, zero virtual torque) until the first goal on
+    # /move_base_simple/goal, the operator's "go", so the walk starts at a known instant and
+    # from rest; False = follow the trajectory from the node's start
+    start_on_goal: bool = param(True)
 
     def __post_init__(self) -> None:
         if self.history_length_m <= max(self.ee_distance_d2_m, self.human_distance_d3_m):
