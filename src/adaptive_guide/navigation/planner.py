@@ -42,6 +42,7 @@ from adaptive_guide.navigation.footprint import (
 from adaptive_guide.navigation.global_planner import GlobalPlannerParams, GridPlanner, NoPathError
 from adaptive_guide.navigation.map_io import OccupancyMap
 from adaptive_guide.navigation.obstacles import MovingObstacleTracker, TrackerParams
+from adaptive_guide.navigation.people import PredictedPerson
 from adaptive_guide.navigation.teb import Band, TebParams, TebPlanner
 from adaptive_guide.params import param
 
@@ -315,6 +316,17 @@ class NavigationPlanner:
             mark[s.is_hit] = mark_all[k : k + nh]
             k += nh
             cm.update_scan(s.sensor_xy, s.end_xy, s.is_hit, s.stamp_s, mark)
+
+    def people(self, now_s: float) -> list[PredictedPerson]:
+        """The tracked people (never the guided one), predicted to ``now_s`` [s], in the global
+        frame (contract 1). Interim: the moving-obstacle tracks as people."""
+        out = []
+        for o, t in zip(self.tracker.moving_obstacles(now_s), self._moving_tracks(), strict=True):
+            out.append(PredictedPerson(t.id, o.x, o.y, o.vx, o.vy, o.radius, now_s))
+        return out
+
+    def _moving_tracks(self):
+        return [t for t in self.tracker.tracks if t.moving_count >= self.tracker.p.confirm_updates]
 
     # ------------------------------------------------------------------ planning
     def _plan_global(self, robot: np.ndarray) -> np.ndarray:
