@@ -92,3 +92,57 @@ def test_costmap_message_uses_the_costmap_translation():
     assert v[10, 10] == 100 and v[10, 12] == 99 and v[39, 39] == 0
     assert v[10, 20] >= 1  # inflated, 0.5 m away
     assert v[10, 20] <= 98
+
+
+def test_people_pose_array_markers_and_guard_diagnostics():
+    from diagnostic_msgs.msg import DiagnosticStatus
+    from visualization_msgs.msg import Marker
+
+    from adaptive_guide.navigation.people import PredictedPerson
+    from adaptive_guide.navigation.ttc_guard import GuardDecision
+    from adaptive_guide.ros import people_io
+
+    walker = PredictedPerson(3, 1.0, 2.0, 0.0, -1.0, 0.3, 9.5, 0.05, 0.1, 2.0)
+    static = PredictedPerson(4, 5.0, 0.0, 0.0, 0.0, 0.25, 10.0, static=True)
+    bad = PredictedPerson(5, math.nan, 0.0, 0.0, 0.0, 0.25, 10.0)
+    stamp = rospy.Time(10)
+    msg = people_io.people_pose_array([walker, static, bad], "map", stamp)
+    assert msg.header.frame_id == "map" and len(msg.poses) == 1  # static and NaN left out
+    (pose,) = msg.poses
+    # predicted to the stamp (0.5 s after the estimate), heading = the velocity's (-y)
+    assert (pose.position.x, pose.position.y) == pytest.approx((1.0, 1.5))
+    assert yaw_of(pose.orientation) == pytest.approx(-math.pi / 2)
+
+    arr = people_io.people_markers([walker, static, bad], "map", stamp, 2.0)
+    first, *rest = arr.markers
+    assert first.action == Marker.DELETEALL  # gone people disappear
+    kinds = [(m.ns, m.id, m.type) for m in rest]
+    assert kinds == [
+        ("people", 3, Marker.CYLINDER),
+        ("people_paths", 3, Marker.LINE_STRIP),
+        ("people", 4, Marker.CYLINDER),  # static: a cylinder, no predicted path
+    ]
+    cyl, line, _ = rest
+    # the disc now: 0.3 + 2 * (0.05 + 0.1 * 0.5) = 0.5 m radius
+    assert cyl.scale.x == pytest.approx(1.0) and cyl.pose.position.y == pytest.approx(1.5)
+    pts = np.array([[p.x, p.y] for p in line.points])
+    assert len(pts) == 9  # 2 s at PATH_STEP_S 0.25 s
+    np.testing.assert_allclose(pts[0], [1.0, 1.5])
+    np.testing.assert_allclose(pts[-1], [1.0, -0.5])  # 2 s later at -1 m/s
+
+    hold = GuardDecision(True, 1.234, 3, "arm", "hold: ttc 1.2 s to person 3 (arm)")
+    d = people_io.guard_diagnostics(hold, stamp, "obstacle_avoidance")
+    (st,) = d.status
+    assert st.name == "obstacle_avoidance: people guard" and st.level == DiagnosticStatus.WARN
+    assert st.message == "hold: ttc 1.2 s to person 3 (arm)"
+    assert {v.key: v.value for v in st.values} == {
+        "ttc_s": "1.234",
+        "person_id": "3",
+        "part": "arm",
+    }
+    ok = people_io.guard_diagnostics(
+        GuardDecision(False, math.inf, None, None, ""), stamp, "obstacle_avoidance"
+    )
+    (st,) = ok.status
+    assert st.level == DiagnosticStatus.OK and st.message == "no hold"
+    assert {v.key: v.value for v in st.values} == {"ttc_s": "inf", "person_id": "", "part": ""}

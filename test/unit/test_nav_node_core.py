@@ -1,7 +1,8 @@
 """The obstacle avoidance node's ROS-free core (navigation/node_core.ObstacleAvoidanceCore) over
 a fake tf: goal handling (frames, NaN, no map), the status transitions ACTIVE -> SUCCEEDED with
 the final empty Path, targets in odom, the throttled costmap, stale scans and a stale human
-pose ignored, the lasers-only window without a map, and logged failures."""
+pose ignored, the lasers-only window without a map, and logged failures; the people and the
+TTC guard's decision in each cycle's output, with /diagnostics due at 1 Hz and on a change."""
 
 from __future__ import annotations
 
@@ -13,8 +14,15 @@ from test_nav_frames import FakeTf
 
 from adaptive_guide.geometry import Pose2D
 from adaptive_guide.navigation.map_io import corridor_two_turns_map
-from adaptive_guide.navigation.node_core import ObstacleAvoidanceCore
-from adaptive_guide.navigation.planner import ABORTED, ACTIVE, SUCCEEDED, NavigationParams
+from adaptive_guide.navigation.node_core import DIAGNOSTICS_PERIOD_S, ObstacleAvoidanceCore
+from adaptive_guide.navigation.planner import (
+    ABORTED,
+    ACTIVE,
+    SUCCEEDED,
+    NavigationParams,
+    StepResult,
+)
+from adaptive_guide.navigation.ttc_guard import GuardDecision
 
 LASER = Pose2D(0.4, 0.0, 0.0)  # front_laser in base_link
 
@@ -189,3 +197,69 @@ def test_without_a_map_a_lasers_only_window_in_odom():
     )
     assert centre == pytest.approx((4.0, -2.0), abs=cm.resolution_m)
     assert log.having("no /map: planning in odom on the lasers alone")
+
+
+def leg_ranges(laser: Pose2D, ang: np.ndarray, legs, leg_r_m: float = 0.06) -> np.ndarray:
+    """Ranges [m] of rays from ``laser`` (in the world) at ``ang`` (in the laser frame) to the
+    nearest of the leg discs (centres ``legs`` (L, 2) in the world); inf: no return."""
+    d = np.stack([np.cos(ang + laser.yaw), np.sin(ang + laser.yaw)], axis=1)
+    best = np.full(len(ang), np.inf)
+    for c in np.asarray(legs, float):
+        oc = np.array([laser.x, laser.y]) - c
+        b = d @ oc
+        disc = b * b - (oc @ oc - leg_r_m**2)
+        t = -b - np.sqrt(np.where(disc >= 0.0, disc, 0.0))
+        best = np.where((disc >= 0.0) & (t > 0.0) & (t < best), t, best)
+    return best
+
+
+def test_a_walking_leg_pair_is_one_person_with_its_velocity_in_the_output():
+    """Two legs 0.2 m apart walking across the corridor 2.6 m ahead at 0.8 m/s (+y): the
+    cycle's people hold one moving person at that speed, in the global frame."""
+    core, _, _ = _core()
+    ang = np.linspace(-1.0, 1.0, 401)  # 0.005 rad: ~5 points per leg at 2.6 m
+    v_mps, seen = 0.8, []
+    for k in range(25):
+        t = 0.1 * k
+        y = -1.0 + v_mps * t
+        r = leg_ranges(LASER, ang, [(3.0, y - 0.1), (3.0, y + 0.1)])
+        core.on_scan(t, "front_laser", t, t, r, ang[0], ang[1] - ang[0], 0.05, 20.0)
+        out = core.cycle(t)
+        seen.append((t, y, [q for q in out.people if not q.static]))
+    assert out.plan_frame == "map"
+    t, y, people = seen[-1]
+    assert len(people) == 1, people
+    (q,) = people
+    assert q.speed_mps == pytest.approx(v_mps, abs=0.15)
+    assert abs(q.vx) < 0.15 and q.vy > 0.0
+    qx, qy, _ = q.at(t - q.stamp_s)
+    assert (qx, qy) == pytest.approx((3.0, y), abs=0.15)
+    assert not out.people[0].static and out.people_horizon_s > 0.0
+    # a person never walked here before the pair: nothing moving in the first cycle
+    assert seen[0][2] == []
+
+
+def test_guard_decision_and_diagnostics_due_at_1_hz_and_on_a_change():
+    core, _, _ = _core()
+    decisions = {}
+
+    def step(now_s, robot, vel):  # the planner's step, its guard decision scripted
+        d = decisions.get(round(now_s, 3), GuardDecision(False, math.inf, None, None, ""))
+        core.planner.guard_decision = d
+        return StepResult(ACTIVE, d.text or "goal 1 active", np.zeros((0, 3)), np.zeros(0), None)
+
+    core.planner.step = step
+    hold = GuardDecision(True, 1.2, 3, "arm", "hold: ttc 1.2 s to person 3 (arm)")
+    decisions.update({round(0.1 * k, 3): hold for k in range(12, 20)})
+    due = []
+    for k in range(30):
+        out = core.cycle(0.1 * k)
+        assert out.guard is core.planner.guard_decision
+        if out.guard_diagnostics:
+            due.append((round(0.1 * k, 3), out.guard.stop))
+    period = round(DIAGNOSTICS_PERIOD_S, 3)
+    # first cycle, then 1 Hz; the hold at 1.2 s at once, its end at 2.0 s at once
+    assert due == [(0.0, False), (period, False), (1.2, True), (2.0, False)]
+    assert core.cycle(2.5).guard_diagnostics is False
+    assert core.cycle(3.0).guard_diagnostics is True
+    assert core.cycle(1.0).guard_diagnostics is True  # the clock went back (a sim restart)

@@ -10,6 +10,11 @@ Callbacks arrive on several threads: every method is thread-safe (one lock aroun
 tf lookups of scans and of the human pose run outside it, as they may wait ``tf_timeout_s``).
 Bad input (no map yet, unknown frame, non-finite numbers, empty scans) is logged and ignored or
 rejected; a planning cycle that raises is logged and skipped (the node keeps running).
+
+Each cycle also hands out the tracked people (``NavigationPlanner.people``, contract 1) for
+/obstacle_avoidance/people and its markers, and the TTC guard's last decision
+(``NavigationPlanner.guard_decision``, contract 5) with whether /diagnostics is due: every
+``DIAGNOSTICS_PERIOD_S`` and at once when the guard's level (hold or not) changes.
 """
 
 from __future__ import annotations
@@ -17,7 +22,7 @@ from __future__ import annotations
 import logging
 import math
 import threading
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 import numpy as np
@@ -26,11 +31,20 @@ from adaptive_guide.geometry import Pose2D, rot2, se2_compose
 from adaptive_guide.navigation.costmap import Costmap
 from adaptive_guide.navigation.frames import FrameResolver, LookupFn
 from adaptive_guide.navigation.map_io import OccupancyMap
-from adaptive_guide.navigation.planner import ACTIVE, NavigationParams, NavigationPlanner
+from adaptive_guide.navigation.people import PredictedPerson
+from adaptive_guide.navigation.planner import (
+    ACTIVE,
+    NavigationParams,
+    NavigationPlanner,
+    StepResult,
+)
+from adaptive_guide.navigation.ttc_guard import GuardDecision
 
 #: repeated warnings (every scan, every cycle) are logged at most this often [s] (as rospy's
 #: log*_throttle(5.0, ...) did)
 LOG_THROTTLE_S = 5.0
+#: the TTC guard's /diagnostics status at least this often [s] (and at once on a level change)
+DIAGNOSTICS_PERIOD_S = 1.0
 
 
 class NodeLog(Protocol):
@@ -78,6 +92,11 @@ class CycleOutput:
     global_plan: np.ndarray | None  # (M, 3) a new global plan in plan_frame, else None
     plan_frame: str
     costmap: Costmap | None  # publish it now (throttled to costmap_publish_frequency_hz)
+    # the tracked people in plan_frame (the global frame), never the guided one
+    people: list[PredictedPerson] = field(default_factory=list)
+    people_horizon_s: float = 0.0  # predict their paths this far for the markers [s]
+    guard: GuardDecision | None = None  # the TTC guard's last decision
+    guard_diagnostics: bool = False  # publish the guard's /diagnostics status now
 
 
 class ObstacleAvoidanceCore:
@@ -106,6 +125,8 @@ class ObstacleAvoidanceCore:
         self._goal_stamp: Any = None
         self._was_active = False
         self._last_costmap_s = -math.inf
+        self._last_diag_s = -math.inf
+        self._last_diag_stop: bool | None = None
         self._last_log_s: dict[str, float] = {}
 
     # ------------------------------------------------------------------ logging
@@ -236,14 +257,37 @@ class ObstacleAvoidanceCore:
                 self._last_costmap_s = now_s
                 costmap = self.planner.costmap
             status = self._status()
+            people = self.planner.people(now_s)
+            guard = getattr(self.planner, "guard_decision", None)
         active = res.status == ACTIVE
         targets = None
         if active or self._was_active:  # the last Path after a goal ends is empty (hold)
             targets = self._in_targets_frame(now_s, res.targets, g)
         self._was_active = active
         return CycleOutput(
-            status, targets, res.target_times_s, p.targets_frame, res.global_plan, g, costmap
-        )
+            status, targets, res.target_times_s, p.targets_frame, res.global_plan, g, costmap,
+            people, self._people_horizon_s(res), guard, self._diagnostics_due(now_s, guard),
+        )  # fmt: skip
+
+    def _people_horizon_s(self, res: StepResult) -> float:
+        """The TEB's horizon in time [s]: the band's duration, or without a band the time its
+        horizon_m takes at max_vel_x_mps (the shortest band)."""
+        band = res.band
+        if band is not None and len(band.times) and band.times[-1] > 0.0:
+            return float(band.times[-1])
+        lp = self.p.local_planner
+        return lp.horizon_m / lp.max_vel_x_mps
+
+    def _diagnostics_due(self, now_s: float, guard: GuardDecision | None) -> bool:
+        """The guard's /diagnostics: every DIAGNOSTICS_PERIOD_S and at once when its level (hold
+        or not) changes; also when the clock went back (a sim restart)."""
+        if guard is None:
+            return False
+        elapsed = now_s - self._last_diag_s
+        if guard.stop == self._last_diag_stop and 0.0 <= elapsed < DIAGNOSTICS_PERIOD_S:
+            return False
+        self._last_diag_s, self._last_diag_stop = now_s, guard.stop
+        return True
 
     def _ensure_costmap(self, now_s: float) -> None:
         """No /map (use_map off, or none within map_wait_s): a lasers-only window in odom
