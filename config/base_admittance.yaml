@@ -11,3 +11,9 @@ wrench_timeout_s: 0.3                    # ee_wrench older than this: tau_ext = 
 stale_stop_time_s: 1.0                   # stopped at most this long after the input went stale
 base_frame: base_link
 wrench_point_in_base_m: [-0.80, 0.0, 0.94]  # the handle (default posture); updated from ee_pose
+# safety stop (issue 12, docs/safety.md): while /safety/alpha_limit <= stop_alpha_limit, eq. 12 is
+# suspended and the base brakes linearly at stop_deceleration (0.5 m/s -> 0 in 0.33 s)
+stop_deceleration: [1.5, 1.5, 3.0]       # [m/s^2, m/s^2, rad/s^2]
+stop_alpha_limit: 0.0
+alpha_limit_timeout_s: 0.5               # /safety/alpha_limit older than this is missing
+require_alpha_limit: false               # true (graph with the supervisor): missing limit = brake

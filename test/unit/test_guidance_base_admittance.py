@@ -90,3 +90,37 @@ def test_arm_base_pose_from_the_urdf():
     assert rot == pytest.approx(np.diag([-1.0, -1.0, 1.0]), abs=1e-9)  # yawed by pi
     with pytest.raises(ValueError):
         urdf_fixed_transform(rd.urdf_xml(), rd.BASE_LINK, rd.EE_LINK)  # through revolute joints
+
+
+def test_the_safety_brake_ramps_down_at_the_stop_deceleration_and_ignores_the_push():
+    from adaptive_guide.guidance.base_admittance import BaseAdmittance, BaseAdmittanceParams
+
+    p = BaseAdmittanceParams()
+    adm = BaseAdmittance(p)
+    adm.v[:] = [0.5, -0.2, 0.4]
+    vs = [adm.step((80.0, 0.0, 0.0), (30.0, 0.0, 0.0), brake=True) for _ in range(40)]
+    a = p.stop_deceleration
+    assert vs[0] == pytest.approx([0.5 - a[0] * 0.01, -0.2 + a[1] * 0.01, 0.4 - a[2] * 0.01])
+    k = next(i for i, v in enumerate(vs) if v[0] == 0.0)
+    assert (k + 1) * p.sample_time_s == pytest.approx(0.5 / a[0], abs=0.011)  # 0.33 s
+    assert all(np.all(v == 0.0) for v in vs[k + 1 :])  # stays at rest despite 110 N of push
+
+
+def test_the_step_brakes_on_a_zero_or_bad_limit_and_when_a_required_limit_is_missing():
+    from dataclasses import replace
+
+    from adaptive_guide.guidance.base_admittance import BaseAdmittanceParams
+    from adaptive_guide.guidance.steps import BaseAdmittanceStep
+
+    step = BaseAdmittanceStep(BaseAdmittanceParams())
+    assert not step.brake(0.0)  # no supervisor configured: no limit, no brake
+    step.on_alpha_limit(0.0, 0.3)
+    assert not step.brake(0.1)  # slow is not a stop
+    step.on_alpha_limit(0.2, 0.0)
+    assert step.brake(0.3)
+    step.on_alpha_limit(0.4, float("nan"))
+    assert step.brake(0.5)  # garbage: the safe side
+    req = BaseAdmittanceStep(replace(BaseAdmittanceParams(), require_alpha_limit=True))
+    assert req.brake(0.0)  # required and never seen
+    req.on_alpha_limit(0.0, 1.0)
+    assert not req.brake(0.4) and req.brake(0.6)  # stale after alpha_limit_timeout_s = 0.5 s

@@ -36,7 +36,9 @@ def simulate(alpha_b: float, e_stop_s: float, release_s: float, end_s: float):
         if k % every == 0:
             if abs(t - e_stop_s) < TS / 2 or abs(t - release_s) < TS / 2:
                 sup.on_e_stop(t, t < release_s)
-            vt.on_alpha_limit(t, sup.step(t).alpha_limit)
+            limit = sup.step(t).alpha_limit
+            vt.on_alpha_limit(t, limit)
+            adm.on_alpha_limit(t, limit)  # the brake at limit 0 (base_admittance's stop)
             vt.on_target(t, Pose2D(2.0, 0.0, 0.0), "base_link")
             vt.on_alpha(t, alpha_b)
             adm.on_virtual_torques(t, vt.step(t), "base_link")
@@ -49,16 +51,17 @@ def first(vs, pred, from_s: float) -> float:
     return next(k for k in range(k0, len(vs)) if pred(vs[k])) * TS - from_s
 
 
-@pytest.mark.parametrize("alpha_b, v_walk, stop_s", [(0.55, 0.275, 0.49), (1.0, 0.5, 0.67)])
+@pytest.mark.parametrize("alpha_b, v_walk, stop_s", [(0.55, 0.275, 0.22), (1.0, 0.5, 0.34)])
 def test_a_stop_brings_the_base_below_5_cm_s_with_bounded_deceleration(alpha_b, v_walk, stop_s):
     vs = simulate(alpha_b, e_stop_s=6.0, release_s=100.0, end_s=10.0)
     k0 = round(6.0 / TS)
     assert vs[k0 - 1] == pytest.approx(v_walk, rel=1e-3)  # walking at α_B F / D
-    # the study's walks run at α_B ~ 0.55: below 0.05 m/s within 0.5 s. From the chain's top
-    # speed (α_B = 1) it takes 0.67 s: eq. 10's tail (M/D = 0.25 s) under the 1 m/s^2 bound
+    # below 0.05 m/s within 0.5 s from the study's walking speed (α_B ~ 0.55) and from the
+    # chain's top speed (α_B = 1): the limit's 0.1 s ramp, then base_admittance's brake at
+    # 1.5 m/s^2 (without the brake eq. 10's tail under the 1 m/s^2 bound took 0.49 / 0.67 s)
     assert first(vs, lambda v: v < 0.05, 6.0) == pytest.approx(stop_s, abs=0.015)
     decel = [(vs[k - 1] - vs[k]) / TS for k in range(k0, len(vs))]
-    assert max(decel) <= BA.max_acceleration[0] + 1e-9  # never harder than 1 m/s^2
+    assert max(decel) <= BA.stop_deceleration[0] + 1e-9  # never harder than the brake's bound
     assert min(decel) >= -1e-6  # monotone: no overshoot, no bounce
     assert vs[-1] == 0.0
 

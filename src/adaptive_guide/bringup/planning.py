@@ -101,11 +101,14 @@ def plan_nodes(
     ap = {**node_yaml("adaptive_pulling"), "mode": cfg.condition}
     specs.append(NodeSpec("adaptive_pulling", ap))
     vt = node_yaml("virtual_torques")
+    ba = node_yaml("base_admittance")
     if cfg.safety_supervisor:
         specs.append(NodeSpec("safety_supervisor", safety_supervisor_params(cfg)))
+        # a configured supervisor that is silent is a stop (torque off and the brake on)
         vt["require_alpha_limit"] = True
+        ba["require_alpha_limit"] = True
     specs.append(NodeSpec("virtual_torques", vt))
-    specs.append(NodeSpec("base_admittance", node_yaml("base_admittance")))
+    specs.append(NodeSpec("base_admittance", ba))
     emu = node_yaml("emulator")
     emu.update(
         scenario=str(scenario_file),

@@ -16,6 +16,12 @@ torques follow, toward where the person drifts (the case the adaptive pulling co
 Stale input (no virtual torques within the node's timeout): τ = 0 and the velocity is also held
 under a linear envelope from its value at the moment the input went stale down to zero at
 ``stale_stop_time_s``, so the base is stopped within that time whatever M_adm / D_adm are.
+
+Safety stop (``brake``, the safety supervisor's /safety/alpha_limit at 0, issue 12): eq. 12 is
+suspended and every axis brakes linearly at ``stop_deceleration`` to zero, τ_vir and τ_ext
+ignored (the person's push must not move a stopped base). α_B = 0 alone only removes the virtual
+torque, and eq. 10's tail (M / D = 0.25 s) under the 1 m/s² bound takes 0.66 s from 0.5 m/s; at
+1.5 m/s² the brake takes 0.30 s, so a fault stops the base within the 0.5 s budget.
 """
 
 from __future__ import annotations
@@ -45,6 +51,13 @@ class BaseAdmittanceParams:
     input_timeout_s: float = param(0.3, lo=0.0, lo_open=True)
     wrench_timeout_s: float = param(0.3, lo=0.0, lo_open=True)
     stale_stop_time_s: float = param(1.0, lo=0.0, lo_open=True)
+    # safety stop: brake at this bound per axis [m/s^2, m/s^2, rad/s^2] while the supervisor's
+    # /safety/alpha_limit is at or below stop_alpha_limit (require_alpha_limit: also while it is
+    # missing, i.e. older than alpha_limit_timeout_s; the bringup sets it with the supervisor)
+    stop_deceleration: list[float] = param([1.5, 1.5, 3.0], lo=0.0, hi=50.0, lo_open=True)
+    stop_alpha_limit: float = param(0.0, lo=0.0, hi=1.0)
+    alpha_limit_timeout_s: float = param(0.5, lo=0.0, lo_open=True)
+    require_alpha_limit: bool = param(False)
     base_frame: str = param("base_link")
     # where a wrench given in base_link or arm_link0 axes acts (Franka O_F_ext_hat_K style: at
     # the handle, in the arm base's axes): ee_link in the default posture, refreshed from
@@ -61,6 +74,7 @@ class BaseAdmittanceParams:
             "max_acceleration",
             "external_wrench_gain",
             "wrench_point_in_base_m",
+            "stop_deceleration",
         ):
             if len(getattr(self, name)) != 3:
                 raise ValueError(f"{name} needs 3 values (x, y, yaw)")
@@ -96,6 +110,7 @@ class BaseAdmittance:
         self.d = np.array(params.virtual_damping, float)
         self.vmax = np.array(params.max_velocity, float)
         self.amax = np.array(params.max_acceleration, float)
+        self.astop = np.array(params.stop_deceleration, float)
         self.gain = np.array(params.external_wrench_gain, float)
         if not params.use_external_wrench:
             self.gain[:] = 0.0
@@ -111,12 +126,20 @@ class BaseAdmittance:
         self,
         tau_vir: Sequence[float] | None,
         tau_ext: Sequence[float] | None = None,
+        brake: bool = False,
     ) -> np.ndarray:
         """One period: the commanded (v_x [m/s], v_y [m/s], ω_z [rad/s]) in base_link.
 
         tau_vir None (stale or invalid input) starts/continues the stop; tau_ext None = zero.
-        Non-finite components count as stale (virtual) or zero (external).
+        Non-finite components count as stale (virtual) or zero (external). ``brake``: the
+        safety stop (module doc), a linear ramp to zero at stop_deceleration.
         """
+        if brake:
+            self._stale_v0 = None
+            mag = np.maximum(np.abs(self.v) - self.astop * self.ts, 0.0)
+            self.v = np.sign(self.v) * mag
+            self.v[np.abs(self.v) < 1e-6] = 0.0
+            return self.v.copy()
         vir = None if tau_vir is None else np.asarray(tau_vir, float)
         if vir is not None and not np.all(np.isfinite(vir)):
             vir = None

@@ -312,6 +312,8 @@ class BaseAdmittanceStep:
         if arm is not None:
             self.static[arm.frame] = (arm.rotation, self.point)
         self.vir_stale = False  # the last step had no fresh τ_B^vir
+        self.alpha_limit: Input[float] = Input(params.alpha_limit_timeout_s)
+        self.braking = False  # the last step was a safety stop
 
     def on_virtual_torques(self, now_s: float, tau: Triple, frame_id: str = "") -> str | None:
         """τ_B^vir = (f_x, f_y, μ_z) in base_link; another frame: ignored."""
@@ -343,8 +345,21 @@ class BaseAdmittanceStep:
         self.ext.set(wrench_to_base(force, torque, pose[0], pose[1]), now_s)
         return None
 
+    def on_alpha_limit(self, now_s: float, limit: float) -> None:
+        """/safety/alpha_limit; a non-finite value counts as 0 (the safe side: a stop)."""
+        self.alpha_limit.set(limit if math.isfinite(limit) else 0.0, now_s)
+
+    def brake(self, now_s: float) -> bool:
+        """A safety stop: the limit at or below stop_alpha_limit, or missing while required."""
+        limit = self.alpha_limit.fresh(now_s)
+        if limit is None:
+            return self.p.require_alpha_limit
+        return limit <= self.p.stop_alpha_limit
+
     def step(self, now_s: float) -> np.ndarray:
-        """The commanded (v_x [m/s], v_y [m/s], ω_z [rad/s]) in base_link (eq. 12)."""
+        """The commanded (v_x [m/s], v_y [m/s], ω_z [rad/s]) in base_link (eq. 12; the brake
+        during a safety stop)."""
         tau_vir = self.vir.fresh(now_s)
         self.vir_stale = tau_vir is None
-        return self.core.step(tau_vir, self.ext.fresh(now_s))
+        self.braking = self.brake(now_s)
+        return self.core.step(tau_vir, self.ext.fresh(now_s), brake=self.braking)
