@@ -51,28 +51,35 @@ def _corridor() -> Scenario:
 def test_clearance_of_base_arm_and_person_in_a_corridor():
     m = ClearanceModel(_corridor(), person_radius_m=0.2, arm_radius_m=0.05)
     # base centred: half width 0.3075 -> 1.2 - 0.05 - 0.3075 to the walls
-    c = m.evaluate(0.0, (0.0, 0.0, 0.0), ee_xy=(-0.8, 0.0), person_xy=(-1.2, 0.0))
+    c = m.evaluate((0.0, 0.0, 0.0), ee_xy=(-0.8, 0.0), person_xy=(-1.2, 0.0))
     assert c.base_m == pytest.approx(1.15 - 0.3075, abs=1e-9)
     assert c.arm_m == pytest.approx(1.15 - 0.05, abs=1e-9)
     assert c.person_m == pytest.approx(1.15 - 0.2, abs=1e-9)
     # the person's disk into the south wall: contact
-    c = m.evaluate(0.0, (0.0, 0.0, 0.0), person_xy=(-1.2, -1.0))
+    c = m.evaluate((0.0, 0.0, 0.0), person_xy=(-1.2, -1.0))
     assert c.person_m < 0.0 and c.min_m == c.person_m
     assert math.isinf(c.arm_m)
     # base front at x = 2.489, box's west face at 2.75 (the north wall is 0.3925 away)
-    c = m.evaluate(0.0, (2.0, 0.45, 0.0))
+    c = m.evaluate((2.0, 0.45, 0.0))
     assert c.base_m == pytest.approx(2.75 - (2.0 + 0.489), abs=1e-9)
 
 
-def test_clearance_pedestrian_legs_move_with_time():
+def test_pedestrians_are_the_bodies_given_each_a_disc_of_its_radius():
     s = load_scenario("crossing_pedestrian")
     m = ClearanceModel(s)
-    # the pedestrian stands at (5, -3) until 2 s: its legs 0.19 m from the base's side
-    early = m.evaluate(0.0, (5.0, -2.5, 0.0))
-    assert early.base_m < 0.2
-    # 3 m further north by then: the nearest obstacle is the south wall (face at y = -3.95)
-    later = m.evaluate(2.0 + 3.0 / 1.1, (5.0, -2.5, 0.0))
-    assert later.base_m == pytest.approx(3.95 - (2.5 + 0.3075), abs=1e-9)
+    # without pedestrians (none given: the model does not walk them from the spec and the
+    # time) the nearest obstacle is the south wall (face at y = -3.95)
+    alone = m.evaluate((5.0, -2.5, 0.0))
+    assert alone.base_m == pytest.approx(3.95 - (2.5 + 0.3075), abs=1e-9)
+    assert math.isinf(alone.people_m)
+    # the pedestrian standing at its start (5, -3): its body disc (0.22 m), not its legs,
+    # 0.5 - 0.3075 - 0.22 = -0.0275 m into the base's side
+    (ped,) = m.pedestrian_bodies([(5.0, -3.0)])
+    c = m.evaluate((5.0, -2.5, 0.0), pedestrians=[ped])
+    assert ped.body_radius_m == s.pedestrians[0].body_radius_m == 0.22
+    assert c.base_m == pytest.approx(0.5 - 0.3075 - 0.22, abs=1e-9)
+    assert c.pairs["base", "pedestrian_0"] == c.base_m == c.people_m
+    assert c.pairs["base", "wall_0"] == pytest.approx(alone.base_m, abs=1e-9)
 
 
 def test_ee_in_odom_matches_the_arm_mount():
@@ -92,7 +99,7 @@ def test_the_arm_starts_at_the_urdf_arm_mount():
     # a capsule from the mount to a handle 0.6 m further back, a wall 0.5 m behind the mount
     s = Scenario(name="w", walls=[Wall(x0_m=-0.7, y0_m=-3.0, x1_m=-0.7, y1_m=3.0)])
     m = ClearanceModel(s, arm_radius_m=0.0)
-    c = m.evaluate(0.0, (0.0, 0.0, 0.0), ee_xy=(rd.ARM_MOUNT_X_M - 0.3, 0.0))
+    c = m.evaluate((0.0, 0.0, 0.0), ee_xy=(rd.ARM_MOUNT_X_M - 0.3, 0.0))
     assert c.arm_m == pytest.approx(0.7 - 0.05 - (0.3 - rd.ARM_MOUNT_X_M), abs=1e-9)
 
 

@@ -322,7 +322,7 @@ def test_a_base_following_the_planner_targets_reaches_the_goal_without_contact()
             twist = (step / dt, 0.0, 0.0)  # along its heading (the yaw jumps: no wz)
             base = Pose2D(base.x + step * math.cos(yaw), base.y + step * math.sin(yaw), yaw)
             path_m += step
-        min_clear = min(min_clear, clearance.evaluate(t, tuple(base)).base_m)
+        min_clear = min(min_clear, clearance.evaluate(tuple(base)).base_m)
         t += dt
     assert src.status == SUCCEEDED, src.text
     assert math.hypot(base.x - goal.x, base.y - goal.y) <= src.core.p.xy_goal_tolerance_m + 1e-9

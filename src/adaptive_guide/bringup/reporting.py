@@ -6,7 +6,10 @@ computed once; :func:`run_report` adds the run's own keys. ``outside_footprint_a
 (the bringup's name) is the same number as ``outside_footprint_walking_pct`` (the experiments'
 name): both names stay in report.json. ``events`` are the emulator's fault events (start, end)
 and ``stalls`` the spells of a still base while no fault was active
-(:func:`adaptive_guide.evaluation.stalls.find_stalls`).
+(:func:`adaptive_guide.evaluation.stalls.find_stalls`). ``contacts`` (per part and body,
+unavoidable or not), ``people_min_clearance_m`` and ``holds`` come from the monitor's
+:class:`~adaptive_guide.evaluation.contacts.ContactLog` and status texts, through
+``compute_report`` as well.
 """
 
 from __future__ import annotations
@@ -159,6 +162,8 @@ def run_report(
         condition=cfg.condition,
         reached=outcome == REACHED,
         contact_m=cfg.contact_m,
+        contacts=extras.get("contacts"),
+        status_texts=extras.get("status_texts") or (),
     )
     walk_wall, walk_sim = timing.walk_wall_s, timing.walk_sim_s
     report.update(
@@ -222,6 +227,23 @@ def write_plots(
         log(f"bringup: plots failed: {type(e).__name__}: {e}")
 
 
+def _people_lines(report: dict) -> list[str]:
+    """The summary's contacts (by part, unavoidable or not, the bodies touched), people
+    clearance and holds."""
+    by = report.get("contacts_by_part") or {}
+    contacts = report.get("contacts") or []
+    bodies = sorted({f"{c['part']}-{c['body']}" for c in contacts})
+    people = report.get("people_min_clearance_m")
+    return [
+        f"  contacts       {len(contacts)}: base {by.get('base', 0)}, arm {by.get('arm', 0)}, "
+        f"person {by.get('person', 0)} ({report.get('contacts_unavoidable', 0)} unavoidable, "
+        f"{report.get('contacts_avoidable', 0)} avoidable)"
+        + (f": {', '.join(bodies[:6])}{' ...' if len(bodies) > 6 else ''}" if bodies else ""),
+        f"  people         min clearance {'n/a' if people is None else f'{people:.2f} m'}, "
+        f"holds {report.get('holds', 0)} ({report.get('hold_time_s') or 0.0:.1f} s)",
+    ]
+
+
 def format_summary(report: dict, folder: RunFolder) -> str:
     """The summary text (summary.txt, printed by scripts/bringup); its last line is the run
     folder."""
@@ -245,6 +267,7 @@ def format_summary(report: dict, folder: RunFolder) -> str:
         f"({f('outside_footprint_after_entry_pct', ' %', 1)} once inside), "
         f"|p_y| mean {f('mean_abs_py_m', ' m', 3)} max {f('max_abs_py_m', ' m', 3)}",
         f"  hand force     max {f('max_hand_force_n', ' N', 1)}",
+        *_people_lines(report),
     ]
     events, stalls = report.get("events") or [], report.get("stalls") or {}
     if report.get("safety_stops"):

@@ -1,24 +1,29 @@
-"""Clearance of base, arm and person to the scenario's obstacles, in plan view, ROS-free.
+"""Clearance of base, arm and person to the scenario's obstacles and to the pedestrians, in plan
+view, ROS-free.
 
 The emulator publishes no clearance topic, so both lanes compute it from the scenario file
 (config/scenarios/*.yaml, :mod:`adaptive_guide.emulator.scenario`), built exactly as the
-emulator's world: a wall is a box of length + thickness along its segment, a box is a yawed
-rectangle, a pedestrian is two leg disks (positions from its spec at sim time). The robot is the
-base rectangle (``robot_description`` footprint) plus the arm as a capsule from arm_link0 (its
-mount read from the URDF) to ee_link; the person is a disk around Σ_H. Distances are in metres;
-<= 0 means contact (a negative value is an estimate of the penetration depth).
+emulator's world: a wall (``wall_<i>``, scenario order) is a box of length + thickness along its
+segment, a box (``box_<i>``) is a yawed rectangle. Pedestrians (``pedestrian_<i>``) are not
+recomputed from their spec and the time (social pedestrians react to the robot): the lanes hand
+in the emulator's own states (``Emulator.pedestrian_states()`` in-process,
+/ground_truth/pedestrians in the ROS lane), and a pedestrian's body for contacts is the disc of
+``body_radius_m`` (0.22 m by default, the scenario's) around its centre (contract 4 of issue 11).
+The robot is the base rectangle (``robot_description`` footprint) plus the arm as a capsule from
+arm_link0 (its mount read from the URDF) to ee_link; the person is a disc around Σ_H. Distances
+are in metres; <= 0 means contact (a negative value is an estimate of the penetration depth).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import NamedTuple, Protocol
 
 import numpy as np
 
 from adaptive_guide import robot_description as rd
-from adaptive_guide.emulator.pedestrian import Pedestrian
 from adaptive_guide.emulator.scenario import Scenario
 from adaptive_guide.evaluation.polygons import (
     point_polygon_signed,
@@ -34,15 +39,58 @@ from adaptive_guide.robot_description import ARM_BASE_IN_BASE  # arm_link0 in ba
 #: person_radius_m and arm_radius_m by default)
 PERSON_RADIUS_M = 0.22
 ARM_RADIUS_M = 0.05
+#: a pedestrian's body disc [m] when its spec gives none (PedestrianSpec.body_radius_m's default)
+BODY_RADIUS_M = 0.22
+#: the robot's and the person's parts, in the order of the report's ``contacts_by_part``
+PARTS = ("base", "arm", "person")
+PEDESTRIAN = "pedestrian"  # the kind of a pedestrian's body (the others: "wall", "box")
+
+
+class PedestrianLike(Protocol):
+    """What the clearance needs of a pedestrian: ``emulator.pedestrian.PedestrianState`` and
+    :class:`PedestrianBody` both have it (odom, [m], [m/s])."""
+
+    name: str
+    x: float
+    y: float
+    vx: float
+    vy: float
+    body_radius_m: float
+
+
+class PedestrianBody(NamedTuple):
+    """A pedestrian's body for contacts: the disc of ``body_radius_m`` [m] around (x, y) [m] in
+    odom, moving at (vx, vy) [m/s]; named ``pedestrian_<i>`` (scenario order)."""
+
+    name: str
+    x: float
+    y: float
+    vx: float = 0.0
+    vy: float = 0.0
+    body_radius_m: float = BODY_RADIUS_M
+
+
+def body_name(kind: str, index: int) -> str:
+    """The report's name of the ``index``-th (scenario order) obstacle of ``kind``."""
+    return f"{kind}_{index}"
+
+
+def kind_of(body: str) -> str:
+    """``wall``, ``box`` or ``pedestrian`` of a body name (:func:`body_name`)."""
+    return body.rsplit("_", 1)[0]
 
 
 @dataclass(frozen=True)
 class Clearances:
-    """Smallest distance [m] of each part to any obstacle (inf: no obstacle / no part)."""
+    """Smallest distance [m] of each part to any obstacle (inf: no obstacle / no part);
+    ``pairs``: the distance [m] of each (part, body) pair, ``people_m``: the smallest distance
+    of any part to a pedestrian's body (inf: no pedestrian)."""
 
     base_m: float
     arm_m: float
     person_m: float
+    pairs: Mapping[tuple[str, str], float] = field(default_factory=dict)
+    people_m: float = math.inf
 
     @property
     def min_m(self) -> float:
@@ -51,19 +99,32 @@ class Clearances:
 
 def obstacle_polygons(scenario: Scenario) -> list[np.ndarray]:
     """The scenario's walls and boxes as convex polygons in odom (the emulator's world)."""
+    return [poly for _name, poly in named_obstacle_polygons(scenario)]
+
+
+def named_obstacle_polygons(scenario: Scenario) -> list[tuple[str, np.ndarray]]:
+    """(``wall_<i>`` / ``box_<i>``, convex polygon in odom) of the scenario's walls, then boxes."""
     polygons = []
-    for w in scenario.walls:
+    for i, w in enumerate(scenario.walls):
         length = math.hypot(w.x1_m - w.x0_m, w.y1_m - w.y0_m)
         yaw = math.atan2(w.y1_m - w.y0_m, w.x1_m - w.x0_m)
         cx, cy = 0.5 * (w.x0_m + w.x1_m), 0.5 * (w.y0_m + w.y1_m)
-        polygons.append(rectangle(cx, cy, yaw, length + w.thickness_m, w.thickness_m))
-    for b in scenario.boxes:
-        polygons.append(rectangle(b.x_m, b.y_m, b.yaw_rad, b.size_x_m, b.size_y_m))
+        poly = rectangle(cx, cy, yaw, length + w.thickness_m, w.thickness_m)
+        polygons.append((body_name("wall", i), poly))
+    for i, b in enumerate(scenario.boxes):
+        poly = rectangle(b.x_m, b.y_m, b.yaw_rad, b.size_x_m, b.size_y_m)
+        polygons.append((body_name("box", i), poly))
     return polygons
 
 
+def _pedestrian_radius(spec) -> float:
+    # PedestrianSpec.body_radius_m (issue 11's emulator pedestrians); its default before then
+    return float(getattr(spec, "body_radius_m", BODY_RADIUS_M))
+
+
 class ClearanceModel:
-    """Obstacles of one scenario; :meth:`evaluate` per sample."""
+    """Obstacles of one scenario; :meth:`evaluate` per sample, with the pedestrians' bodies of
+    that instant."""
 
     def __init__(
         self,
@@ -76,62 +137,81 @@ class ClearanceModel:
         self.person_radius_m = person_radius_m
         self.arm_radius_m = arm_radius_m
         self.base_size = (base_length_m, base_width_m)
-        self.polygons = obstacle_polygons(scenario)
-        self.pedestrians = [
-            Pedestrian(
-                [tuple(w) for w in s.waypoints_m],
-                s.speed_mps,
-                s.loop,
-                s.start_delay_s,
-                s.leg_radius_m,
-                s.leg_separation_m,
-            )
-            for s in scenario.pedestrians
-        ]
+        self.named_polygons = named_obstacle_polygons(scenario)
+        self.polygons = [poly for _n, poly in self.named_polygons]
+        #: each scenario pedestrian's body radius [m], for poses that come without it (ROS lane)
+        self.pedestrian_radii_m = [_pedestrian_radius(s) for s in scenario.pedestrians]
 
-    def _disks(self, t_s: float) -> list[tuple[np.ndarray, float]]:
+    def pedestrian_bodies(
+        self,
+        positions: Sequence[Sequence[float]],
+        velocities: Sequence[Sequence[float]] | None = None,
+    ) -> list[PedestrianBody]:
+        """Bodies of the pedestrians at ``positions`` ((x, y) [m] in odom, scenario order, as
+        /ground_truth/pedestrians gives them) moving at ``velocities`` ((vx, vy) [m/s]; None:
+        still), with the scenario's body radii (a pedestrian beyond the scenario's: the
+        default radius)."""
         out = []
-        for ped in self.pedestrians:
-            for leg in ped.legs(t_s):
-                out.append((np.asarray(leg, dtype=float), ped.leg_radius_m))
+        for i, p in enumerate(positions):
+            v = (0.0, 0.0) if velocities is None else velocities[i]
+            r = self.pedestrian_radii_m[i] if i < len(self.pedestrian_radii_m) else BODY_RADIUS_M
+            name = body_name(PEDESTRIAN, i)
+            out.append(PedestrianBody(name, float(p[0]), float(p[1]), float(v[0]), float(v[1]), r))
         return out
 
-    def _base(self, base: Pose2D, disks) -> float:
+    def _base(self, base: Pose2D, discs, pairs: dict) -> float:
         foot = rectangle(base.x, base.y, base.yaw, *self.base_size)
-        d = min((polygon_distance(foot, q) for q in self.polygons), default=math.inf)
-        for c, r in disks:
-            d = min(d, point_polygon_signed(c, foot) - r)
-        return d
+        for name, q in self.named_polygons:
+            pairs["base", name] = polygon_distance(foot, q)
+        for name, c, r in discs:
+            pairs["base", name] = point_polygon_signed(c, foot) - r
+        return min((pairs["base", n] for n in self._names(discs)), default=math.inf)
 
-    def _arm(self, base: Pose2D, ee_xy: Sequence[float], disks) -> float:
+    def _arm(self, base: Pose2D, ee_xy: Sequence[float], discs, pairs: dict) -> float:
         a = np.array(base.transform_point(ARM_BASE_IN_BASE.x, ARM_BASE_IN_BASE.y))
         b = np.asarray(ee_xy, dtype=float)
-        d = min((segment_polygon_distance(a, b, q) for q in self.polygons), default=math.inf)
-        for c, r in disks:
-            d = min(d, point_segment_distance(c, a, b) - r)
-        return d - self.arm_radius_m
+        for name, q in self.named_polygons:
+            pairs["arm", name] = segment_polygon_distance(a, b, q) - self.arm_radius_m
+        for name, c, r in discs:
+            pairs["arm", name] = point_segment_distance(c, a, b) - r - self.arm_radius_m
+        return min((pairs["arm", n] for n in self._names(discs)), default=math.inf)
 
-    def _person(self, person_xy: Sequence[float], disks) -> float:
+    def _person(self, person_xy: Sequence[float], discs, pairs: dict) -> float:
         h = np.asarray(person_xy, dtype=float)
-        d = min((point_polygon_signed(h, q) for q in self.polygons), default=math.inf)
-        for c, r in disks:
-            d = min(d, float(np.linalg.norm(h - c)) - r)
-        return d - self.person_radius_m
+        for name, q in self.named_polygons:
+            pairs["person", name] = point_polygon_signed(h, q) - self.person_radius_m
+        for name, c, r in discs:
+            d = float(np.linalg.norm(h - c)) - r - self.person_radius_m
+            pairs["person", name] = d
+        return min((pairs["person", n] for n in self._names(discs)), default=math.inf)
+
+    def _names(self, discs) -> list[str]:
+        return [n for n, _p in self.named_polygons] + [n for n, _c, _r in discs]
 
     def evaluate(
         self,
-        t_s: float,
         base: Sequence[float],
         ee_xy: Sequence[float] | None = None,
         person_xy: Sequence[float] | None = None,
+        pedestrians: Sequence[PedestrianLike] = (),
     ) -> Clearances:
-        """Clearances at sim time ``t_s`` for the base pose (x, y, yaw) in odom, the handle's
-        plan position in odom (None: no arm term) and Σ_H (None: no person term)."""
-        disks = self._disks(t_s)
+        """Clearances for the base pose (x, y, yaw) in odom, the handle's plan position in odom
+        (None: no arm term), Σ_H (None: no person term) and the pedestrians' bodies of the same
+        instant (the emulator's states, each a disc of its ``body_radius_m``)."""
+        discs = [
+            (p.name, np.array([float(p.x), float(p.y)]), float(p.body_radius_m))
+            for p in pedestrians
+        ]
         pose = Pose2D(*(float(v) for v in base))
-        arm_d = math.inf if ee_xy is None else self._arm(pose, ee_xy, disks)
-        person_d = math.inf if person_xy is None else self._person(person_xy, disks)
-        return Clearances(self._base(pose, disks), arm_d, person_d)
+        pairs: dict[tuple[str, str], float] = {}
+        base_d = self._base(pose, discs, pairs)
+        arm_d = math.inf if ee_xy is None else self._arm(pose, ee_xy, discs, pairs)
+        person_d = math.inf if person_xy is None else self._person(person_xy, discs, pairs)
+        people = min(
+            (d for (_part, body), d in pairs.items() if kind_of(body) == PEDESTRIAN),
+            default=math.inf,
+        )
+        return Clearances(base_d, arm_d, person_d, pairs, people)
 
 
 def ee_in_odom(base: Sequence[float], ee_in_arm: Sequence[float]) -> tuple[float, float]:

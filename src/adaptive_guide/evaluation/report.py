@@ -9,7 +9,15 @@
   (:mod:`.deviation`, eq. 13; Fig. 6), from the ground-truth person pose, so the figure does not
   depend on the tracker.
 - ``min_clearance_m``: the smallest distance of base, arm and person to any obstacle;
-  ``collisions``: the number of contact *events* (a contact that lasts counts once).
+  ``collisions``: the number of contact *events* of base, arm or person with any obstacle (a
+  contact that lasts counts once, and so do contacts of several parts that overlap in time).
+- ``contacts``, ``contacts_by_part``, ``contacts_unavoidable``, ``contacts_avoidable``,
+  ``people_min_clearance_m`` (:mod:`.contacts`): the contact episodes per (part, body) pair,
+  each with the other body named and judged avoidable or not, and the smallest distance of any
+  part to a pedestrian's body (None without pedestrians); from the lane's
+  :class:`~.contacts.ContactLog` (none given: no contacts).
+- ``holds``, ``hold_time_s``, ``hold_episodes`` (:mod:`.holds`): the robot's holds for people,
+  from the obstacle avoidance's status texts (none given: no holds).
 - ``max_hand_force_n``: the largest force between the hand and the handle, also under the name
   ``peak_hand_force_n`` (issue 12: ISO/TS 15066 allows 140 N quasi-static on the hand; the
   controller bounds its own force at ``max_force_n``); ``mean_hand_force_n``,
@@ -21,12 +29,15 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
+from adaptive_guide.evaluation.contacts import contact_summary
 from adaptive_guide.evaluation.deviation import lateral_deviation
 from adaptive_guide.evaluation.footprint import inside_footprint, outside_pct
+from adaptive_guide.evaluation.holds import hold_figures
 from adaptive_guide.evaluation.trace import RunTrace
 
 
@@ -77,8 +88,15 @@ def compute_report(
     condition: str,
     reached: bool,
     contact_m: float = 0.0,
+    contacts: Mapping[str, Any] | None = None,
+    status_texts: Sequence[tuple[float, str]] = (),
 ) -> dict:
-    """The report's figures (INTERFACES.md keys plus a few more), each computed once."""
+    """The report's figures (INTERFACES.md keys plus a few more), each computed once.
+
+    ``contacts``: the run's :meth:`ContactLog.summary <.contacts.ContactLog.summary>` (None:
+    no contact recorded); ``status_texts``: the changes (t [s], text) of the obstacle
+    avoidance's status text on the trace's clock (the holds; the walk ends at the trace's last
+    sample)."""
     base = np.asarray(trace.base, dtype=float).reshape(-1, 3)
     human = np.asarray([h for h in trace.human if h is not None], dtype=float).reshape(-1, 2)
     py = [
@@ -110,6 +128,8 @@ def compute_report(
         "p95_hand_force_n": force["p95_hand_force_n"],
         "first_entry_s": foot["first_entry_s"],
         "peak_hand_force_n": force["max_hand_force_n"],
+        **(dict(contacts) if contacts is not None else contact_summary([])),
+        **hold_figures(status_texts, float(t[-1]) if len(t) else None),
     }
 
 

@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from adaptive_guide import robot_description as rd
+from adaptive_guide.evaluation.contacts import contact_totals
 from adaptive_guide.experiments.config import ExperimentParams, load_experiment_params
 from adaptive_guide.geometry import Pose2D, YawFrame
 from adaptive_guide.guidance.history import StampedPoseBuffer
@@ -247,7 +248,9 @@ def _run_poc_trial(subject: int, params: ExperimentParams) -> tuple[dict, dict, 
 
 def summarize_poc(reports: Sequence[dict], params: ExperimentParams, wall_time_s: float) -> dict:
     """poc.json: the pedestrian, how many subjects reached the goal, the collisions (contact
-    events of base, arm or person) in total and per subject, the smallest clearance [m]."""
+    events of base, arm or person) in total and per subject, the smallest clearance [m]; the
+    contact episodes by part (unavoidable or not), people clearance and holds over the trials
+    (:func:`~adaptive_guide.evaluation.contacts.contact_totals`)."""
     from adaptive_guide.evaluation.report import finite_or_none
 
     pc = params.poc
@@ -263,6 +266,7 @@ def summarize_poc(reports: Sequence[dict], params: ExperimentParams, wall_time_s
         "collisions_total": sum(int(r["collisions"]) for r in reports),
         "zero_collisions_every_subject": all(int(r["collisions"]) == 0 for r in reports),
         "min_clearance_m": min((r["min_clearance_m"] for r in reports), default=None),
+        **contact_totals(reports),
         "wall_time_s": wall_time_s,
         "trials": [finite_or_none(r) for r in reports],
     }

@@ -6,6 +6,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
+from adaptive_guide.evaluation.contacts import contact_totals
+
 
 def _f(v, nd: int = 2, unit: str = "") -> str:
     return "n/a" if v is None else f"{v:.{nd}f}{unit}"
@@ -75,6 +77,13 @@ def validation_section(exp: dict) -> list[str]:
             f"({sf['adaptive_lower']} lower, {sf['adaptive_higher']} higher, {sf['ties']} ties).",
             "",
         ]
+    totals = contact_totals(exp["trials"])
+    lines += [
+        "Contacts per part and body, people clearance and holds (issue 11), all trials:",
+        "",
+        *_contact_lines(totals),
+        "",
+    ]
     return lines + _per_subject_lines(exp["trials"])
 
 
@@ -215,6 +224,27 @@ def _sweep_lines(sweep: Sequence[dict]) -> list[str]:
     return lines + ["", "Figure: `drift_sweep.png`.", ""]
 
 
+def _by_part(r: dict) -> str:
+    """``base / arm / person (unavoidable)`` contact episodes of a report (or totals)."""
+    by = r.get("contacts_by_part") or {}
+    return (
+        f"{by.get('base', 0)} / {by.get('arm', 0)} / {by.get('person', 0)} "
+        f"({r.get('contacts_unavoidable', 0)})"
+    )
+
+
+def _contact_lines(summary: dict) -> list[str]:
+    """The bullets on contacts by part, people clearance and holds (issue 11)."""
+    return [
+        f"- contact episodes (per part and body) base / arm / person (unavoidable): "
+        f"{_by_part(summary)}; avoidable: {summary.get('contacts_avoidable', 0)}",
+        f"- smallest clearance to a pedestrian's body (base, arm or person): "
+        f"{_f(summary.get('people_min_clearance_m'), 3, ' m')}",
+        f"- holds for people: {summary.get('holds', 0)}, "
+        f"{_f(summary.get('hold_time_s'), 1, ' s')} in total",
+    ]
+
+
 def poc_section(poc: dict | None, left: str | None = None) -> list[str]:
     lines = ["## Proof of concept (paper Sec. III-C)", ""]
     if poc is None:
@@ -230,17 +260,21 @@ def poc_section(poc: dict | None, left: str | None = None) -> list[str]:
         f"- collisions (base, arm, person; contact events): {poc['collisions_total']} in total; "
         f"zero for every subject: {poc['zero_collisions_every_subject']}",
         f"- smallest clearance over all trials: {_f(poc['min_clearance_m'], 3, ' m')}",
+        *_contact_lines(poc),
         f"- wall time: {_f(poc['wall_time_s'], 1, ' s')}",
         "",
-        "| subject | reached | collisions | min clearance [m] | robot [m] | person [m] "
+        "| subject | reached | collisions | contacts base / arm / person (unavoidable) "
+        "| min clearance [m] | robot [m] | person [m] | people [m] | holds (time [s]) "
         "| time [s] | outside walking [%] | planner |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in poc["trials"]:
         lines.append(
-            f"| {r['subject']} | {r['reached']} | {r['collisions']} "
+            f"| {r['subject']} | {r['reached']} | {r['collisions']} | {_by_part(r)} "
             f"| {_f(r['min_clearance_m'], 3)} | {_f(r.get('min_clearance_robot_m'), 3)} "
-            f"| {_f(r.get('min_clearance_person_m'), 3)} | {_f(r['duration_s'], 1)} "
+            f"| {_f(r.get('min_clearance_person_m'), 3)} "
+            f"| {_f(r.get('people_min_clearance_m'), 3)} "
+            f"| {r.get('holds', 0)} ({_f(r.get('hold_time_s'), 1)}) | {_f(r['duration_s'], 1)} "
             f"| {_f(r.get('outside_footprint_walking_pct'))} | {r.get('planner_text')} |"
         )
     lines += ["", "Figure: `fig7_poc.png` (Fig. 7 left: trajectories over the costmap).", ""]
