@@ -22,10 +22,17 @@ from adaptive_guide.emulator.base_drive import BaseDrive
 from adaptive_guide.emulator.config import EmulatorParams
 from adaptive_guide.emulator.events import START, EventRecord, EventTimeline
 from adaptive_guide.emulator.lidar import Lidar2D
-from adaptive_guide.emulator.pedestrian import Pedestrian
+from adaptive_guide.emulator.pedestrian import Pedestrian, PedestrianState
 from adaptive_guide.emulator.robot import RobotSim
 from adaptive_guide.emulator.scan import ScanData
 from adaptive_guide.emulator.scenario import Scenario, load_scenario
+from adaptive_guide.emulator.social_force import (
+    Robot,
+    SocialCrowd,
+    SocialPedestrian,
+    inside_any,
+    rect_table,
+)
 from adaptive_guide.emulator.subjects import Subject, subject
 from adaptive_guide.emulator.walker import Walker
 from adaptive_guide.emulator.world import World
@@ -37,6 +44,10 @@ log = logging.getLogger("adaptive_guide.emulator")
 
 SCAN_FRONT = "front"
 SCAN_REAR = "rear"
+#: the guided person's body disc and the arm capsule's radius [m] as the social pedestrians
+#: avoid them (config/bringup.yaml's person_radius_m and arm_radius_m defaults)
+GUIDED_PERSON_RADIUS_M = 0.22
+ARM_RADIUS_M = 0.05
 
 
 class Emulator:
@@ -117,19 +128,39 @@ class Emulator:
         self._new_scans: list[ScanData] = []
 
     def _init_pedestrians(self) -> None:
-        """The scenario's pedestrians, each with two leg bodies in the world."""
-        self.pedestrians: list[tuple[Pedestrian, tuple[int, int]]] = []
-        for spec in self.scenario.pedestrians:
-            ped = Pedestrian(
+        """The scenario's pedestrians, each with two leg bodies in the world; the social ones
+        are moved together by one SocialCrowd every ``social_force.step_s``. A pedestrian whose
+        start waypoint is inside a wall or box is left out (a warning names it)."""
+        self.pedestrians: list[tuple[Pedestrian | SocialPedestrian, tuple[int, int]]] = []
+        social: list[SocialPedestrian] = []
+        rects = rect_table(self.world.boxes)
+        for i, spec in enumerate(self.scenario.pedestrians):
+            name = f"pedestrian_{i}"
+            if inside_any(spec.waypoints_m[0], rects):
+                log.warning(
+                    "scenario %s: %s (pedestrians[%d]) starts at %s inside a wall or box: left "
+                    "out", self.scenario.name, name, i, spec.waypoints_m[0],
+                )  # fmt: skip
+                continue
+            ped = (SocialPedestrian if spec.social else Pedestrian)(
                 [tuple(w) for w in spec.waypoints_m],
                 spec.speed_mps,
                 spec.loop,
                 spec.start_delay_s,
                 spec.leg_radius_m,
                 spec.leg_separation_m,
+                wait_s=spec.wait_s,
+                body_radius_m=spec.body_radius_m,
+                name=name,
             )
             legs = (self.world.add_leg(spec.leg_radius_m), self.world.add_leg(spec.leg_radius_m))
             self.pedestrians.append((ped, legs))
+            if spec.social:
+                social.append(ped)
+        sf = self.scenario.social_force
+        self.crowd = SocialCrowd(social, self.world.boxes, sf) if social else None
+        # the social force's fixed step, in whole physics steps
+        self._social_every = max(1, int(round(sf.step_s / self.dt)))
 
     def _init_walker(self, sid: int, walker_subject: Subject | None) -> None:
         """The walker (subject ``sid``, or ``walker_subject``; none for 0) and its leg bodies."""
@@ -299,6 +330,8 @@ class Emulator:
         self._f_ee_arm = f_a
         if self.faults is not None:
             self._advance_faults()
+        if self.crowd is not None and self.steps % self._social_every == 0:
+            self._step_social()
         for name, t_next in self._next_scan.items():
             if self.time + 1e-9 >= t_next:
                 self._next_scan[name] = t_next + self._scan_period
@@ -351,6 +384,34 @@ class Emulator:
         out = self.event_records[self._records_read :]
         self._records_read = len(self.event_records)
         return out
+
+    # ================================================================ social pedestrians
+    def _step_social(self) -> None:
+        """One step of the social force (the step just ended): the social pedestrians avoid
+        the base rectangle, the arm (arm_link0 to ee_link), the guided person, the other
+        pedestrians and the walls and boxes."""
+        dt = self._social_every * self.dt
+        base = self.base
+        bvx, bvy, _ = base.world_velocity()
+        a0 = self.arm0_frame()
+        ee = self.ee_position_odom()
+        w = self.walker
+        person = None if w is None else (w.x, w.y, w.vx, w.vy, GUIDED_PERSON_RADIUS_M)
+        robot = Robot(
+            base.x, base.y, base.yaw, 0.5 * rd.BASE_LENGTH_M, 0.5 * rd.BASE_WIDTH_M, bvx, bvy,
+            (a0.x, a0.y, ee[0], ee[1]), ARM_RADIUS_M, person,
+        )  # fmt: skip
+        oblivious = [
+            ped.pedestrian_state(self.time) for ped, _ in self.pedestrians
+            if isinstance(ped, Pedestrian)
+        ]  # fmt: skip
+        others = np.array([(o.x, o.y, o.vx, o.vy) for o in oblivious]).reshape(-1, 4)
+        self.crowd.step(self.time - dt, dt, robot, others)
+
+    def pedestrian_states(self) -> list[PedestrianState]:
+        """Every pedestrian now (ground truth in odom, scenario order, those left out
+        skipped): name ``pedestrian_<i>``, body centre, heading, velocity, body radius, legs."""
+        return [ped.pedestrian_state(self.time) for ped, _ in self.pedestrians]
 
     def _sync_base(self) -> None:
         self.robot.set_base_pose(self.base.x, self.base.y, self.base.yaw)

@@ -1,4 +1,5 @@
-"""Scenario files (config/scenarios/*.yaml): static walls and boxes, pedestrians, start, goal,
+"""Scenario files (config/scenarios/*.yaml): static walls and boxes, pedestrians (oblivious or
+social, with pauses; the social force's parameters under ``social_force:``), start, goal,
 and fault events (``events:``, docs/emulator.md "Fault events").
 
 A bad file raises adaptive_guide.params.ParamError naming the key and the file, e.g.
@@ -14,6 +15,8 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, ClassVar
 
+from adaptive_guide.emulator.pedestrian import BODY_RADIUS_M
+from adaptive_guide.emulator.social_force import SocialForceParams
 from adaptive_guide.geometry import Pose2D
 from adaptive_guide.params import ParamError, from_mapping, load_yaml, param
 from adaptive_guide.robot_description import PACKAGE_ROOT
@@ -60,9 +63,17 @@ class Box:
     yaw_rad: float = param(0.0, lo=-2 * math.pi, hi=2 * math.pi)
 
 
+#: pedestrian behaviours: walks its polyline whatever happens (the worst case), or avoids
+#: people, the robot and walls by the social force model (emulator/social_force.py)
+BEHAVIOURS = ("oblivious", "social")
+
+
 @dataclass(frozen=True)
 class PedestrianSpec:
-    """A pedestrian walking a polyline of [x, y] waypoints."""
+    """A pedestrian walking a polyline of [x, y] waypoints at ``speed_mps`` (the social one's
+    desired speed v0), back and forth if ``loop``, pausing ``wait_s[i]`` [s] at waypoint i
+    (default: no pauses), with a body disc of ``body_radius_m`` for contacts and the social
+    force. ``behaviour``: ``oblivious`` (default) or ``social``."""
 
     waypoints_m: list[list[float]] = param([[0.0, 0.0], [1.0, 0.0]], lo=-1e4, hi=1e4)
     speed_mps: float = param(1.0, lo=0.0, hi=3.0)
@@ -70,10 +81,30 @@ class PedestrianSpec:
     start_delay_s: float = param(0.0, lo=0.0, hi=1e4)
     leg_radius_m: float = param(0.055, lo=0.02, hi=0.2)
     leg_separation_m: float = param(0.2, lo=0.05, hi=0.6)
+    behaviour: str = "oblivious"
+    wait_s: list[float] = param([], lo=0.0, hi=1e4)
+    body_radius_m: float = param(BODY_RADIUS_M, lo=0.05, hi=1.0)
 
     def __post_init__(self) -> None:
         if len(self.waypoints_m) < 2 or any(len(w) != 2 for w in self.waypoints_m):
             raise ValueError("waypoints_m needs at least 2 [x, y] pairs")
+
+    def check(self, key: str) -> None:
+        """ParamError naming the full key (``pedestrians[1]/wait_s``) for a bad behaviour or a
+        wait_s that does not give one pause per waypoint; ``key`` is the pedestrian's."""
+        if self.behaviour not in BEHAVIOURS:
+            raise ParamError(
+                f"{key}/behaviour: {self.behaviour!r} is not one of {', '.join(BEHAVIOURS)}"
+            )
+        if self.wait_s and len(self.wait_s) != len(self.waypoints_m):
+            raise ParamError(
+                f"{key}/wait_s: {len(self.wait_s)} pauses for {len(self.waypoints_m)} waypoints"
+                " (one per waypoint [s], or none)"
+            )
+
+    @property
+    def social(self) -> bool:
+        return self.behaviour == "social"
 
 
 # ==================================================================== fault events
@@ -237,6 +268,8 @@ class Scenario:
     boxes: list[Box] = field(default_factory=list)
     pedestrians: list[PedestrianSpec] = field(default_factory=list)
     reference_path_m: list[list[float]] = param([], lo=-1e4, hi=1e4)
+    # the social pedestrians' model parameters (Helbing & Molnar 1995 values by default)
+    social_force: SocialForceParams = field(default_factory=SocialForceParams)
     # FaultEvents in the order of the file (given as mappings with a kind, parsed here: the
     # parameter loader passes a bare ``tuple`` field through unconverted)
     events: tuple = ()
@@ -244,6 +277,8 @@ class Scenario:
     def __post_init__(self) -> None:
         if any(len(w) != 2 for w in self.reference_path_m):
             raise ValueError("reference_path_m needs [x, y] pairs")
+        for i, ped in enumerate(self.pedestrians):
+            ped.check(f"pedestrians[{i}]")
         object.__setattr__(self, "events", parse_events(self.events))
 
 

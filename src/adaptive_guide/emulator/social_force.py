@@ -1,0 +1,470 @@
+"""Social pedestrians: the social force model of Helbing & Molnár (1995), "Social force model
+for pedestrian dynamics", Phys. Rev. E 51(5):4282-4286. ROS-free and pybullet-free.
+
+Each social pedestrian a (a point at its body centre r_a with velocity v_a) accelerates by
+
+    dv_a/dt = (v0_a e_a - v_a) / tau                          driving term (toward the target)
+            + sum_b w(e_a, -f_ab) f_ab,  f_ab = -grad V(b_ab)   other pedestrians (elliptical)
+            + sum_B -grad U(|r_a - r_B^a|)                     walls, boxes, the robot
+
+with V(b) = V0 exp(-b / sigma), 2 b = sqrt((|r_ab| + |r_ab - v_b dt_s e_b|)^2 - (v_b dt_s)^2)
+(the ellipse of b's next step, dt_s = 2 s), the field-of-view weight w = 1 when b is within the
+view cone 2 phi = 200 deg around e_a and c = 0.5 outside, U(d) = U0 exp(-d / R) from the
+nearest point r_B^a of each obstacle, and the speed capped at v_max = 1.3 v0 (the paper's
+parameter values are the defaults of :class:`SocialForceParams`). Attraction terms and the
+fluctuation term are left out: the pedestrians are deterministic.
+
+The robot is two obstacles (its base rectangle and the arm's capsule from arm_link0 to ee_link)
+and the guided person one more pedestrian. Two additions the paper leaves to the choice of the
+route e_a ("the shortest way ... a polygon"): (1) when the straight line to the next waypoint
+crosses the robot (base, arm and guided person, inflated by the pedestrian's body and
+``detour_margin_m`` and swept ``anticipation_s`` along the robot's velocity), e_a points at the
+nearer corner of that convex hull, the polygonal shortest way around it; (2) the pedestrian
+repulsion of someone in view gets a sideways part to the right (``pass_right_weight``), the
+pass-on-the-right convention that also breaks the exact symmetry of a head-on encounter (which
+the point model would otherwise turn into a deadlock).
+
+Integration: semi-implicit Euler at ``step_s`` (100 Hz), deterministic.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from adaptive_guide.emulator.gait import leg_offsets, step_frequency_hz, step_length_m
+from adaptive_guide.emulator.pedestrian import (
+    BODY_RADIUS_M,
+    XY,
+    PedestrianState,
+    check_waits,
+    legs_at,
+)
+from adaptive_guide.params import param
+
+
+@dataclass(frozen=True)
+class SocialForceParams:
+    """The social force model's parameters (SI); defaults = Helbing & Molnár 1995's values."""
+
+    relaxation_time_s: float = param(0.5, lo=0.01, hi=10.0)  # tau
+    pedestrian_strength_m2ps2: float = param(2.1, lo=0.0, hi=100.0)  # V0
+    pedestrian_range_m: float = param(0.3, lo=0.01, hi=10.0)  # sigma
+    step_time_s: float = param(2.0, lo=0.0, hi=10.0)  # dt_s of the elliptical potential
+    obstacle_strength_m2ps2: float = param(10.0, lo=0.0, hi=1000.0)  # U0
+    obstacle_range_m: float = param(0.2, lo=0.01, hi=10.0)  # R
+    field_of_view_deg: float = param(200.0, lo=0.0, hi=360.0)  # 2 phi
+    outside_view_weight: float = param(0.5, lo=0.0, hi=1.0)  # c
+    max_speed_factor: float = param(1.3, lo=1.0, hi=3.0)  # v_max / v0
+    # extensions (module docstring): the sideways share of a repulsion in view [1] ...
+    pass_right_weight: float = param(0.3, lo=0.0, hi=2.0)
+    # ... and the route around the robot: margin beyond body contact [m], look-ahead [s]
+    detour_margin_m: float = param(0.3, lo=0.0, hi=3.0)
+    anticipation_s: float = param(1.5, lo=0.0, hi=10.0)
+    # route: a waypoint without a pause is passed within this distance [m]; one with a pause
+    # (or the end) is approached slowing down over slow_down_m [m] and reached within 5 cm
+    pass_waypoint_m: float = param(0.3, lo=0.05, hi=3.0)
+    slow_down_m: float = param(0.5, lo=0.05, hi=5.0)
+    step_s: float = param(0.01, lo=0.001, hi=0.05)  # integration step [s]
+
+
+#: a pause's waypoint counts as reached within this distance [m]
+REACH_M = 0.05
+#: below this speed [m/s] the heading is kept (a standing person does not turn)
+HEADING_MIN_SPEED_MPS = 0.05
+
+
+class Robot(NamedTuple):
+    """The robot and the guided person as obstacles, in odom: base centre and yaw [m, rad],
+    half length and half width [m], world velocity (vx, vy) [m/s]; the arm from (ax, ay) to
+    (bx, by) [m] with radius [m]; the person (x, y, vx, vy, radius) or None."""
+
+    x: float
+    y: float
+    yaw: float
+    half_length_m: float
+    half_width_m: float
+    vx: float
+    vy: float
+    arm: tuple[float, float, float, float]
+    arm_radius_m: float
+    person: tuple[float, float, float, float, float] | None
+
+
+# ==================================================================== geometry (vectorised)
+def rect_table(boxes: Sequence[Sequence[float]]) -> np.ndarray:
+    """(M, 6) [cx, cy, cos, sin, half_x, half_y] of rectangles (x, y, yaw, size_x, size_y, ...)."""
+    rows = [(b[0], b[1], math.cos(b[2]), math.sin(b[2]), 0.5 * b[3], 0.5 * b[4]) for b in boxes]
+    return np.array(rows, dtype=float).reshape(-1, 6)
+
+
+def rect_nearest(p: np.ndarray, rects: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Away-vectors and signed distances from points ``p`` (N, 2) to rectangles (M, 6).
+
+    Returns n (N, M, 2), the unit vector from the nearest boundary point toward p (outward
+    when p is inside), and d (N, M) [m], the distance (negative inside: the depth)."""
+    c, s, h = rects[:, 2], rects[:, 3], rects[:, 4:6]
+    rel = p[:, None, :] - rects[None, :, 0:2]
+    lx = c * rel[..., 0] + s * rel[..., 1]  # in the rectangle's frame
+    ly = -s * rel[..., 0] + c * rel[..., 1]
+    qx, qy = np.clip(lx, -h[:, 0], h[:, 0]), np.clip(ly, -h[:, 1], h[:, 1])
+    dx, dy = lx - qx, ly - qy
+    d = np.hypot(dx, dy)
+    inside = d < 1e-12
+    # inside: out through the nearer side
+    px, py = h[:, 0] - np.abs(lx), h[:, 1] - np.abs(ly)
+    use_x = px < py
+    dx = np.where(inside, np.where(use_x, np.sign(lx) + (lx == 0), 0.0), dx)
+    dy = np.where(inside, np.where(use_x, 0.0, np.sign(ly) + (ly == 0)), dy)
+    d = np.where(inside, -np.minimum(px, py), d)
+    norm = np.maximum(np.hypot(dx, dy), 1e-12)
+    nx, ny = dx / norm, dy / norm
+    return np.stack((c * nx - s * ny, s * nx + c * ny), axis=-1), d
+
+
+def inside_any(p: Sequence[float], rects: np.ndarray) -> bool:
+    """Is the point p (x, y) inside any of the rectangles (M, 6) (on the boundary: no)?"""
+    if not len(rects):
+        return False
+    return bool(np.any(rect_nearest(np.array([p], dtype=float), rects)[1] < 0.0))
+
+
+def segment_nearest(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Away-vectors (N, 2) and distances (N,) [m] from points p (N, 2) to the segment a-b."""
+    ab = b - a
+    u = np.clip(((p - a) @ ab) / max(float(ab @ ab), 1e-12), 0.0, 1.0)
+    r = p - (a + u[:, None] * ab)
+    d = np.hypot(r[:, 0], r[:, 1])
+    return r / np.maximum(d, 1e-12)[:, None], d
+
+
+def convex_hull(pts: np.ndarray) -> np.ndarray:
+    """Counter-clockwise convex hull (K, 2) of points (N, 2) (Andrew's monotone chain)."""
+    pts = sorted(set(map(tuple, np.round(pts, 9).tolist())))
+    if len(pts) <= 2:
+        return np.array(pts, dtype=float)
+
+    def half(seq):
+        out: list = []
+        for q in seq:
+            while (
+                len(out) >= 2
+                and (
+                    (out[-1][0] - out[-2][0]) * (q[1] - out[-2][1])
+                    - (out[-1][1] - out[-2][1]) * (q[0] - out[-2][0])
+                )
+                <= 0.0
+            ):
+                out.pop()
+            out.append(q)
+        return out
+
+    lower, upper = half(pts), half(reversed(pts))
+    return np.array(lower[:-1] + upper[:-1], dtype=float)
+
+
+def segment_crosses_convex(p: np.ndarray, t: np.ndarray, poly: np.ndarray) -> bool:
+    """Does the segment p-t meet the counter-clockwise convex polygon (Cyrus-Beck clipping)?"""
+    d = t - p
+    lo, hi = 0.0, 1.0
+    edges = np.roll(poly, -1, axis=0) - poly
+    # outward normals of a counter-clockwise polygon: (ey, -ex)
+    nx, ny = edges[:, 1], -edges[:, 0]
+    num = nx * (poly[:, 0] - p[0]) + ny * (poly[:, 1] - p[1])  # >= 0: p inside this edge
+    den = nx * d[0] + ny * d[1]
+    for n_i, d_i in zip(num.tolist(), den.tolist(), strict=True):
+        if abs(d_i) < 1e-12:
+            if n_i < 0.0:
+                return False
+            continue
+        u = n_i / d_i
+        if d_i > 0.0:
+            hi = min(hi, u)
+        else:
+            lo = max(lo, u)
+        if lo > hi:
+            return False
+    return True
+
+
+def inside_convex(p: np.ndarray, poly: np.ndarray) -> bool:
+    """Is p inside the counter-clockwise convex polygon?"""
+    e = np.roll(poly, -1, axis=0) - poly
+    r = p - poly
+    return bool(np.all(e[:, 0] * r[:, 1] - e[:, 1] * r[:, 0] >= 0.0))
+
+
+_OCTAGON = np.array(
+    [(math.cos(k * math.pi / 4), math.sin(k * math.pi / 4)) for k in range(8)]
+) / math.cos(math.pi / 8)  # circumscribes the unit disc
+
+
+def robot_hull(robot: Robot, inflate_m: float, anticipation_s: float) -> np.ndarray:
+    """The convex hull of the base rectangle, the arm and the guided person's disc, inflated by
+    ``inflate_m`` [m] (octagons around each point, which contain the discs) and swept along
+    the robot's velocity for ``anticipation_s`` [s]."""
+    c, s = math.cos(robot.yaw), math.sin(robot.yaw)
+    hl, hw = robot.half_length_m, robot.half_width_m
+    corners = [(robot.x + c * u - s * v, robot.y + s * u + c * v)
+               for u, v in ((hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw))]  # fmt: skip
+    ax, ay, bx, by = robot.arm
+    blobs = [np.array(corners + [(ax, ay), (bx, by)])[:, None, :] + inflate_m * _OCTAGON]
+    if robot.person is not None:
+        px, py, _, _, pr = robot.person
+        blobs.append(np.array([[px, py]])[:, None, :] + (inflate_m + pr) * _OCTAGON)
+    pts = np.concatenate([b.reshape(-1, 2) for b in blobs])
+    sweep = np.array([robot.vx, robot.vy]) * anticipation_s
+    if np.hypot(*sweep) > 1e-6:
+        pts = np.concatenate((pts, pts + sweep))
+    return convex_hull(pts)
+
+
+# ==================================================================== the forces
+def pedestrian_repulsion(
+    pos: np.ndarray, e: np.ndarray, others: np.ndarray, self_index: np.ndarray,
+    prm: SocialForceParams,
+) -> np.ndarray:  # fmt: skip
+    """sum_b w(e_a, -f_ab) f_ab (N, 2) [m/s^2] on pedestrians at ``pos`` (N, 2) heading
+    ``e`` (N, 2, unit) from the pedestrians ``others`` (K, >= 4: x, y, vx, vy); others[
+    self_index[a]] is a itself (-1: not among them). f_ab = -grad V(b), V(b) = V0 exp(-b /
+    sigma), b the semi-minor axis of the ellipse through r_a with foci r_b and r_b + v_b dt_s
+    (Helbing & Molnár 1995), plus the pass-on-the-right share to a's right when b is in view."""
+    if len(others) == 0 or len(pos) == 0:
+        return np.zeros_like(pos)
+    r = pos[:, None, :] - others[None, :, 0:2]  # r_ab (N, K, 2)
+    vb = others[:, 2:4]
+    sb = np.hypot(vb[:, 0], vb[:, 1])  # |v_b|
+    eb = vb / np.maximum(sb, 1e-12)[:, None]
+    step = (sb * prm.step_time_s)[None, :, None]  # v_b dt_s [m]
+    y = r - step * eb[None, :, :]  # r_ab - v_b dt_s e_b
+    nr = np.maximum(np.hypot(r[..., 0], r[..., 1]), 1e-9)
+    ny = np.maximum(np.hypot(y[..., 0], y[..., 1]), 1e-9)
+    # 2 b = sqrt((|r| + |y|)^2 - (v_b dt_s)^2)
+    b = 0.5 * np.sqrt(np.maximum((nr + ny) ** 2 - step[..., 0] ** 2, 1e-12))
+    grad_b = ((nr + ny) / (4.0 * b))[..., None] * (r / nr[..., None] + y / ny[..., None])
+    f = (prm.pedestrian_strength_m2ps2 / prm.pedestrian_range_m
+         * np.exp(-b / prm.pedestrian_range_m))[..., None] * grad_b  # fmt: skip
+    # field of view: b in view when the direction to b is within phi of e_a
+    cos_phi = math.cos(math.radians(0.5 * prm.field_of_view_deg))
+    in_view = -(r[..., 0] * e[:, None, 0] + r[..., 1] * e[:, None, 1]) / nr >= cos_phi
+    w = np.where(in_view, 1.0, prm.outside_view_weight)
+    mask = np.ones(r.shape[:2])
+    rows = np.nonzero(self_index >= 0)[0]
+    mask[rows, self_index[rows]] = 0.0
+    f = f * (w * mask)[..., None]
+    right = np.stack((e[:, 1], -e[:, 0]), axis=-1)  # a's right-hand side
+    side = prm.pass_right_weight * np.hypot(f[..., 0], f[..., 1]) * in_view
+    return f.sum(axis=1) + side.sum(axis=1)[:, None] * right
+
+
+def obstacle_repulsion(
+    pos: np.ndarray, rects: np.ndarray, robot: Robot | None, prm: SocialForceParams
+) -> np.ndarray:
+    """sum_B -grad U(d_aB) (N, 2) [m/s^2], U(d) = U0 exp(-d / R), d the distance from r_a to
+    the nearest point of each wall and box, of the robot's base rectangle and of the arm's
+    capsule (Helbing & Molnár 1995's border term)."""
+    k = prm.obstacle_strength_m2ps2 / prm.obstacle_range_m
+
+    def push(n: np.ndarray, d: np.ndarray) -> np.ndarray:
+        return (k * np.exp(-np.maximum(d, -1.0) / prm.obstacle_range_m))[..., None] * n
+
+    out = np.zeros_like(pos)
+    if len(rects):
+        n, d = rect_nearest(pos, rects)
+        out += push(n, d).sum(axis=1)
+    if robot is not None:
+        base = np.array([[robot.x, robot.y, math.cos(robot.yaw), math.sin(robot.yaw),
+                          robot.half_length_m, robot.half_width_m]])  # fmt: skip
+        n, d = rect_nearest(pos, base)
+        out += push(n, d).sum(axis=1)
+        ax, ay, bx, by = robot.arm
+        n, d = segment_nearest(pos, np.array([ax, ay]), np.array([bx, by]))
+        out += push(n, d - robot.arm_radius_m)
+    return out
+
+
+# ==================================================================== pedestrians
+class SocialPedestrian:
+    """A social pedestrian: walks its waypoints (back and forth if ``loop``, pausing
+    ``wait_s[i]`` [s] at waypoint i) at the desired speed ``speed_mps`` = v0 after
+    ``start_delay_s``, moved by :class:`SocialCrowd`. The same constructor and reading methods
+    as the oblivious :class:`~adaptive_guide.emulator.pedestrian.Pedestrian`, but its state is
+    integrated, so ``state`` / ``legs`` give the current one (their time argument is the
+    current sim time, kept for the common interface)."""
+
+    def __init__(
+        self,
+        waypoints: list[tuple[float, float]],
+        speed_mps: float,
+        loop: bool = False,
+        start_delay_s: float = 0.0,
+        leg_radius_m: float = 0.055,
+        leg_separation_m: float = 0.2,
+        walk_ratio_m_per_spm: float = 0.0062,
+        height_scale: float = 0.7,
+        *,
+        wait_s: Sequence[float] | None = None,
+        body_radius_m: float = BODY_RADIUS_M,
+        name: str = "pedestrian",
+    ):
+        if len(waypoints) < 2:
+            raise ValueError("a pedestrian needs at least 2 waypoints")
+        self.wp = np.array(waypoints, dtype=float)
+        self.speed, self.loop, self.delay = float(speed_mps), loop, start_delay_s
+        self.leg_radius_m, self.sep = leg_radius_m, leg_separation_m
+        self.wr, self.hs = walk_ratio_m_per_spm, height_scale
+        self.body_radius_m, self.name = body_radius_m, name
+        self.waits = check_waits(wait_s, len(self.wp))
+        self.pos = self.wp[0].copy()
+        self.vel = np.zeros(2)
+        d = self.wp[1] - self.wp[0]
+        self.heading = math.atan2(d[1], d[0])
+        self.phase = 0.0  # gait phase [steps]
+        self.k, self.dir = 1, 1  # target waypoint, direction along the list
+        self.wait_left: float | None = None  # pausing at waypoint k, this long still [s]
+        self.done = False  # stands at the end of a path that does not loop
+        self._side = 0  # detour around the robot: +1 left, -1 right, 0 none
+
+    # ------------------------------------------------------------------ route
+    def _ends_here(self, k: int) -> bool:
+        return not self.loop and k == len(self.wp) - 1
+
+    def _advance(self) -> None:
+        n = len(self.wp)
+        if self.loop and not 0 <= self.k + self.dir < n:
+            self.dir = -self.dir
+        self.k += self.dir
+        self._side = 0
+
+    def desired(self, t_s: float, dt_s: float, prm: SocialForceParams):
+        """(target point (2,), desired speed [m/s]) now, or None while standing (the start
+        delay, a pause, the end); updates the route (arrivals, pauses) for the step dt_s."""
+        if t_s < self.delay or self.done:
+            return None
+        if self.wait_left is not None:
+            self.wait_left -= dt_s
+            if self.wait_left > 1e-9:
+                return None
+            self.wait_left = None
+            self._advance()
+        for _ in range(len(self.wp) + 1):  # pass through the waypoints already reached
+            target = self.wp[self.k]
+            d = math.dist(self.pos, target)
+            if self.waits[self.k] > 0.0 or self._ends_here(self.k):
+                if d < REACH_M:  # arrived: stand for the pause (or for good at the end)
+                    self.done = self._ends_here(self.k)
+                    self.wait_left = None if self.done else self.waits[self.k]
+                    return None
+                return target, self.speed * min(1.0, max(0.2, d / prm.slow_down_m))
+            if d >= prm.pass_waypoint_m:
+                return target, self.speed
+            self._advance()
+        return self.wp[self.k], self.speed
+
+    def direction(self, target: np.ndarray, hull: np.ndarray | None) -> np.ndarray:
+        """e_a: toward the target, or toward the nearer corner of the robot's hull when the
+        straight line crosses it (the polygonal shortest way; the side kept while blocked)."""
+        p = self.pos
+        to_t = target - p
+        if hull is None or len(hull) < 3 or inside_convex(p, hull) or inside_convex(target, hull):
+            self._side = 0
+        elif not segment_crosses_convex(p, target, hull):
+            self._side = 0
+        else:
+            rel = hull - p
+            ang = np.arctan2(to_t[0] * rel[:, 1] - to_t[1] * rel[:, 0], rel @ to_t)
+            left, right = hull[int(np.argmax(ang))], hull[int(np.argmin(ang))]
+            if self._side == 0:
+                via_l = math.dist(p, left) + math.dist(left, target)
+                via_r = math.dist(p, right) + math.dist(right, target)
+                self._side = 1 if via_l < via_r else -1
+            to_t = (left if self._side > 0 else right) - p
+        n = math.hypot(to_t[0], to_t[1])
+        return to_t / n if n > 1e-9 else np.zeros(2)
+
+    # ------------------------------------------------------------------ reading
+    def state(self, t_s: float | None = None) -> tuple[float, float, float, float]:
+        """(x, y, heading, speed) now (``t_s`` is ignored: the state is the current one)."""
+        return float(self.pos[0]), float(self.pos[1]), self.heading, float(np.hypot(*self.vel))
+
+    def legs(self, t_s: float | None = None) -> tuple[XY, XY]:
+        """(x, y) of the left and right leg at the scan height now, swinging with the gait at
+        the actual speed along the actual heading."""
+        x, y, h, v = self.state()
+        offsets = leg_offsets(self.phase, step_length_m(v, self.wr), self.hs)
+        return legs_at(x, y, h, offsets, self.sep)
+
+    def pedestrian_state(self, t_s: float | None = None) -> PedestrianState:
+        x, y, h, _ = self.state()
+        return PedestrianState(self.name, x, y, h, float(self.vel[0]), float(self.vel[1]),
+                               self.body_radius_m, self.legs(), self.leg_radius_m)  # fmt: skip
+
+
+class SocialCrowd:
+    """The social pedestrians of a world with the static rectangles ``boxes`` (x, y, yaw,
+    size_x, size_y, ...: World.boxes), stepped together at ``params.step_s``."""
+
+    def __init__(
+        self,
+        pedestrians: Sequence[SocialPedestrian],
+        boxes: Sequence[Sequence[float]],
+        params: SocialForceParams | None = None,
+    ):
+        self.peds = list(pedestrians)
+        self.prm = params or SocialForceParams()
+        self.rects = rect_table(boxes)
+
+    def step(
+        self, t_s: float, dt_s: float, robot: Robot | None = None, others: np.ndarray | None = None
+    ) -> None:
+        """Advance every social pedestrian from t_s by dt_s [s], avoiding each other, the
+        ``others`` (K, 4: x, y, vx, vy of oblivious pedestrians), the robot and the guided
+        person (``robot``), walls and boxes."""
+        prm = self.prm
+        bodies = [np.concatenate((p.pos, p.vel)) for p in self.peds]
+        if others is not None and len(others):
+            bodies += list(np.asarray(others, dtype=float)[:, :4])
+        if robot is not None and robot.person is not None:
+            bodies.append(np.array(robot.person[:4], dtype=float))
+        bodies_a = np.array(bodies).reshape(-1, 4)
+        moving, targets, speeds = [], [], []
+        for i, ped in enumerate(self.peds):
+            want = ped.desired(t_s, dt_s, prm)
+            if want is None:
+                ped.vel[:] = 0.0  # stands (start delay, a pause, the end)
+                continue
+            hull = None
+            if robot is not None:
+                hull = robot_hull(robot, ped.body_radius_m + prm.detour_margin_m,
+                                  prm.anticipation_s)  # fmt: skip
+            moving.append(i)
+            targets.append(ped.direction(want[0], hull))
+            speeds.append(want[1])
+        if moving:
+            self._integrate(moving, np.array(targets), np.array(speeds), bodies_a, robot, dt_s)
+
+    def _integrate(self, idx, e, v_des, bodies, robot, dt_s) -> None:
+        """Semi-implicit Euler of dv/dt = driving + pedestrians + obstacles for the moving
+        pedestrians ``idx`` (their e_a and desired speeds), speed capped at v_max = 1.3 v0."""
+        prm = self.prm
+        peds = [self.peds[i] for i in idx]
+        pos = np.array([p.pos for p in peds])
+        vel = np.array([p.vel for p in peds])
+        acc = (v_des[:, None] * e - vel) / prm.relaxation_time_s  # driving term
+        acc += pedestrian_repulsion(pos, e, bodies, np.array(idx), prm)
+        acc += obstacle_repulsion(pos, self.rects, robot, prm)
+        vel = vel + acc * dt_s
+        v_max = prm.max_speed_factor * np.array([p.speed for p in peds])
+        speed = np.hypot(vel[:, 0], vel[:, 1])
+        vel *= np.minimum(1.0, v_max / np.maximum(speed, 1e-12))[:, None]
+        for p, v in zip(peds, vel, strict=True):
+            p.vel = v
+            p.pos = p.pos + v * dt_s
+            s = float(np.hypot(*v))
+            if s > HEADING_MIN_SPEED_MPS:
+                p.heading = math.atan2(v[1], v[0])
+            p.phase += step_frequency_hz(s, p.wr) * dt_s
