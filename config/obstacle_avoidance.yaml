@@ -26,6 +26,10 @@ person_filter_radius_m: 0.7      # laser points this close to the handle or the 
 human_filter_radius_m: 0.5       # laser points this close to /human_pose (Σ_H) = the person
 human_pose_timeout_s: 0.5
 scan_timeout_s: 0.5
+people_patience_s: 3.0           # a person standing still this long: a static obstacle
+yield_clearance_m: 0.1           # hold ("hold: yielding to person <id>") when the band's people
+yield_resume_margin_m: 0.1       # clearance < 0.1 m within yield_horizon_s; go on above 0.2 m
+yield_horizon_s: 4.0
 footprint:                       # the guided system (footprint.py): base + arm + person
   base_length_m: 0.978           # robot_description
   base_width_m: 0.615
@@ -83,13 +87,33 @@ local_planner:                   # teb.py (TEB parameter names)
   no_inner_iterations: 4
   n_base_circles: 3
   solver: lm
-tracker:                         # obstacles.py: moving obstacles at constant velocity
-  cluster_distance_m: 0.15
-  max_cluster_size_m: 0.9
-  min_cluster_points: 3
-  gate_m: 0.6
-  velocity_filter_gain: 0.5
-  moving_speed_mps: 0.2
-  confirm_updates: 2
-  max_age_s: 0.6
-  obstacle_radius_padding_m: 0.1
+people:                          # people.py: legs -> people -> constant-velocity Kalman filters
+  dbscan_eps_m: 0.12             # DBSCAN of the candidate points (legs/clustering.py)
+  dbscan_min_samples: 2
+  leg_min_points: 2              # 0.5 deg beams: a leg 6 m away gives 2 points
+  leg_max_points: 80
+  leg_max_width_m: 0.45          # wider clusters are structure (stay costmap obstacles)
+  merged_legs_min_width_m: 0.15  # a cluster this wide holds both legs
+  leg_centre_offset_m: 0.04      # the laser sees a leg's near half
+  person_radius_m: 0.45          # two legs this close are one person
+  body_radius_m: 0.25            # the predicted person's disc
+  gate_m: 0.5                    # leg to a person's predicted position
+  confirm_hits: 3
+  max_age_s: 0.6                 # dropped this long after the last measurement
+  accel_std_mps2: 1.0            # Kalman filter: white-acceleration process noise
+  meas_std_m: 0.05
+  one_leg_meas_std_factor: 2.0
+  max_speed_mps: 2.5
+  static_speed_mps: 0.15         # slower for people_patience_s: static (marked, planned around)
+  moving_speed_mps: 0.3          # faster: moving again (not marked, predicted)
+  n_sigma: 1.0                   # predicted disc: body_radius_m + n_sigma sigma(t)
+  prediction_horizon_s: 1.0      # sigma(t) linear: the chord of the filter's propagation
+  sigma_max_m: 0.3               # sigma(t) capped
+guard:                           # ttc_guard.py: time-to-collision guard (the last line)
+  enabled: true
+  ttc_threshold_s: 1.5           # stop below this time to collision [s]
+  release_margin_s: 0.5          # release only when TTC > threshold + margin ...
+  release_time_s: 1.0            # ... for this long [s]
+  horizon_s: 4.0                 # collisions later than this are ignored [s]
+  clearance_margin_m: 0.05       # added to every pair of radii [m]
+  base_circles: 3                # discs covering the base rectangle

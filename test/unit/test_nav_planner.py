@@ -1,6 +1,6 @@
 """The move_base-like planner core: goal validation (ABORTED with the reason), ACTIVE ->
 SUCCEEDED within the goal tolerance, replanning when the path becomes blocked, ABORTED after
-the patience in a blocked corridor, the guided person is not an obstacle, moving obstacles are
+the patience in a blocked corridor, the guided person is not an obstacle, moving people are
 tracked at constant velocity and not marked."""
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import pytest
 
 from adaptive_guide.navigation.costmap import LETHAL
 from adaptive_guide.navigation.map_io import corridor_two_turns_map, map_from_geometry
-from adaptive_guide.navigation.obstacles import MovingObstacleTracker
+from adaptive_guide.navigation.people import PeopleTracker
 from adaptive_guide.navigation.planner import (
     ABORTED,
     ACTIVE,
@@ -121,7 +121,7 @@ def test_the_guided_person_behind_the_handle_is_not_an_obstacle():
 
 
 def test_tracker_estimates_a_walking_pedestrian():
-    tr = MovingObstacleTracker()
+    tr = PeopleTracker()
     # two legs (r 5.5 cm, 0.2 m apart) seen from the -x side: arcs of points, 5 mm noise
     legs = np.array([[0.0, 0.1], [0.0, -0.1]])
     arc = np.linspace(0.6 * math.pi, 1.4 * math.pi, 8)
@@ -137,9 +137,9 @@ def test_tracker_estimates_a_walking_pedestrian():
                 for leg in legs
             ]
         )
-        moving = tr.update(pts, t)
+        moving = tr.update(pts, t, np.array([-3.0, 0.0]))
     assert moving.all()
-    (o,) = tr.moving_obstacles(0.9)
+    (o,) = tr.people(0.9)
     assert o.vx == pytest.approx(1.0, abs=0.15) and abs(o.vy) < 0.15
     assert o.x == pytest.approx(0.9, abs=0.1)
     # a wall-sized cluster is not a pedestrian

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from adaptive_guide.geometry import wrap_angle
+from adaptive_guide.geometry import Pose2D, wrap_angle
 from adaptive_guide.navigation.costmap import (
     INSCRIBED,
     LETHAL,
@@ -41,9 +41,9 @@ from adaptive_guide.navigation.footprint import (
 )
 from adaptive_guide.navigation.global_planner import GlobalPlannerParams, GridPlanner, NoPathError
 from adaptive_guide.navigation.map_io import OccupancyMap
-from adaptive_guide.navigation.obstacles import MovingObstacleTracker, TrackerParams
-from adaptive_guide.navigation.people import PredictedPerson
-from adaptive_guide.navigation.teb import Band, TebParams, TebPlanner
+from adaptive_guide.navigation.people import PeopleParams, PeopleTracker, PredictedPerson
+from adaptive_guide.navigation.teb import Band, DynamicObstacle, TebParams, TebPlanner
+from adaptive_guide.navigation.ttc_guard import GuardDecision, GuardParams, TtcGuard
 from adaptive_guide.params import param
 
 log = logging.getLogger("adaptive_guide.navigation")
@@ -93,11 +93,19 @@ class NavigationParams:
     human_filter_radius_m: float = param(0.5, lo=0.0, hi=5.0)
     human_pose_timeout_s: float = param(0.5, lo=0.0, hi=10.0)
     scan_timeout_s: float = param(0.5, lo=0.0, hi=10.0)  # older scans are ignored
+    # a person standing still this long becomes a static obstacle (marked, planned around) [s]
+    people_patience_s: float = param(3.0, lo=0.0, hi=600.0)
+    # yield (hold) when the band's people clearance (base, arm, person to the inflated
+    # predicted discs) is below this within yield_horizon_s; go on above it + the margin
+    yield_clearance_m: float = param(0.1, lo=-1.0, hi=2.0)
+    yield_resume_margin_m: float = param(0.1, lo=0.0, hi=2.0)
+    yield_horizon_s: float = param(4.0, lo=0.0, hi=60.0)
     footprint: FootprintParams = field(default_factory=FootprintParams)
     costmap: CostmapParams = field(default_factory=CostmapParams)
     global_planner: GlobalPlannerParams = field(default_factory=GlobalPlannerParams)
     local_planner: TebParams = field(default_factory=TebParams)
-    tracker: TrackerParams = field(default_factory=TrackerParams)
+    people: PeopleParams = field(default_factory=PeopleParams)
+    guard: GuardParams = field(default_factory=GuardParams)
 
 
 @dataclass
@@ -157,8 +165,16 @@ class NavigationPlanner:
             cr,
             self.fp.person_radius_m,
             fpp.handle_distance_m + fpp.person_distance_m,
+            self.fp.arm_radius_m,
+            fpp.handle_distance_m,
         )
-        self.tracker = MovingObstacleTracker(self.p.tracker)
+        self.tracker = PeopleTracker(self.p.people, self.p.people_patience_s)
+        fp = self.fp
+        self.guard = TtcGuard(
+            self.p.guard, fp.half_length_m, fp.half_width_m, fp.arm_radius_m, fp.person_radius_m
+        )
+        self.guard_decision = GuardDecision(False, math.inf, None, None, "")
+        self.yielding_to: int | None = None  # the person the planner yields to (holding)
         self.costmap: Costmap | None = None
         self.scans: list[Scan] = []
         self.goal: np.ndarray | None = None
@@ -207,6 +223,8 @@ class NavigationPlanner:
         self.teb.reset()
         self.goal_since_s = now_s
         self.last_valid_plan_s = now_s
+        self.guard.reset()
+        self.yielding_to = None
         if frame_error:
             return self._abort(f"goal rejected: {frame_error}")
         if not all(math.isfinite(v) for v in (x, y, yaw)):
@@ -255,6 +273,12 @@ class NavigationPlanner:
     def trailing_points(self, robot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(handle, person) positions [m] behind the base, on its own past path (a straight
         line behind the base where the history is too short)."""
+        ext, hi, qi = self._trailing(robot)
+        return ext[hi], ext[qi]
+
+    def _trailing(self, robot: np.ndarray) -> tuple[np.ndarray, int, int]:
+        """The base's past path (with a straight tail behind it) and the indices of the
+        handle (D2) and person (D2 + D3) points on it (footprint.trailing_indices)."""
         hist = [h for h in self.history if np.hypot(*(h - robot[:2])) > 1e-9]
         xy = np.vstack([*hist, robot[:2]])
         if len(xy) >= 2:
@@ -263,7 +287,28 @@ class NavigationPlanner:
         else:
             yaw0 = float(robot[2])
         ext, hi, qi = self.fp.trailing_indices(xy, yaw0, self.p.path_spacing_m)
-        return ext[hi[-1]], ext[qi[-1]]
+        return ext, int(hi[-1]), int(qi[-1])
+
+    def _trailing_motion(self, robot: np.ndarray, robot_vel: np.ndarray) -> tuple:
+        """(handle xy, handle velocity, person xy, person velocity) for the TTC guard [m, m/s].
+
+        The handle and the person follow the base on its own past path (Algorithm 1, lines
+        7-22), so while walking they move at the base's speed along that path's tangent at
+        their place. This is steadier than differencing the trailing points between cycles
+        (they jump by path_spacing_m whenever the history gains a point). The person is at a
+        fresh Σ_H (/human_pose) when there is one, else on the path."""
+        ext, hi, qi = self._trailing(robot)
+        speed = float(np.hypot(robot_vel[0], robot_vel[1]))
+
+        def vel(i: int) -> tuple[float, float]:
+            d = ext[min(i + 1, len(ext) - 1)] - ext[max(min(i, len(ext) - 2), 0)]
+            n = float(np.hypot(*d))
+            return (0.0, 0.0) if n < 1e-9 else (speed * d[0] / n, speed * d[1] / n)
+
+        person = ext[qi]
+        if self.human is not None and self._now - self.human[0] <= self.p.human_pose_timeout_s:
+            person = self.human[1]
+        return tuple(ext[hi]), vel(hi), tuple(person), vel(qi)
 
     def _person_mask(self, pts: np.ndarray, robot: np.ndarray) -> np.ndarray:
         """Points on the robot body, the handle or the guided person (on the base's past path at
@@ -306,8 +351,11 @@ class NavigationPlanner:
             grown = _dilate(static, STATIC_NEIGHBOURHOOD_CELLS)
             near_static[inb] = grown[cells[inb, 1], cells[inb, 0]]
         cand = ~own & ~near_static
+        # people: the points of confirmed moving people are not marked (the band predicts
+        # them); standing still for people_patience_s they are marked again (people.py)
         moving = np.zeros(len(pts), dtype=bool)
-        moving[cand] = self.tracker.update(pts[cand], now_s)
+        stamp = float(np.mean([s.stamp_s for s in scans]))
+        moving[cand] = self.tracker.update(pts[cand], stamp, robot[:2])
         mark_all = ~own & ~moving
         k = 0
         for s in scans:
@@ -318,15 +366,15 @@ class NavigationPlanner:
             cm.update_scan(s.sensor_xy, s.end_xy, s.is_hit, s.stamp_s, mark)
 
     def people(self, now_s: float) -> list[PredictedPerson]:
-        """The tracked people (never the guided one), predicted to ``now_s`` [s], in the global
-        frame (contract 1). Interim: the moving-obstacle tracks as people."""
-        out = []
-        for o, t in zip(self.tracker.moving_obstacles(now_s), self._moving_tracks(), strict=True):
-            out.append(PredictedPerson(t.id, o.x, o.y, o.vx, o.vy, o.radius, now_s))
+        """The tracked people predicted to ``now_s`` [s], in the global frame (contract 1):
+        never the guided person (her points are not candidates, see _person_mask, and no
+        person within human_filter_radius_m of a fresh Σ_H is listed); static ones flagged."""
+        out = self.tracker.people(now_s)
+        if self.human is not None and now_s - self.human[0] <= self.p.human_pose_timeout_s:
+            hx, hy = self.human[1]
+            r = self.p.human_filter_radius_m
+            out = [q for q in out if math.hypot(q.x - hx, q.y - hy) > r]
         return out
-
-    def _moving_tracks(self):
-        return [t for t in self.tracker.tracks if t.moving_count >= self.tracker.p.confirm_updates]
 
     # ------------------------------------------------------------------ planning
     def _plan_global(self, robot: np.ndarray) -> np.ndarray:
@@ -399,11 +447,13 @@ class NavigationPlanner:
         """One control cycle: robot pose (x, y, yaw) and world velocity (vx, vy, wz) in the
         global frame."""
         robot = np.asarray(robot, dtype=float)
+        robot_vel = np.asarray(robot_vel, dtype=float)
         self._now = now_s
         if np.all(np.isfinite(robot)):
             self._update_history(robot)
         if self.costmap is not None:
             self._process_scans(now_s, robot)
+        self._update_guard(now_s, robot, robot_vel)
         if self.goal is None or self.status != ACTIVE:
             return self._hold()
         if not np.all(np.isfinite(robot)):
@@ -415,6 +465,25 @@ class NavigationPlanner:
             return self._hold()
         self.text = f"goal {self.goal_id} active"
         return self._local_plan(now_s, robot, robot_vel, new_plan)
+
+    def _update_guard(self, now_s: float, robot: np.ndarray, robot_vel: np.ndarray) -> None:
+        """The TTC guard (ttc_guard.py, contract 5) on the current motion, every cycle (it is
+        a state machine with hysteresis); non-finite inputs make it stop, never raise."""
+        if np.all(np.isfinite(robot)):
+            handle, handle_v, person, person_v = self._trailing_motion(robot, robot_vel)
+        else:
+            handle = handle_v = person = person_v = (math.nan, math.nan)
+        vel = tuple(float(v) for v in robot_vel[:3]) if robot_vel.size >= 3 else (math.nan,) * 3
+        self.guard_decision = self.guard.update(
+            now_s,
+            self.people(now_s),
+            Pose2D(*(float(v) for v in robot[:3])),
+            vel,
+            handle,
+            handle_v,
+            person,
+            person_v,
+        )
 
     def _hold(self, text: str | None = None) -> StepResult:
         """No targets (hold position) with the current status; ``text`` for this cycle only."""
@@ -484,17 +553,19 @@ class NavigationPlanner:
     def _local_plan(
         self, now_s: float, robot: np.ndarray, robot_vel: np.ndarray, new_plan: np.ndarray | None
     ) -> StepResult:
-        """The TEB over the next horizon_m (warm-started, moving obstacles predicted); its poses
-        are X_B_targets unless its base rectangle touches an obstacle cell (then: hold)."""
+        """The TEB over the next horizon_m (warm-started, the moving people predicted); its
+        poses are X_B_targets unless its base rectangle touches an obstacle cell, the TTC
+        guard stops, or the band cannot keep clear of a person (then: hold)."""
         local, at_goal = self._local_segment(robot)
-        dyn = self.tracker.moving_obstacles(now_s)
+        dyn = [DynamicObstacle.from_person(q, now_s) for q in self.people(now_s) if not q.static]
         band = self.teb.plan(
             robot,
-            np.asarray(robot_vel, float),
+            robot_vel,
             local,
             self.costmap.distance_at,
             dyn,
             stop_at_goal=at_goal,
+            trail_xy=np.array(self.history) if self.history else None,
         )
         # the circles over-cover the rectangle; hold only if the band's base rectangle itself
         # touches an obstacle cell
@@ -508,10 +579,60 @@ class NavigationPlanner:
                 "local plan in collision (%.2f m): holding", band.info["min_base_clearance_m"]
             )
             self.text = "local plan in collision: holding"
-            return StepResult(
-                self.status, self.text, robot[None, :].copy(), np.zeros(1), new_plan, band
-            )
+            return self._hold_here(robot, new_plan, band)
+        if self.guard_decision.stop:  # the last line (contract 5): it does not trust the band
+            return self._hold_here(robot, new_plan, band, self.guard_decision.text)
+        blocker = self._yield_to(robot, band, dyn)
+        if blocker is not None:
+            return self._hold_here(robot, new_plan, band, f"hold: yielding to person {blocker}")
         return StepResult(self.status, self.text, band.poses.copy(), band.times, new_plan, band)
+
+    def _hold_here(
+        self, robot: np.ndarray, new_plan: np.ndarray | None, band: Band, text: str | None = None
+    ) -> StepResult:
+        """Targets = the robot's pose (hold where it is), status unchanged (ACTIVE); ``text``
+        for this cycle only."""
+        return StepResult(
+            self.status,
+            self.text if text is None else text,
+            robot[None, :].copy(),
+            np.zeros(1),
+            new_plan,
+            band,
+        )
+
+    def _yield_to(self, robot: np.ndarray, band: Band, dyn: list[DynamicObstacle]) -> int | None:
+        """The person to yield to, or None. The band still violates the people clearance when
+        a base circle, the arm or the person (at the band pose each reaches at t_i) comes
+        closer than yield_clearance_m to a person's inflated disc within yield_horizon_s: no
+        room to sidestep (a narrow corridor, a crossing); hold until the band clears it by
+        the resume margin. People behind the base's rear (overtaking) are not yielded to:
+        standing still would let them walk into the person; the TTC guard watches them."""
+        p = self.p
+        if not dyn:
+            self.yielding_to = None
+            return None
+        c, s = math.cos(robot[2]), math.sin(robot[2])
+        ahead = {
+            o.id
+            for o in dyn
+            if c * (o.x - robot[0]) + s * (o.y - robot[1]) > -self.fp.half_length_m
+        }
+        need = p.yield_clearance_m + (
+            p.yield_resume_margin_m if self.yielding_to is not None else 0.0
+        )
+        clear = band.info["people_clearance_m"]
+        ids = band.info["people_clearance_id"]
+        bad = [
+            int(ids[i])
+            for i in np.nonzero((band.times <= p.yield_horizon_s) & (clear < need))[0]
+            if int(ids[i]) in ahead
+        ]
+        now = bad[0] if bad else None
+        if now != self.yielding_to:
+            log.info("yielding to person %s" if now is not None else "yield over (%s)", now)
+        self.yielding_to = now
+        return now
 
 
 def _dilate(mask: np.ndarray, cells: int) -> np.ndarray:

@@ -40,6 +40,7 @@ from scipy.optimize import least_squares
 from scipy.sparse import csr_matrix
 
 from adaptive_guide.geometry import wrap_angle
+from adaptive_guide.navigation.people import PredictedPerson
 from adaptive_guide.params import param
 
 
@@ -91,13 +92,45 @@ class TebParams:
 
 @dataclass
 class DynamicObstacle:
-    """A moving obstacle: position [m], velocity [m/s] (constant) and radius [m]."""
+    """A moving obstacle: position [m], velocity [m/s] (constant) and radius [m], the radius
+    inflated at prediction time t [s] by ``n_sigma * min(sigma0_m + sigma_growth_mps t,
+    sigma_max_m)`` (a person's prediction uncertainty: people.PredictedPerson)."""
 
     x: float
     y: float
     vx: float
     vy: float
     radius: float
+    sigma0_m: float = 0.0
+    sigma_growth_mps: float = 0.0
+    n_sigma: float = 0.0
+    sigma_max_m: float = math.inf
+    id: int = -1  # the person's id (-1: not a tracked person)
+
+    @classmethod
+    def from_person(cls, q: PredictedPerson, now_s: float) -> DynamicObstacle:
+        """The person predicted to ``now_s`` [s] (the band's t = 0), its uncertainty too."""
+        dt = max(now_s - q.stamp_s, 0.0)
+        x, y, _ = q.at(dt)
+        return cls(
+            x,
+            y,
+            q.vx,
+            q.vy,
+            q.radius_m,
+            q.sigma_m(dt),
+            q.sigma_growth_mps,
+            q.n_sigma,
+            q.sigma_max_m,
+            q.id,
+        )
+
+    def radius_at(self, t_s: np.ndarray) -> np.ndarray:
+        """The inflated radius [m] at the prediction times ``t_s`` [s] (>= 0)."""
+        sig = np.minimum(
+            self.sigma0_m + self.sigma_growth_mps * np.maximum(t_s, 0.0), self.sigma_max_m
+        )
+        return self.radius + self.n_sigma * sig
 
 
 @dataclass
@@ -350,12 +383,26 @@ class TebPlanner:
         circle_radius_m: float,
         person_radius_m: float = 0.0,
         person_lag_m: float = 0.0,
+        arm_radius_m: float = 0.0,
+        arm_lag_m: float = 0.0,
     ):
         self.p = params
         self.cx = np.asarray(circle_offsets_m, dtype=float)
         self.cr = float(circle_radius_m)
         self.person_radius_m = float(person_radius_m)
         self.person_lag_m = float(person_lag_m)  # D2 + D3: the person follows this far behind
+        self.arm_radius_m = float(arm_radius_m)  # the arm's disc at the handle ...
+        self.arm_lag_m = float(arm_lag_m)  # ... D2 of arc behind the base
+        #: the guided system's trailing parts (name, radius [m], arc lag behind the base [m])
+        self.trailing = [
+            (name, r, lag)
+            for name, r, lag in (
+                ("arm", self.arm_radius_m, self.arm_lag_m),
+                ("person", self.person_radius_m, self.person_lag_m),
+            )
+            if r > 0.0 and lag > 0.0
+        ]
+        self._trail: np.ndarray | None = None
         self.band: Band | None = None
         self._via_path: np.ndarray | None = None
         self._path_xy: np.ndarray | None = None
@@ -445,16 +492,21 @@ class TebPlanner:
         distance_fn: Callable[[np.ndarray], np.ndarray],
         dynamic: list[DynamicObstacle] | None = None,
         stop_at_goal: bool = True,
+        trail_xy: np.ndarray | None = None,
     ) -> Band:
         """Optimise the band from ``start`` (x, y, yaw) with world velocity ``start_vel``
         (vx, vy, wz) along ``path`` ((M, 3) poses ahead, ending at the local goal).
 
         distance_fn(points (N, 2)) -> distance [m] to the nearest static obstacle.
+        trail_xy: the base's past path (K, 2) [m], oldest first, up to the start: where the arm
+        and the person are before they reach the band (for the band's people clearance in
+        ``info``; None: straight behind the start).
         """
         p = self.p
         start = np.asarray(start, dtype=float)
         path = np.asarray(path, dtype=float).reshape(-1, 3)
         b = self._warm(start, path)
+        self._trail = None if trail_xy is None else np.asarray(trail_xy, float).reshape(-1, 2)
         self._via_path = np.vstack([start[None, :2], path[:, :2]])
         dyn = []
         if p.include_dynamic_obstacles and dynamic:
@@ -665,58 +717,69 @@ class TebPlanner:
         return [_Term(ctx.Pi(inner), nc, obst_fn)]
 
     def _dynamic_obstacle_terms(self, ctx: _TermContext, times, dyn) -> list[_Term]:
-        """Clearance from moving obstacles predicted at constant velocity to each inner pose's
-        time t_i = sum_{k<i} dT_k (TEB's include_dynamic_obstacles): the base circles keep
-        ``dynamic_obstacle_dist_m``, and so does the guided person (see _person_term)."""
+        """Clearance from moving obstacles (people) predicted at constant velocity to each
+        inner pose's time t_i = sum_{k<i} dT_k (TEB's include_dynamic_obstacles), their radii
+        inflated by the prediction uncertainty at t_i: the base circles keep
+        ``dynamic_obstacle_dist_m``, and so do the arm and the guided person at the band pose
+        each reaches at t_i (see _trailing_terms)."""
         inner = ctx.inner
         if not (dyn and len(inner)):
             return []
         cr, nc = self.cr, len(self.cx)
-        obs = np.array([[o.x, o.y, o.vx, o.vy, o.radius] for o in dyn])
         t_in = times[inner]
-        ox = obs[None, :, 0] + obs[None, :, 2] * t_in[:, None]  # (m, M) predicted positions
-        oy = obs[None, :, 1] + obs[None, :, 3] * t_in[:, None]
+        ox, oy, orad = _predicted(dyn, t_in)  # (m, M) each
         ddmin = self.p.dynamic_obstacle_dist_m + ctx.eps
         w = ctx.sw["weight_dynamic_obstacle"]
 
-        def dyn_fn(L, ox, oy):
+        def dyn_fn(L, ox, oy, orad):
             X, Y = self._centres(L)  # (m, nc)
             dx = X[:, :, None] - ox[:, None, :]
             dy = Y[:, :, None] - oy[:, None, :]
-            d = np.hypot(dx, dy) - cr - obs[None, None, :, 4]
+            d = np.hypot(dx, dy) - cr - orad[:, None, :]
             pen = np.maximum(ddmin - d, 0.0).reshape(len(L), -1)
             return w * pen
 
-        terms = [_Term(ctx.Pi(inner), nc * len(obs), dyn_fn, (ox, oy))]
-        if self.person_radius_m > 0.0 and self.person_lag_m > 0.0:
-            terms.extend(self._person_term(ctx, obs, ox, oy, ddmin))
+        terms = [_Term(ctx.Pi(inner), nc * len(dyn), dyn_fn, (ox, oy, orad))]
+        terms.extend(self._trailing_terms(ctx, ox, oy, orad, ddmin))
         return terms
 
-    def _person_term(self, ctx: _TermContext, obs, ox, oy, ddmin: float) -> list[_Term]:
-        """The person reaches band pose j when the base is person_lag_m (D2 + D3) of arc
-        further on, at pose i: the person's disc at P_j against the obstacles predicted at
-        t_i."""
+    def _trailing_terms(self, ctx: _TermContext, ox, oy, orad, ddmin: float) -> list[_Term]:
+        """The arm (a disc at the handle, D2 of arc behind the base) and the person (D2 + D3
+        behind, as footprint.py and Algorithm 1 place them on the base's own path): when the
+        base is at inner pose i (time t_i), the part is at arc s_i - lag of the band, between
+        poses j-1 and j (interpolated, frac frozen in the solve); that point keeps
+        ``dynamic_obstacle_dist_m`` from the people predicted at t_i. Parts still behind the
+        band's start are on the robot's past path (no variables: only in :meth:`evaluate`)."""
         inner, n = ctx.inner, ctx.n
-        arc = np.concatenate(
-            [[0.0], np.cumsum(np.linalg.norm(np.diff(self._poses_xy, axis=0), axis=1))]
-        )
-        j = np.searchsorted(arc, arc[inner] - self.person_lag_m)
-        ok = (j >= 1) & (j <= n - 2)
-        if not ok.any():
-            return []
-        pox, poy = ox[ok], oy[ok]
-        pr = self.person_radius_m
+        arc = _arc(self._poses_xy)
         w = ctx.sw["weight_dynamic_obstacle"]
+        terms = []
+        for _name, pr, lag in self.trailing:
+            a = arc[inner] - lag
+            j = np.clip(np.searchsorted(arc, a), 1, n - 1)
+            ok = a >= 0.0
+            if not ok.any():
+                continue
+            seg = np.maximum(arc[j] - arc[j - 1], 1e-9)
+            frac = np.clip((a - arc[j - 1]) / seg, 0.0, 1.0)[ok]
+            jj = j[ok]
 
-        def person_fn(L, pox, poy):
-            d = np.hypot(L[:, 0:1] - pox, L[:, 1:2] - poy) - pr - obs[None, :, 4]
-            return w * np.maximum(ddmin - d, 0.0)
+            def part_fn(L, frac, pox, poy, prad, pr=pr):
+                px = L[:, 0] + frac * (L[:, 2] - L[:, 0])
+                py = L[:, 1] + frac * (L[:, 3] - L[:, 1])
+                d = np.hypot(px[:, None] - pox, py[:, None] - poy) - pr - prad
+                return w * np.maximum(ddmin - d, 0.0)
 
-        return [_Term(ctx.Pi(j[ok]), len(obs), person_fn, (pox, poy))]
+            idx = np.hstack([ctx.Pi(jj - 1)[:, :2], ctx.Pi(jj)[:, :2]])
+            aux = (frac, ox[ok], oy[ok], orad[ok])
+            terms.append(_Term(idx, ox.shape[1], part_fn, aux))
+        return terms
 
     # ------------------------------------------------------------------ diagnostics
     def evaluate(self, b: Band, distance_fn, dyn) -> dict:
-        """Clearances of the band [m]: static (circles to the distance field) and dynamic."""
+        """Clearances of the band [m]: static (circles to the distance field), dynamic (the
+        base circles to the obstacles' own radii) and the people clearance of the whole
+        guided system (see :meth:`people_clearance`)."""
         c, s = np.cos(b.poses[:, 2]), np.sin(b.poses[:, 2])
         X = b.poses[:, 0:1] + c[:, None] * self.cx[None, :]
         Y = b.poses[:, 1:2] + s[:, None] * self.cx[None, :]
@@ -729,7 +792,81 @@ class TebPlanner:
             dd = np.hypot(X - ox[:, None], Y - oy[:, None]) - self.cr - o.radius
             dmin = min(dmin, float(dd[1:].min()))
         out["min_dynamic_clearance_m"] = dmin
+        out.update(self.people_clearance(b, dyn))
         v = np.linalg.norm(np.diff(b.poses[:, :2], axis=0), axis=1) / b.dts
         out["max_speed_mps"] = float(v.max()) if len(v) else 0.0
         out["duration_s"] = float(b.dts.sum())
         return out
+
+    def people_clearance(self, b: Band, dyn) -> dict:
+        """Per band pose i (time t_i): the smallest clearance [m] of the base circles, the arm
+        and the person (where each is at t_i: on the band, or still on the robot's past path,
+        ``trail_xy`` of :meth:`plan`) to every obstacle's inflated disc at t_i. Returns
+        ``people_clearance_m`` (n,) (inf without obstacles), ``people_clearance_id`` (n,) the
+        obstacle's id and ``people_clearance_part`` (n,) "base" / "arm" / "person"."""
+        n = len(b.poses)
+        if not dyn:
+            return {
+                "people_clearance_m": np.full(n, np.inf),
+                "people_clearance_id": np.full(n, -1),
+                "people_clearance_part": [""] * n,
+            }
+        t = b.times
+        ox, oy, orad = _predicted(dyn, t)  # (n, M)
+        X, Y = self._centres(b.poses)  # (n, nc)
+        parts = [
+            np.hypot(X[:, :, None] - ox[:, None], Y[:, :, None] - oy[:, None]).min(1) - self.cr
+        ]  # (n, M): nearest base circle to each obstacle
+        names = ["base"]
+        if self.trailing:
+            xy, arc = self._trail_polyline(b)
+            s_band = _arc(b.poses[:, :2])
+            for name, pr, lag in self.trailing:
+                px = np.interp(s_band - lag, arc, xy[:, 0])
+                py = np.interp(s_band - lag, arc, xy[:, 1])
+                parts.append(np.hypot(px[:, None] - ox, py[:, None] - oy) - pr)
+                names.append(name)
+        D = np.stack(parts) - orad[None]  # (parts, n, M)
+        flat = D.transpose(1, 0, 2).reshape(n, -1)
+        k = np.argmin(flat, axis=1)
+        ids = np.array([o.id for o in dyn])
+        M = len(dyn)
+        return {
+            "people_clearance_m": flat[np.arange(n), k],
+            "people_clearance_id": ids[k % M],
+            "people_clearance_part": [names[i] for i in k // M],
+        }
+
+    def _trail_polyline(self, b: Band) -> tuple[np.ndarray, np.ndarray]:
+        """The robot's past path and the band as one polyline (xy (K, 2), arc (K,) [m], 0 at
+        the band's start, negative behind it). Without a trail: straight behind the start
+        along its heading, as far as the longest lag."""
+        p0 = b.poses[0]
+        back = max(lag for _n, _r, lag in self.trailing) + 1.0
+        trail = self._trail
+        if trail is not None:
+            trail = trail[np.isfinite(trail).all(axis=1)]
+        if trail is None or len(trail) == 0:
+            trail = p0[None, :2] - back * np.array([[math.cos(p0[2]), math.sin(p0[2])]])
+        # the trail's points up to (not at) the start, without repeats
+        keep = np.concatenate([np.linalg.norm(np.diff(trail, axis=0), axis=1) > 1e-9, [True]])
+        trail = trail[keep]
+        if np.linalg.norm(trail[-1] - p0[:2]) <= 1e-9:
+            trail = trail[:-1]
+        xy = np.vstack([trail, b.poses[:, :2]])
+        arc = _arc(xy)
+        return xy, arc - arc[len(trail)]
+
+
+def _arc(xy: np.ndarray) -> np.ndarray:
+    """Cumulative arc length [m] along a polyline (K, 2), 0 at its first point."""
+    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(xy, axis=0), axis=1))])
+
+
+def _predicted(dyn, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Obstacles at constant velocity at times t (m,) [s]: x, y and inflated radius, (m, M)."""
+    obs = np.array([[o.x, o.y, o.vx, o.vy] for o in dyn])
+    ox = obs[None, :, 0] + obs[None, :, 2] * t[:, None]
+    oy = obs[None, :, 1] + obs[None, :, 3] * t[:, None]
+    orad = np.column_stack([o.radius_at(t) for o in dyn])
+    return ox, oy, orad
