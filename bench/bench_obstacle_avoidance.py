@@ -5,11 +5,15 @@ time and path cost of our planner (cached CSR structure + scipy Dijkstra) as rat
 exact reference measured in the same run (the graph built from scratch, COO -> CSR, and
 scipy.sparse.csgraph.dijkstra). Goals: <= 100 ms, cost <= 1.02x. Also the full global plan
 with the guided-footprint check, and the local planner (TEB) cycle time in a closed loop with
-a crossing pedestrian (goal <= 20 ms for 10 Hz). Prints JSON lines (INTERFACES.md).
+a crossing pedestrian (goal <= 20 ms for 10 Hz). Issue 11: the TEB cycle with 4 predicted
+people beside the same cycles without people, in one run (goal <= 20 ms median with people, the
+ratio reported). Prints JSON lines (INTERFACES.md).
 """
 
 from __future__ import annotations
 
+import copy
+import inspect
 import json
 import math
 import os
@@ -18,12 +22,15 @@ import time
 import numpy as np
 from scipy import ndimage
 
+from adaptive_guide.geometry import Pose2D, rot2
 from adaptive_guide.navigation.costmap import Costmap, CostmapParams
 from adaptive_guide.navigation.footprint import GuidedFootprint
 from adaptive_guide.navigation.global_planner import GlobalPlannerParams, GridPlanner, oracle_cost
 from adaptive_guide.navigation.map_io import corridor_two_turns_map, map_from_geometry
+from adaptive_guide.navigation.people import PredictedPerson
 from adaptive_guide.navigation.planner import NavigationPlanner
 from adaptive_guide.navigation.teb import DynamicObstacle
+from adaptive_guide.navigation.ttc_guard import GuardParams, TtcGuard
 
 BENCH = "obstacle_avoidance"
 
@@ -155,9 +162,143 @@ def bench_local() -> None:
     emit("corridor_duration_s", t, "s")
 
 
+#: the 4 people of the hall, each walking a segment (a -> b [m]) back and forth at a speed
+#: [m/s], so all 4 are within the TEB's range for most of the run: head-on 1.3 m to the left
+#: of the robot's line, crossing at 90 deg, crossing at 45 deg, alongside 1.6 m to the right
+HALL_PEOPLE = (
+    ((10.0, 1.3), (1.0, 1.3), 0.9),
+    ((5.5, -3.5), (5.5, 3.5), 0.8),
+    ((9.0, 3.5), (3.0, -2.5), 0.8),
+    ((-1.0, -1.6), (12.0, -1.6), 0.45),
+)
+
+
+def hall_people(t_s: float) -> list[PredictedPerson]:
+    """The hall's people at ``t_s`` [s] (position, velocity of their walk now), predicted at
+    constant velocity with a growing uncertainty (people.py)."""
+    out = []
+    for i, (a, b, v) in enumerate(HALL_PEOPLE):
+        a, b = np.array(a), np.array(b)
+        length = float(np.linalg.norm(b - a))
+        s = (v * t_s) % (2.0 * length)  # arc along a -> b -> a [m]
+        u = (b - a) / length
+        xy, vel = (a + s * u, v * u) if s < length else (b - (s - length) * u, -v * u)
+        out.append(PredictedPerson(i, *map(float, xy), *map(float, vel), 0.3, t_s, 0.05, 0.1, 2.0))
+    return out
+
+
+def _teb_people(people: list[PredictedPerson], now_s: float) -> list[DynamicObstacle]:
+    """The people as the TEB's moving obstacles (its `dynamic` argument), now, radius inflated."""
+    out = []
+    for q in people:
+        x, y, r = q.at(now_s - q.stamp_s)
+        out.append(DynamicObstacle(x, y, q.vx, q.vy, r))
+    return out
+
+
+def bench_local_people() -> None:
+    """Closed loop across a 16 m x 8 m hall with 4 walking people given to the planner as
+    predicted people; every TEB cycle is run twice on the same start, velocity and path: the
+    planner's own (with the people) and a second TebPlanner (same parameters, its own warm
+    start) without people. Only cycles with all 4 people within the TEB's range
+    (dynamic_obstacle_range_m) count; the others are reported as a number."""
+    nav = NavigationPlanner()
+    nav.set_map(
+        map_from_geometry(
+            [
+                (-3, -4, 13, -4, 0.1),
+                (13, -4, 13, 4, 0.1),
+                (13, 4, -3, 4, 0.1),
+                (-3, 4, -3, -4, 0.1),
+            ],
+            [],
+            0.05,
+            margin_m=0.0,
+        )
+    )
+    nav.set_goal(0.0, 11.0, 0.0, 0.0)
+    bare = copy.deepcopy(nav.teb)  # the same planner, not yet warm: its twin without people
+    orig, sig = nav.teb.plan, inspect.signature(nav.teb.plan)
+    dyn_arg = next(n for n in ("people", "dynamic") if n in sig.parameters)
+    t_with, t_without, cpu_with, cpu_without, skipped = [], [], [], [], [0]
+
+    def timed(*a, **k):
+        ba = sig.bind(*a, **k)
+        sx, sy = ba.arguments["start"][:2]
+        rng_m = nav.teb.p.dynamic_obstacle_range_m  # the TEB takes people within this range
+        n_people = sum(
+            math.hypot(o.x - sx, o.y - sy) <= rng_m for o in ba.arguments.get(dyn_arg) or []
+        )
+        t0, c0 = time.perf_counter(), time.process_time()
+        b = orig(*a, **k)
+        w, cw = time.perf_counter() - t0, time.process_time() - c0
+        ba.arguments[dyn_arg] = []
+        t0, c0 = time.perf_counter(), time.process_time()
+        bare.plan(*ba.args, **ba.kwargs)
+        wo, cwo = time.perf_counter() - t0, time.process_time() - c0
+        if n_people < len(HALL_PEOPLE):
+            skipped[0] += 1
+            return b
+        t_with.append(w), cpu_with.append(cw), t_without.append(wo), cpu_without.append(cwo)
+        return b
+
+    nav.teb.plan = timed
+    fp = nav.fp
+    guard = TtcGuard(
+        GuardParams(), fp.half_length_m, fp.half_width_m, fp.arm_radius_m, fp.person_radius_m
+    )
+    guard_t, guard_stops = [], 0
+    robot, vel, t, dt = np.zeros(3), np.zeros(3), 0.0, 0.1
+    for _ in range(600):
+        people = hall_people(t)
+        h = rot2(-fp.p.handle_distance_m, 0.0, robot[2])
+        q = rot2(-fp.p.handle_distance_m - fp.p.person_distance_m, 0.0, robot[2])
+        t0 = time.perf_counter()
+        d = guard.update(
+            t, people, Pose2D(*robot), tuple(vel), (robot[0] + h[0], robot[1] + h[1]),
+            tuple(vel[:2]), (robot[0] + q[0], robot[1] + q[1]), tuple(vel[:2]),
+        )  # fmt: skip
+        guard_t.append(time.perf_counter() - t0)
+        guard_stops += d.stop
+        nav.people = lambda now, people=people: people
+        nav.tracker.moving_obstacles = lambda now, people=people: _teb_people(people, now)
+        r = nav.step(t, robot, vel)
+        if r.status != 1:
+            break
+        if len(r.targets) > 1:
+            new = np.array([np.interp(dt, r.target_times_s, r.targets[:, k]) for k in range(3)])
+            vel, robot = (new - robot) / dt, new
+        t += dt
+    ref = "the same TEB cycles without people"
+    emit(
+        "local_plan_cycle_4_people_ms",
+        1e3 * np.median(t_with),
+        "ms",
+        ref,
+        1e3 * np.median(t_without),
+    )
+    emit("local_plan_cycle_no_people_ms", 1e3 * np.median(t_without), "ms")
+    emit(
+        "local_plan_cycle_4_people_cpu_ms",
+        1e3 * np.median(cpu_with),
+        "ms",
+        ref,
+        1e3 * np.median(cpu_without),
+    )
+    emit("local_plan_cycle_4_people_p95_ms", 1e3 * np.percentile(t_with, 95), "ms")
+    emit("local_plan_cycles_with_4_people", len(t_with), "cycles")
+    emit("local_plan_cycles_fewer_people", skipped[0], "cycles")
+    # the TTC guard on the same cycles (it only watches here: the planner does not hold on it)
+    emit("ttc_guard_update_4_people_ms", 1e3 * np.median(guard_t), "ms")
+    emit("ttc_guard_would_stop_cycles", guard_stops, "cycles")
+    emit("hall_reached", float(r.status == 3), "bool")
+    emit("hall_duration_s", t, "s")
+
+
 if __name__ == "__main__":
     # wall times depend on what else runs on the machine: say how busy it was
     emit("load_average_1min_start", os.getloadavg()[0], "")
     bench_global()
     bench_local()
+    bench_local_people()
     emit("load_average_1min_end", os.getloadavg()[0], "")
