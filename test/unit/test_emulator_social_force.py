@@ -1,0 +1,214 @@
+"""Social pedestrians (pure): Helbing & Molnár 1995's social force terms against their formulas,
+and behaviour with numbers: head-on pass in a corridor, around a standing robot, away from a
+wall, the speed cap, pauses at waypoints, determinism."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from adaptive_guide import robot_description as rd
+from adaptive_guide.emulator.social_force import (
+    REACH_M,
+    Robot,
+    SocialCrowd,
+    SocialForceParams,
+    SocialPedestrian,
+    convex_hull,
+    inside_any,
+    obstacle_repulsion,
+    pedestrian_repulsion,
+    rect_nearest,
+    rect_table,
+    robot_hull,
+    segment_crosses_convex,
+)
+
+DT = 0.01
+HL, HW = 0.5 * rd.BASE_LENGTH_M, 0.5 * rd.BASE_WIDTH_M
+#: a 2.4 m corridor along x (walls 0.1 m thick, inner faces at y = +-1.15)
+CORRIDOR = [(5.0, 1.2, 0.0, 14.0, 0.1, 2.0), (5.0, -1.2, 0.0, 14.0, 0.1, 2.0)]
+
+
+def run(crowd: SocialCrowd, t_end_s: float, robot=None, on_step=None) -> float:
+    t = 0.0
+    while t < t_end_s - 1e-9:
+        crowd.step(t, DT, robot)
+        t += DT
+        if on_step is not None:
+            on_step(t)
+    return t
+
+
+def test_elliptical_potential_force_is_minus_its_gradient():
+    prm = SocialForceParams()
+    V0, sigma, dt = 2.1, 0.3, 2.0  # the paper's values are the defaults
+    assert (prm.pedestrian_strength_m2ps2, prm.pedestrian_range_m, prm.step_time_s) == (
+        V0, sigma, dt,
+    )  # fmt: skip
+    rb, vb = np.array([1.0, 0.3]), np.array([-0.8, 0.2])
+
+    def potential(ra):
+        r = ra - rb
+        y = r - vb * dt
+        s = np.hypot(*vb) * dt
+        b = 0.5 * math.sqrt((np.hypot(*r) + np.hypot(*y)) ** 2 - s * s)
+        return V0 * math.exp(-b / sigma)
+
+    ra, e = np.array([0.0, 0.0]), np.array([1.0, 0.0])  # b ahead: in view, weight 1
+    no_side = SocialForceParams(pass_right_weight=0.0)
+    f = pedestrian_repulsion(ra[None], e[None], np.array([[*rb, *vb]]), np.array([-1]), no_side)
+    h = 1e-6
+    grad = [(potential(ra + h * u) - potential(ra - h * u)) / (2 * h) for u in np.eye(2)]
+    assert f[0] == pytest.approx(-np.array(grad), rel=1e-5)
+    # behind a (outside the 200 deg view): weight c = 0.5
+    back = pedestrian_repulsion(ra[None], -e[None], np.array([[*rb, *vb]]), np.array([-1]),
+                                no_side)  # fmt: skip
+    assert back[0] == pytest.approx(0.5 * f[0])
+    # the pass-on-the-right share points to a's right (-y when heading +x)
+    side = pedestrian_repulsion(ra[None], e[None], np.array([[*rb, *vb]]), np.array([-1]), prm)
+    assert side[0] - f[0] == pytest.approx([0.0, -0.3 * np.hypot(*f[0])])
+    # a pedestrian does not repel itself
+    own = pedestrian_repulsion(ra[None], e[None], np.array([[*ra, 1.0, 0.0]]), np.array([0]), prm)
+    assert np.all(own == 0.0)
+
+
+def test_a_wall_at_0_3_m_pushes_away_with_u0_over_r_exp():
+    prm = SocialForceParams()
+    assert (prm.obstacle_strength_m2ps2, prm.obstacle_range_m) == (10.0, 0.2)
+    rects = rect_table([(0.0, -0.05, 0.0, 10.0, 0.1, 2.0)])  # wall face at y = 0
+    f = obstacle_repulsion(np.array([[1.0, 0.3]]), rects, None, prm)
+    assert f[0] == pytest.approx([0.0, 10.0 / 0.2 * math.exp(-0.3 / 0.2)])  # 11.16 m/s^2, +y
+    # walking along it at 0.3 m, the pedestrian moves away from it and never nearer
+    ped = SocialPedestrian([(-3.0, 0.3), (5.0, 0.3)], 1.0)
+    crowd = SocialCrowd([ped], [(0.0, -0.05, 0.0, 20.0, 0.1, 2.0)])
+    ys = []
+    run(crowd, 3.0, on_step=lambda t: ys.append(ped.pos[1]))
+    assert min(ys) >= 0.3 and ys[-1] > 0.35
+
+
+def test_head_on_in_a_corridor_they_pass_without_their_discs_overlapping():
+    a = SocialPedestrian([(0.0, 0.0), (10.0, 0.0)], 1.2)  # exactly head-on, on one line
+    b = SocialPedestrian([(10.0, 0.0), (0.0, 0.0)], 1.2)
+    crowd = SocialCrowd([a, b], CORRIDOR)
+    gaps, walls = [], []
+
+    def watch(t):
+        gaps.append(math.dist(a.pos, b.pos) - a.body_radius_m - b.body_radius_m)
+        walls.append(1.15 - max(abs(a.pos[1]), abs(b.pos[1])) - 0.22)
+
+    run(crowd, 14.0, on_step=watch)
+    assert min(gaps) > 0.1  # measured 0.15 m between the body discs
+    assert min(walls) > 0.3  # and well inside the corridor
+    assert a.done and b.done  # both arrived
+    assert a.pos == pytest.approx([10.0, 0.0], abs=REACH_M)
+    assert b.pos == pytest.approx([0.0, 0.0], abs=REACH_M)
+
+
+def _robot(yaw: float, person: bool = True) -> Robot:
+    c, s = math.cos(yaw), math.sin(yaw)
+    arm = (5.0 + 0.3 * c, 0.3 * s, 5.0 - 0.6 * c, -0.6 * s)
+    pers = (5.0 - 1.3 * c, -1.3 * s, 0.0, 0.0, 0.22) if person else None
+    return Robot(5.0, 0.0, yaw, HL, HW, 0.0, 0.0, arm, 0.05, pers)
+
+
+@pytest.mark.parametrize("yaw", [0.0, math.pi / 2, 0.4, -2.0])
+@pytest.mark.parametrize("y0", [0.0, 0.2, -0.3])
+def test_walks_around_a_standing_robot(yaw, y0):
+    robot = _robot(yaw)
+    ped = SocialPedestrian([(0.0, y0), (10.0, y0)], 1.2)
+    crowd = SocialCrowd([ped], [])
+    rect = np.array([[5.0, 0.0, math.cos(yaw), math.sin(yaw), HL, HW]])
+    clear = []
+
+    def watch(t):
+        clear.append(rect_nearest(ped.pos[None], rect)[1][0, 0] - ped.body_radius_m)
+        clear.append(math.dist(ped.pos, robot.person[:2]) - 0.22 - ped.body_radius_m)
+
+    t = run(crowd, 15.0, robot, watch)
+    assert min(clear) > 0.1  # measured >= 0.38 m
+    assert ped.done and t == pytest.approx(15.0)  # it got past (to its goal)
+
+
+def test_speed_never_above_v_max():
+    # started 5 cm from a wall behind it, a crowd around: the wall alone would push it faster
+    prm = SocialForceParams()
+    peds = [SocialPedestrian([(0.05, 0.0), (8.0, 0.0)], 1.0)]
+    peds += [SocialPedestrian([(8.0, y), (0.5, -y)], 1.3) for y in (-0.6, 0.0, 0.7)]
+    crowd = SocialCrowd(peds, [(-0.05, 0.0, 0.0, 0.1, 6.0, 2.0), *CORRIDOR], prm)
+    ratio = []
+    run(crowd, 10.0, on_step=lambda t: ratio.extend(np.hypot(*p.vel) / p.speed for p in peds))
+    assert max(ratio) <= prm.max_speed_factor + 1e-12
+    assert max(ratio) == pytest.approx(1.3)  # the cap acted
+
+
+def test_wait_s_holds_at_the_waypoint_for_its_time():
+    ped = SocialPedestrian([(0.0, 0.0), (3.0, 0.0), (3.0, 3.0)], 1.0, wait_s=[0.0, 1.5, 0.0])
+    crowd = SocialCrowd([ped], [])
+    standing = []
+
+    def watch(t):
+        standing.append((t, np.hypot(*ped.vel) == 0.0, math.dist(ped.pos, (3.0, 0.0))))
+
+    run(crowd, 10.0, on_step=watch)
+    at_wp = [t for t, still, d in standing if still and d < REACH_M]
+    assert at_wp[-1] - at_wp[0] + DT == pytest.approx(1.5, abs=0.02)
+    # it walked before and after, and stands for good at the end
+    assert at_wp[0] > 2.5 and ped.done and ped.pos == pytest.approx([3.0, 3.0], abs=REACH_M)
+
+
+def test_start_delay_and_a_loop_back_and_forth():
+    ped = SocialPedestrian([(0.0, 0.0), (2.0, 0.0)], 1.0, loop=True, start_delay_s=1.0)
+    crowd = SocialCrowd([ped], [])
+    run(crowd, 1.0)
+    assert ped.pos.tolist() == [0.0, 0.0] and ped.state()[3] == 0.0
+    xs = []
+    run(crowd, 8.0, on_step=lambda t: xs.append(ped.pos[0]))
+    assert max(xs) > 1.7 and min(xs[200:]) < 0.3  # went out to the far end and came back
+
+
+def test_legs_swing_with_the_actual_speed_and_heading():
+    ped = SocialPedestrian([(0.0, 0.0), (0.0, 6.0)], 1.0)  # walks +y
+    crowd = SocialCrowd([ped], [])
+    along = []
+
+    def watch(t):
+        (lx, ly), (rx, ry) = ped.legs()
+        along.append(ly - ry)
+        assert lx - rx == pytest.approx(-0.2, abs=1e-9)  # left leg at -x when heading +y
+
+    run(crowd, 3.0, on_step=watch)
+    assert max(along) > 0.2 and min(along) < -0.2  # the legs pass each other
+    _, _, h, v = ped.state()
+    assert h == pytest.approx(math.pi / 2) and v == pytest.approx(1.0, abs=0.01)
+
+
+def _trajectory():
+    peds = [SocialPedestrian([(0.0, 0.1), (9.0, 0.0)], 1.1),
+            SocialPedestrian([(9.0, 0.0), (0.0, 0.2)], 1.3, wait_s=[0.5, 0.0])]  # fmt: skip
+    crowd = SocialCrowd(peds, CORRIDOR)
+    out = []
+    run(crowd, 9.0, _robot(0.3), lambda t: out.append([*peds[0].pos, *peds[1].vel]))
+    return np.array(out)
+
+
+def test_deterministic():
+    assert np.array_equal(_trajectory(), _trajectory())
+
+
+def test_geometry_helpers():
+    hull = convex_hull(np.array([[0, 0], [2, 0], [2, 1], [0, 1], [1, 0.5]], dtype=float))
+    assert len(hull) == 4
+    assert segment_crosses_convex(np.array([-1.0, 0.5]), np.array([3.0, 0.5]), hull)
+    assert not segment_crosses_convex(np.array([-1.0, 1.5]), np.array([3.0, 1.5]), hull)
+    rects = rect_table([(0.0, 0.0, 0.5, 2.0, 1.0, 1.0)])
+    assert inside_any((0.1, 0.1), rects) and not inside_any((2.0, 0.0), rects)
+    n, d = rect_nearest(np.array([[0.0, 0.0]]), rect_table([(0.0, 0.0, 0.0, 2.0, 1.0, 1.0)]))
+    assert d[0, 0] == pytest.approx(-0.5) and abs(n[0, 0, 1]) == pytest.approx(1.0)
+    # the robot's hull holds the base, the arm, the person and the inflation
+    h = robot_hull(_robot(0.0), 0.5, 0.0)
+    xs, ys = h[:, 0], h[:, 1]
+    assert xs.min() <= 5.0 - 1.3 - 0.22 - 0.5 and xs.max() >= 5.0 + HL + 0.5
+    assert ys.max() >= HW + 0.5
