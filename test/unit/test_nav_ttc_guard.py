@@ -41,15 +41,18 @@ def person(x, y, vx, vy, t, pid=3, **kw) -> PredictedPerson:
 
 
 def test_closed_form_matches_a_fine_sampling():
-    """The closed form against sampling at 1 ms, random pairs incl. a growing radius."""
+    """The closed form against sampling at 1 ms, random pairs incl. a growing radius (capped
+    at a random time, as sigma_max_m caps the uncertainty)."""
     rng = np.random.default_rng(4)
     ts = np.arange(0.0, 4.0, 1e-3)
     n_hits = n = 300
     for _ in range(n):
         d0, dv = rng.uniform(-4, 4, 2), rng.uniform(-2, 2, 2)
         r0, k = rng.uniform(0.3, 1.0), rng.choice([0.0, rng.uniform(0.0, 0.4)])
-        t = float(time_to_collision(d0, dv, np.float64(r0), np.float64(k), 4.0))
-        gap = np.linalg.norm(d0[None] + dv[None] * ts[:, None], axis=1) - (r0 + k * ts)
+        cap = rng.choice([math.inf, rng.uniform(0.0, 3.0)])  # the radius stops growing then
+        t = float(time_to_collision(d0, dv, np.float64(r0), np.float64(k), 4.0, cap))
+        r = r0 + k * np.minimum(ts, cap)
+        gap = np.linalg.norm(d0[None] + dv[None] * ts[:, None], axis=1) - r
         touching = np.nonzero(gap <= 0.0)[0]
         if len(touching) == 0:
             n_hits -= 1
@@ -97,6 +100,13 @@ def test_walking_away_or_parallel_with_a_gap_never_stops():
     side = person(2.0, 1.2, -1.0, 0.0, 0.0, pid=2, sigma_growth_mps=0.2, n_sigma=2.0)
     d = g.update(0.0, [side], **system(0.0, 0.5))
     assert d.stop and d.person_id == 2
+    # ... unless the uncertainty is capped (sigma_max_m 0.1 m: 0.2 m wider, gap 0.3 m left)
+    g = guard()
+    capped = person(
+        2.0, 1.2, -1.0, 0.0, 0.0, pid=2, sigma_growth_mps=0.2, n_sigma=2.0, sigma_max_m=0.1
+    )
+    d = g.update(0.0, [capped], **system(0.0, 0.5))
+    assert not d.stop and d.ttc_s == math.inf
 
 
 def test_crossing_behind_names_the_guided_person():

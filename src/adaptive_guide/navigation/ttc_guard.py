@@ -16,8 +16,8 @@ Model (all in the planner's global frame, constant velocity over the horizon):
   disc of ``person_radius_m`` moving with the person's velocity.
 - people: :class:`~.people.PredictedPerson` at constant velocity, its disc inflated by its
   uncertainty (``radius_m + n_sigma * sigma(t)``, sigma growing linearly with the prediction
-  time: exactly :meth:`PredictedPerson.at`). Static people (``static=True``) are ignored: they
-  are costmap obstacles the planner plans around.
+  time up to ``sigma_max_m``, then constant: exactly :meth:`PredictedPerson.at`). Static
+  people (``static=True``) are ignored: they are costmap obstacles the planner plans around.
 
 Time to collision, **closed form** (no sampling, so no time resolution: exact to rounding):
 with the relative position ``d(t) = d0 + dv t`` of the two centres and the sum of the radii
@@ -25,8 +25,10 @@ with the relative position ``d(t) = d0 + dv t`` of the two centres and the sum o
 ``|d(t)|^2 - R(t)^2 = a t^2 + 2 b t + c <= 0`` with ``a = dv.dv - k^2``, ``b = d0.dv - R0 k``,
 ``c = d0.d0 - R0^2``; the TTC is its smallest root >= 0 (``c / (-b + sqrt(b^2 - a c))``, the
 stable form), 0 when the discs already overlap (c <= 0), inf when they never touch within
-``horizon_s``. A pedestrian walking away (b >= 0, a >= 0) or parallel with a gap (dv = 0, the
-gap larger than the growth over the horizon) gives inf.
+``horizon_s``. Where the uncertainty stops growing (sigma_max_m, at t_cap) a second such
+quadratic with k = 0 from t_cap on gives the root after it. A pedestrian walking away
+(b >= 0, a >= 0) or parallel with a gap (dv = 0, the gap larger than the growth over the
+horizon) gives inf.
 
 Decision (a state machine with hysteresis; call :meth:`TtcGuard.update` every cycle): stop when
 the smallest TTC over people and parts is below ``ttc_threshold_s``; once stopped, release only
@@ -90,24 +92,40 @@ class GuardDecision:
     text: str  # "hold: ttc 1.1 s to person 3 (arm)" when stop, else ""
 
 
-def time_to_collision(
-    d0: np.ndarray, dv: np.ndarray, r0: np.ndarray, k: np.ndarray, horizon_s: float
-) -> np.ndarray:
-    """Closed-form time [s] until discs touch (see the module doc), broadcast over pairs.
-
-    d0 (..., 2) relative position [m], dv (..., 2) relative velocity [m/s], r0 (...) sum of the
-    radii now [m], k (...) growth of that sum [m/s]. 0: already overlapping; inf: not within
-    ``horizon_s``.
-    """
+def _first_touch(d0: np.ndarray, dv: np.ndarray, r0: np.ndarray, k: np.ndarray) -> np.ndarray:
+    """Smallest t >= 0 with |d0 + dv t| <= r0 + k t (0: touching now; inf: never)."""
     a = np.einsum("...i,...i->...", dv, dv) - k * k
     b = np.einsum("...i,...i->...", d0, dv) - r0 * k
     c = np.einsum("...i,...i->...", d0, d0) - r0 * r0
     disc = b * b - a * c
     hits = (disc >= 0.0) & ((b < 0.0) | (a < 0.0))
     denom = -b + np.sqrt(np.where(hits, disc, 0.0))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.where(hits & (denom > 0.0), c / np.where(denom > 0.0, denom, 1.0), np.inf)
-    t = np.where(c <= 0.0, 0.0, t)
+    ok = hits & (denom > 0.0)
+    t = np.where(ok, c / np.where(ok, denom, 1.0), np.inf)  # the stable form of the root
+    return np.where(c <= 0.0, 0.0, t)
+
+
+def time_to_collision(
+    d0: np.ndarray,
+    dv: np.ndarray,
+    r0: np.ndarray,
+    k: np.ndarray,
+    horizon_s: float,
+    cap_s: np.ndarray | float = math.inf,
+) -> np.ndarray:
+    """Closed-form time [s] until discs touch (see the module doc), broadcast over pairs.
+
+    d0 (..., 2) relative position [m], dv (..., 2) relative velocity [m/s], r0 (...) sum of the
+    radii now [m], k (...) growth of that sum [m/s] until ``cap_s`` (...) [s] from now (the
+    uncertainty's sigma_max_m), constant after it. 0: already overlapping; inf: not within
+    ``horizon_s``.
+    """
+    cap = np.broadcast_to(np.asarray(cap_s, float), np.shape(r0))
+    t1 = _first_touch(d0, dv, r0, k)
+    # after the cap: constant radii, from the relative position at the cap time
+    tc = np.where(np.isfinite(cap), cap, 0.0)
+    t2 = tc + _first_touch(d0 + dv * tc[..., None], dv, r0 + k * tc, np.zeros_like(r0))
+    t = np.where((t1 <= cap) | ~np.isfinite(cap), t1, t2)
     return np.where(t <= horizon_s, t, np.inf)
 
 
@@ -115,10 +133,24 @@ def _finite(*values: float) -> bool:
     return all(math.isfinite(v) for v in values)
 
 
+def _growth(q: PredictedPerson, dt0_s: float) -> tuple[float, float]:
+    """(growth of the person's predicted radius [m/s], time from now until it stops growing at
+    sigma_max_m [s]) ``dt0_s`` after the estimate (as PredictedPerson.at inflates it)."""
+    g = q.n_sigma * q.sigma_growth_mps
+    if g <= 0.0:
+        return 0.0, math.inf
+    sigma_now = q.sigma0_m + q.sigma_growth_mps * max(dt0_s, 0.0)
+    if sigma_now >= q.sigma_max_m:
+        return 0.0, math.inf
+    if not math.isfinite(q.sigma_max_m):
+        return g, math.inf
+    return g, (q.sigma_max_m - sigma_now) / q.sigma_growth_mps
+
+
 def _person_finite(p: PredictedPerson) -> bool:
     return _finite(
         p.x, p.y, p.vx, p.vy, p.radius_m, p.stamp_s, p.sigma0_m, p.sigma_growth_mps, p.n_sigma
-    )
+    ) and not math.isnan(p.sigma_max_m)  # inf: no cap
 
 
 class TtcGuard:
@@ -224,12 +256,13 @@ class TtcGuard:
             return math.inf, None, None
         now = np.array([q.at(now_s - q.stamp_s) for q in people])  # (N, 3) x, y, r at now
         qv = np.array([(q.vx, q.vy) for q in people])
-        growth = np.array([q.n_sigma * q.sigma_growth_mps for q in people])
+        growth, cap = np.array([_growth(q, now_s - q.stamp_s) for q in people]).T
         d0 = now[:, None, :2] - pos[None, :, :]  # (N, P, 2)
         dv = qv[:, None, :] - vel[None, :, :]
         r0 = now[:, 2:3] + self._radii[None, :] + self.p.clearance_margin_m
         k = np.broadcast_to(growth[:, None], r0.shape)
-        t = time_to_collision(d0, dv, r0, k, self.p.horizon_s)
+        cap_s = np.broadcast_to(cap[:, None], r0.shape)
+        t = time_to_collision(d0, dv, r0, k, self.p.horizon_s, cap_s)
         i, j = np.unravel_index(int(np.argmin(t)), t.shape)
         if not math.isfinite(t[i, j]):
             return math.inf, None, None
