@@ -4,6 +4,7 @@ check."""
 
 from __future__ import annotations
 
+import math
 import threading
 import time
 
@@ -104,9 +105,11 @@ class Feed:
             p.unregister()
 
 
-def ramped(values: list[float]) -> bool:
-    """Passed through at least 3 values strictly between 0 and 1 (no jump)."""
-    return sum(1 for v in values if 0.0 < v < 1.0) >= 3
+def ramped(values: list[float], ramp_per_s: float, rate_hz: float = 50.0) -> bool:
+    """Passed through every intermediate value of a ramp at ``ramp_per_s`` between 0 and 1
+    (no jump): ceil(rate / ramp) - 1 of them (2 at 20 /s and 50 Hz)."""
+    needed = math.ceil(rate_hz / ramp_per_s - 1e-9) - 1
+    return sum(1 for v in values if 0.0 < v < 1.0) >= needed
 
 
 def test_e_stop_silence_and_diagnostics(ros_client, node_procs, tmp_path):
@@ -136,7 +139,7 @@ def test_e_stop_silence_and_diagnostics(ros_client, node_procs, tmp_path):
         e_stop.publish(Bool(True))
         assert state.wait(lambda m: m.data == "estop", 5.0) is not None
         assert limit.wait(lambda m: m.data == 0.0, 5.0) is not None
-        assert ramped([m.data for m in limit.since(n)])  # 10 /s: 1 -> 0 over 0.1 s
+        assert ramped([m.data for m in limit.since(n)], cfg["ramp_down_per_s"])
         time.sleep(1.0)  # no timeout releases an e-stop
         assert state.msgs[-1].data == "estop" and limit.msgs[-1].data == 0.0
         m = diag.wait(lambda m: True, 5.0)
@@ -148,7 +151,7 @@ def test_e_stop_silence_and_diagnostics(ros_client, node_procs, tmp_path):
         assert state.wait(lambda m: m.data == "ok", 5.0) is not None
         assert limit.wait(lambda m: m.data == 1.0, 10.0) is not None
         back = [m.data for m in limit.since(n)]
-        assert ramped(back) and back == sorted(back)  # rises along the ramp, never back
+        assert ramped(back, cfg["ramp_up_per_s"]) and back == sorted(back)  # never back
 
         feed.silent = {"/scan_front"}
         m = state.wait(lambda m: m.data.startswith("stop"), 5.0)

@@ -23,6 +23,16 @@ CONTENT = {ODOM_TOPIC, HUMAN_TOPIC, WRENCH_TOPIC, EE_POSE_TOPIC}
 DT = 0.02  # the supervisor's period at 50 Hz
 
 
+def timeout_of(name: str) -> float:
+    """The shipped timeout_s of a source [s]."""
+    return next(s.timeout_s for s in P.sources if s.name == name)
+
+
+def ramp_steps_s(drop: float) -> float:
+    """Time [s] for the limit to fall by ``drop`` at ramp_down_per_s, in whole periods."""
+    return math.ceil(drop / (P.ramp_down_per_s * DT) - 1e-9) * DT
+
+
 class World:
     """Every source at 50 Hz with settable content, the supervisor stepped after each feed."""
 
@@ -99,9 +109,9 @@ def test_e_stop_stops_at_once_and_only_false_releases_it():
     w.sup.on_e_stop(w.t, True)
     w.run(DT)
     assert w.out.state == "estop" and w.out.level == Level.ESTOP
-    # the limit falls at ramp_down_per_s = 10 /s: 1 -> 0 in 0.1 s
-    assert w.out.alpha_limit == pytest.approx(0.8)
-    assert w.until(lambda o: o.alpha_limit == 0.0) == pytest.approx(0.08, abs=1e-6)
+    # the limit falls at ramp_down_per_s (20 /s: 1 -> 0 in 0.05 s, base_admittance brakes at 0)
+    assert w.out.alpha_limit == pytest.approx(1.0 - P.ramp_down_per_s * DT)
+    assert w.until(lambda o: o.alpha_limit == 0.0) == pytest.approx(ramp_steps_s(1.0) - DT)
     w.run(60.0)  # no timeout releases it
     assert w.out.state == "estop" and w.out.alpha_limit == 0.0
     assert [c.message for c in w.out.checks if c.name == "e_stop"] == ["e_stop engaged"]
@@ -115,11 +125,11 @@ def test_a_silent_source_stops_after_its_timeout_and_releases_after_off_s():
     w = walking()
     w.silent = {"/scan_front"}
     t_stop = w.until(lambda o: o.level == Level.STOP)
-    assert t_stop == pytest.approx(0.5, abs=2 * DT + 1e-9)  # its timeout_s
+    assert t_stop == pytest.approx(timeout_of("scan_front"), abs=2 * DT + 1e-9)  # 0.2 s
     assert w.out.state == "stop: scan_front silent"
     st = {c.name: c for c in w.out.checks}
     assert st["scan_front"].level == Level.STOP and st["scan_rear"].level == Level.OK
-    assert w.until(lambda o: o.alpha_limit == 0.0) <= 0.1 + DT
+    assert w.until(lambda o: o.alpha_limit == 0.0) <= ramp_steps_s(1.0) + DT
     w.silent = set()
     assert w.until(lambda o: o.state == "ok") == pytest.approx(0.3, abs=2 * DT + 1e-9)  # off_s
 
@@ -136,7 +146,8 @@ def test_a_node_gone_silent_is_named(topic):
 def test_garbage_counts_as_silence():
     w = walking()
     w.odom = Pose2D(math.nan, 0.0, 0.0)
-    assert w.until(lambda o: o.level == Level.STOP, 1.0) == pytest.approx(0.5, abs=2 * DT + 1e-9)
+    t = w.until(lambda o: o.level == Level.STOP, 1.0)
+    assert t == pytest.approx(timeout_of("odom"), abs=2 * DT + 1e-9)
     assert w.out.state == "stop: odom silent"
     assert w.sup.on_odom(w.t, w.odom) is not None  # a reason to log
     assert w.sup.on_wrench(w.t, (math.inf, 0.0, 0.0)) is not None
@@ -186,9 +197,10 @@ def test_grip_uses_the_measured_handle_and_a_person_in_odom():
     # Σ_H given in odom, 0.9 m behind the handle at x = -0.80 in base_link
     x, y = w.odom.transform_point(-1.7, 0.0)
     assert w.sup.on_human(w.t, (x, y), "odom") is None
-    w.silent = {HUMAN_TOPIC}
+    w.silent = {HUMAN_TOPIC}  # keep that odom position (the check's input_timeout_s: 0.5 s)
     w.run(0.3)
-    assert w.out.state == "stop: grip released"
+    st = {c.name: c for c in w.out.checks}
+    assert st["grip_released"].level == Level.STOP  # (human_pose is silent by now as well)
     assert w.sup.on_human(w.t, (0.0, 0.0), "map") is not None
 
 
@@ -197,7 +209,8 @@ def test_hand_force_slows_with_value_and_time_hysteresis():
     w.force = (-128.0, 0.0, 40.0)  # |f| = 134 N > 120 N
     w.run(DT)
     assert w.out.state == "slow: hand force over 120 N"
-    assert w.until(lambda o: o.alpha_limit == pytest.approx(0.3)) == pytest.approx(0.06, abs=0.021)
+    t = w.until(lambda o: o.alpha_limit == pytest.approx(0.3))
+    assert t == pytest.approx(ramp_steps_s(1.0 - 0.3) - DT, abs=DT + 1e-9)
     w.force = (-110.0, 0.0, 0.0)  # below the limit, above the release threshold: held
     w.run(3.0)
     assert w.out.level == Level.SLOW
@@ -246,7 +259,7 @@ def test_a_frozen_odom_resent_with_its_old_stamp_counts_as_silence():
             assert w.t - t0 < max_s, out.state
 
     assert feed_frozen(lambda o: o.state == "stop: odom silent", 1.0) == pytest.approx(
-        0.5, abs=2 * DT + 1e-9
+        timeout_of("odom"), abs=2 * DT + 1e-9
     )
     # two messages of one instant are no freeze; a stamp far in the past is a sim restart
     assert sup.on_topic("/x", 1.0, 5.0) and not sup.on_topic("/x", 1.0, 5.0)
