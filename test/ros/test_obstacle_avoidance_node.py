@@ -1,7 +1,9 @@
 """nodes/obstacle_avoidance + nodes/map_publisher under a real roscore: a map and a goal in,
 collision-free X_B_targets and a global plan out, and the status transitions of move_base
 (ACTIVE -> SUCCEEDED; ABORTED with the reason for goals in an unknown frame, inside an
-obstacle, off the map). A bad map file: map_publisher exits with one clear line."""
+obstacle, off the map). A bad map file: map_publisher exits with one clear line. A walking leg
+pair in a scan: one person on /obstacle_avoidance/people at its speed, the people guard on
+/diagnostics."""
 
 from __future__ import annotations
 
@@ -287,6 +289,144 @@ def test_scans_block_the_corridor_then_clear_it(ros_client, node_procs, tmp_path
         assert last_status().status == ACTIVE
         txy = np.array([[p.pose.position.x, p.pose.position.y] for p in got["targets"][-1].poses])
         assert txy[:, 0].max() > 2.2
+    finally:
+        stop.set()
+        th.join(timeout=2.0)
+        for s in subs:
+            s.unregister()
+
+
+def _leg_ranges(laser_xy, ang: np.ndarray, legs, leg_r_m: float = 0.06) -> np.ndarray:
+    """Ranges [m] of rays from ``laser_xy`` (laser yawed 0) at ``ang`` to the nearest of the
+    leg discs (centres ``legs``); inf: no return."""
+    d = np.stack([np.cos(ang), np.sin(ang)], axis=1)
+    best = np.full(len(ang), np.inf)
+    for c in np.asarray(legs, float):
+        oc = np.asarray(laser_xy, float) - c
+        b = d @ oc
+        disc = b * b - (oc @ oc - leg_r_m**2)
+        t = -b - np.sqrt(np.where(disc >= 0.0, disc, 0.0))
+        best = np.where((disc >= 0.0) & (t > 0.0) & (t < best), t, best)
+    return best
+
+
+def test_a_walking_leg_pair_is_published_as_one_person(ros_client, node_procs, tmp_path):
+    """Two legs 0.2 m apart crossing the corridor 2.6 m ahead of the front laser at 0.8 m/s,
+    back and forth: /obstacle_avoidance/people has one pose, moving at 0.8 +- 0.15 m/s, its
+    orientation along the walk; markers carry it; /diagnostics has the people guard (OK: it
+    crosses 2.6 m ahead of a robot at rest, no collision course)."""
+    rospy = ros_client
+    import tf2_ros
+    from diagnostic_msgs.msg import DiagnosticArray
+    from geometry_msgs.msg import PoseArray, TransformStamped
+    from nav_msgs.msg import OccupancyGrid, Odometry
+    from sensor_msgs.msg import LaserScan
+    from visualization_msgs.msg import MarkerArray
+
+    from adaptive_guide.ros.geometry_msgs_io import yaw_of
+
+    got = {"people": [], "markers": [], "diag": []}
+    lock = threading.Lock()
+
+    def keep(key):
+        def cb(m):
+            with lock:
+                got[key].append((time.monotonic(), m))
+
+        return cb
+
+    subs = [
+        rospy.Subscriber("/obstacle_avoidance/people", PoseArray, keep("people")),
+        rospy.Subscriber("/obstacle_avoidance/people_markers", MarkerArray, keep("markers")),
+        rospy.Subscriber("/diagnostics", DiagnosticArray, keep("diag")),
+    ]
+    pub_odom = rospy.Publisher("/odom", Odometry, queue_size=1)
+    pub_scan = rospy.Publisher("/scan_front", LaserScan, queue_size=1)
+    tfb = tf2_ros.TransformBroadcaster()
+    stop = threading.Event()
+    ang = np.linspace(-1.0, 1.0, 401)  # 0.005 rad: ~5 points per leg at 2.6 m
+    v_mps, t0 = 0.8, time.monotonic()
+
+    def walker_y(t: float) -> float:  # -1 .. 1 m and back at v_mps
+        s = (v_mps * t) % 4.0
+        return -1.0 + (s if s < 2.0 else 4.0 - s)
+
+    def publish():
+        while not stop.is_set():
+            now = rospy.Time.now()
+            for parent, child, x in (("odom", "base_link", 0.0), ("base_link", "front_laser", 0.4)):
+                t = TransformStamped()
+                t.header.stamp, t.header.frame_id, t.child_frame_id = now, parent, child
+                t.transform.translation.x = x
+                t.transform.rotation.w = 1.0
+                tfb.sendTransform(t)
+            o = Odometry()
+            o.header.stamp, o.header.frame_id, o.child_frame_id = now, "odom", "base_link"
+            o.pose.pose.orientation.w = 1.0
+            pub_odom.publish(o)
+            y = walker_y(time.monotonic() - t0)
+            sc = LaserScan()
+            sc.header.stamp, sc.header.frame_id = now, "front_laser"
+            sc.angle_min, sc.angle_max = float(ang[0]), float(ang[-1])
+            sc.angle_increment = float(ang[1] - ang[0])
+            sc.range_min, sc.range_max = 0.05, 20.0
+            sc.ranges = _leg_ranges((0.4, 0.0), ang, [(3.0, y - 0.1), (3.0, y + 0.1)]).tolist()
+            pub_scan.publish(sc)
+            time.sleep(0.05)
+
+    th = threading.Thread(target=publish, daemon=True)
+    th.start()
+    try:
+        node_procs("map_publisher", "_map_file:=corridor_two_turns", "_frame_id:=map")
+        node_procs("obstacle_avoidance", f"_config_file:={_config(tmp_path)}")
+
+        def costmap_on_map() -> bool:
+            try:
+                m = rospy.wait_for_message("/obstacle_avoidance/costmap", OccupancyGrid, 5.0)
+            except rospy.ROSException:
+                return False
+            return m.header.frame_id == "map"
+
+        _wait(costmap_on_map, 30.0, "the costmap on /map")
+
+        def walking_leg():  # 1.2 s of the walk in one direction (not at a turn), one person
+            with lock:
+                msgs = [(m.header.stamp.to_sec(), m) for _, m in got["people"][-20:]]
+            if len(msgs) < 12 or any(len(m.poses) != 1 for _, m in msgs[-12:]):
+                return None
+            tail = msgs[-12:]
+            ys = np.array([m.poses[0].position.y for _, m in tail])
+            if abs(ys[0]) > 0.6 or abs(ys[-1]) > 0.6 or np.any(np.diff(ys) * (ys[-1] - ys[0]) < 0):
+                return None  # near a turn (or a turn inside): wait for a straight stretch
+            return tail
+
+        tail = _wait(walking_leg, 30.0, "one person walking straight on /obstacle_avoidance/people")
+        ts = np.array([t for t, _ in tail])
+        xy = np.array([[m.poses[0].position.x, m.poses[0].position.y] for _, m in tail])
+        assert tail[-1][1].header.frame_id == "map"
+        vy = np.polyfit(ts - ts[0], xy[:, 1], 1)[0]
+        vx = np.polyfit(ts - ts[0], xy[:, 0], 1)[0]
+        assert math.hypot(vx, vy) == pytest.approx(v_mps, abs=0.15)
+        assert np.abs(xy[:, 0] - 3.0).max() < 0.15  # on the walker's line x = 3
+        heading = yaw_of(tail[-1][1].poses[0].orientation)
+        assert abs(heading - math.copysign(math.pi / 2, vy)) < 0.5
+        with lock:
+            markers = got["markers"][-1][1]
+        kinds = sorted((m.ns, m.type) for m in markers.markers if m.action == 0)
+        assert ("people", 3) in kinds and ("people_paths", 4) in kinds  # CYLINDER, LINE_STRIP
+
+        def guard_status():
+            with lock:
+                arrs = [m for _, m in got["diag"]]
+            for arr in reversed(arrs):
+                for st in arr.status:
+                    if st.name == "obstacle_avoidance: people guard":
+                        return st
+            return None
+
+        st = _wait(guard_status, 5.0, "the people guard on /diagnostics")
+        values = {v.key: v.value for v in st.values}
+        assert st.level == 0 and st.message == "no hold" and values["ttc_s"] == "inf"
     finally:
         stop.set()
         th.join(timeout=2.0)

@@ -258,7 +258,7 @@ class ObstacleAvoidanceCore:
                 costmap = self.planner.costmap
             status = self._status()
             people = self.planner.people(now_s)
-            guard = getattr(self.planner, "guard_decision", None)
+            guard = self.planner.guard_decision
         active = res.status == ACTIVE
         targets = None
         if active or self._was_active:  # the last Path after a goal ends is empty (hold)
