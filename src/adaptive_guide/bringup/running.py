@@ -213,6 +213,7 @@ class Bringup:
             static_targets=self.static_targets,
             relay_ground_truth=cfg.human_pose_source == "ground_truth",
             patrol=goals,
+            contact_m=cfg.contact_m,  # the same contact threshold as the report's collisions
         )
 
     def _graph_ready(self) -> bool:
