@@ -314,7 +314,9 @@ def test_a_walking_leg_pair_is_published_as_one_person(ros_client, node_procs, t
     """Two legs 0.2 m apart crossing the corridor 2.6 m ahead of the front laser at 0.8 m/s,
     back and forth: /obstacle_avoidance/people has one pose, moving at 0.8 +- 0.15 m/s, its
     orientation along the walk; markers carry it; /diagnostics has the people guard (OK: it
-    crosses 2.6 m ahead of a robot at rest, no collision course)."""
+    crosses 2.6 m ahead of a robot at rest, no collision course). Then head-on toward the
+    robot (5 m -> 2 m and back): the guard holds (WARN, "hold: ttc ... (base)", ttc < 1.5 s)
+    and releases when the walker has turned away."""
     rospy = ros_client
     import tf2_ros
     from diagnostic_msgs.msg import DiagnosticArray
@@ -345,11 +347,16 @@ def test_a_walking_leg_pair_is_published_as_one_person(ros_client, node_procs, t
     tfb = tf2_ros.TransformBroadcaster()
     stop = threading.Event()
     ang = np.linspace(-1.0, 1.0, 401)  # 0.005 rad: ~5 points per leg at 2.6 m
-    v_mps, t0 = 0.8, time.monotonic()
+    v_mps, walk = 0.8, {"t0": time.monotonic(), "head_on": False}
 
-    def walker_y(t: float) -> float:  # -1 .. 1 m and back at v_mps
-        s = (v_mps * t) % 4.0
-        return -1.0 + (s if s < 2.0 else 4.0 - s)
+    def walker_legs(t: float):
+        """Crossing: y from -1 to 1 m and back at x = 3; head-on: x from 5 to 2 m and back."""
+        s = (v_mps * t) % (4.0 if not walk["head_on"] else 6.0)
+        if not walk["head_on"]:
+            y = -1.0 + (s if s < 2.0 else 4.0 - s)
+            return [(3.0, y - 0.1), (3.0, y + 0.1)]
+        x = 5.0 - (s if s < 3.0 else 6.0 - s)
+        return [(x, -0.1), (x, 0.1)]
 
     def publish():
         while not stop.is_set():
@@ -364,13 +371,13 @@ def test_a_walking_leg_pair_is_published_as_one_person(ros_client, node_procs, t
             o.header.stamp, o.header.frame_id, o.child_frame_id = now, "odom", "base_link"
             o.pose.pose.orientation.w = 1.0
             pub_odom.publish(o)
-            y = walker_y(time.monotonic() - t0)
+            legs = walker_legs(time.monotonic() - walk["t0"])
             sc = LaserScan()
             sc.header.stamp, sc.header.frame_id = now, "front_laser"
             sc.angle_min, sc.angle_max = float(ang[0]), float(ang[-1])
             sc.angle_increment = float(ang[1] - ang[0])
             sc.range_min, sc.range_max = 0.05, 20.0
-            sc.ranges = _leg_ranges((0.4, 0.0), ang, [(3.0, y - 0.1), (3.0, y + 0.1)]).tolist()
+            sc.ranges = _leg_ranges((0.4, 0.0), ang, legs).tolist()
             pub_scan.publish(sc)
             time.sleep(0.05)
 
@@ -427,6 +434,23 @@ def test_a_walking_leg_pair_is_published_as_one_person(ros_client, node_procs, t
         st = _wait(guard_status, 5.0, "the people guard on /diagnostics")
         values = {v.key: v.value for v in st.values}
         assert st.level == 0 and st.message == "no hold" and values["ttc_s"] == "inf"
+
+        # head-on toward the robot at rest: the guard holds (WARN, the reason), then releases
+        walk.update(t0=time.monotonic(), head_on=True)
+        st = _wait(
+            lambda: (st := guard_status()) is not None and st.level == 1 and st,
+            15.0,
+            "the people guard holding (WARN) for the head-on walker",
+        )
+        values = {v.key: v.value for v in st.values}
+        assert st.message.startswith("hold: ttc ") and st.message.endswith("(base)"), st.message
+        assert values["part"] == "base" and values["person_id"].isdigit()
+        assert 0.0 <= float(values["ttc_s"]) < 1.5
+        _wait(
+            lambda: (st := guard_status()) is not None and st.level == 0,
+            15.0,
+            "the guard released (OK) once the walker turned away",
+        )
     finally:
         stop.set()
         th.join(timeout=2.0)
