@@ -144,7 +144,7 @@ def segment_nearest(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> tuple[np.nda
 
 def convex_hull(pts: np.ndarray) -> np.ndarray:
     """Counter-clockwise convex hull (K, 2) of points (N, 2) (Andrew's monotone chain)."""
-    pts = sorted(set(map(tuple, np.round(pts, 9).tolist())))
+    pts = sorted(set(map(tuple, pts.tolist())))
     if len(pts) <= 2:
         return np.array(pts, dtype=float)
 
@@ -167,11 +167,19 @@ def convex_hull(pts: np.ndarray) -> np.ndarray:
     return np.array(lower[:-1] + upper[:-1], dtype=float)
 
 
-def segment_crosses_convex(p: np.ndarray, t: np.ndarray, poly: np.ndarray) -> bool:
-    """Does the segment p-t meet the counter-clockwise convex polygon (Cyrus-Beck clipping)?"""
+def polygon_edges(poly: np.ndarray) -> np.ndarray:
+    """Edge vectors (K, 2) of a polygon (K, 2): vertex i to vertex i + 1."""
+    return np.roll(poly, -1, axis=0) - poly
+
+
+def segment_crosses_convex(
+    p: np.ndarray, t: np.ndarray, poly: np.ndarray, edges: np.ndarray | None = None
+) -> bool:
+    """Does the segment p-t meet the counter-clockwise convex polygon (Cyrus-Beck clipping)?
+    ``edges``: its polygon_edges, if known."""
     d = t - p
     lo, hi = 0.0, 1.0
-    edges = np.roll(poly, -1, axis=0) - poly
+    edges = polygon_edges(poly) if edges is None else edges
     # outward normals of a counter-clockwise polygon: (ey, -ex)
     nx, ny = edges[:, 1], -edges[:, 0]
     num = nx * (poly[:, 0] - p[0]) + ny * (poly[:, 1] - p[1])  # >= 0: p inside this edge
@@ -191,9 +199,9 @@ def segment_crosses_convex(p: np.ndarray, t: np.ndarray, poly: np.ndarray) -> bo
     return True
 
 
-def inside_convex(p: np.ndarray, poly: np.ndarray) -> bool:
-    """Is p inside the counter-clockwise convex polygon?"""
-    e = np.roll(poly, -1, axis=0) - poly
+def inside_convex(p: np.ndarray, poly: np.ndarray, edges: np.ndarray | None = None) -> bool:
+    """Is p inside the counter-clockwise convex polygon (``edges``: its polygon_edges)?"""
+    e = polygon_edges(poly) if edges is None else edges
     r = p - poly
     return bool(np.all(e[:, 0] * r[:, 1] - e[:, 1] * r[:, 0] >= 0.0))
 
@@ -203,24 +211,41 @@ _OCTAGON = np.array(
 ) / math.cos(math.pi / 8)  # circumscribes the unit disc
 
 
+def inflate_convex(poly: np.ndarray, r_m: float) -> np.ndarray:
+    """A counter-clockwise convex polygon grown by r_m [m]: a convex polygon (2K vertices)
+    that contains every point within r_m of ``poly`` (its corners' arcs circumscribed by two
+    tangents each, at most 0.41 r_m beyond them)."""
+    edges = polygon_edges(poly)
+    n = np.stack((edges[:, 1], -edges[:, 0]), axis=-1)
+    n /= np.maximum(np.hypot(n[:, 0], n[:, 1]), 1e-12)[:, None]  # outward normal of edge i
+    n_in, n_out = np.roll(n, 1, axis=0), n  # the edges before and after vertex i
+    m = n_in + n_out
+    m /= np.maximum(np.hypot(m[:, 0], m[:, 1]), 1e-12)[:, None]
+    half = np.arccos(np.clip(np.sum(n_in * m, axis=1), -1.0, 1.0))  # a quarter of the turn
+    out = []
+    for a, b in ((n_in, m), (m, n_out)):
+        q = a + b
+        q /= np.maximum(np.hypot(q[:, 0], q[:, 1]), 1e-12)[:, None]
+        out.append(poly + (r_m / np.cos(0.5 * half))[:, None] * q)
+    return np.stack(out, axis=1).reshape(-1, 2)
+
+
 def robot_hull(robot: Robot, inflate_m: float, anticipation_s: float) -> np.ndarray:
-    """The convex hull of the base rectangle, the arm and the guided person's disc, inflated by
-    ``inflate_m`` [m] (octagons around each point, which contain the discs) and swept along
-    the robot's velocity for ``anticipation_s`` [s]."""
+    """The convex hull of the base rectangle, the arm and the guided person's disc, swept along
+    the robot's velocity for ``anticipation_s`` [s] and grown by ``inflate_m`` [m]."""
     c, s = math.cos(robot.yaw), math.sin(robot.yaw)
     hl, hw = robot.half_length_m, robot.half_width_m
     corners = [(robot.x + c * u - s * v, robot.y + s * u + c * v)
                for u, v in ((hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw))]  # fmt: skip
     ax, ay, bx, by = robot.arm
-    blobs = [np.array(corners + [(ax, ay), (bx, by)])[:, None, :] + inflate_m * _OCTAGON]
+    pts = np.array([*corners, (ax, ay), (bx, by)])
     if robot.person is not None:
         px, py, _, _, pr = robot.person
-        blobs.append(np.array([[px, py]])[:, None, :] + (inflate_m + pr) * _OCTAGON)
-    pts = np.concatenate([b.reshape(-1, 2) for b in blobs])
+        pts = np.concatenate((pts, np.array([px, py]) + pr * _OCTAGON))
     sweep = np.array([robot.vx, robot.vy]) * anticipation_s
     if np.hypot(*sweep) > 1e-6:
         pts = np.concatenate((pts, pts + sweep))
-    return convex_hull(pts)
+    return inflate_convex(convex_hull(pts), inflate_m)
 
 
 # ==================================================================== the forces
@@ -365,14 +390,22 @@ class SocialPedestrian:
             self._advance()
         return self.wp[self.k], self.speed
 
-    def direction(self, target: np.ndarray, hull: np.ndarray | None) -> np.ndarray:
-        """e_a: toward the target, or toward the nearer corner of the robot's hull when the
-        straight line crosses it (the polygonal shortest way; the side kept while blocked)."""
+    def direction(
+        self, target: np.ndarray, hull: tuple[np.ndarray, np.ndarray] | None
+    ) -> np.ndarray:
+        """e_a: toward the target, or toward the nearer corner of the robot's hull (polygon,
+        its edges) when the straight line crosses it (the polygonal shortest way; the side kept
+        while blocked)."""
         p = self.pos
         to_t = target - p
-        if hull is None or len(hull) < 3 or inside_convex(p, hull) or inside_convex(target, hull):
-            self._side = 0
-        elif not segment_crosses_convex(p, target, hull):
+        hull, edges = (None, None) if hull is None else hull
+        if (
+            hull is None
+            or len(hull) < 3
+            or inside_convex(p, hull, edges)
+            or inside_convex(target, hull, edges)
+            or not segment_crosses_convex(p, target, hull, edges)
+        ):
             self._side = 0
         else:
             rel = hull - p
@@ -432,15 +465,19 @@ class SocialCrowd:
             bodies.append(np.array(robot.person[:4], dtype=float))
         bodies_a = np.array(bodies).reshape(-1, 4)
         moving, targets, speeds = [], [], []
+        hulls: dict[float, tuple[np.ndarray, np.ndarray]] = {}
         for i, ped in enumerate(self.peds):
             want = ped.desired(t_s, dt_s, prm)
             if want is None:
                 ped.vel[:] = 0.0  # stands (start delay, a pause, the end)
                 continue
             hull = None
-            if robot is not None:
-                hull = robot_hull(robot, ped.body_radius_m + prm.detour_margin_m,
-                                  prm.anticipation_s)  # fmt: skip
+            if robot is not None:  # one hull per body radius and step
+                r = ped.body_radius_m + prm.detour_margin_m
+                if r not in hulls:
+                    poly = robot_hull(robot, r, prm.anticipation_s)
+                    hulls[r] = (poly, polygon_edges(poly))
+                hull = hulls[r]
             moving.append(i)
             targets.append(ped.direction(want[0], hull))
             speeds.append(want[1])
