@@ -196,10 +196,14 @@ def _levenberg_marquardt(fun, jac, z0, lb, ub, max_iter: int):
     for _ in range(max_iter):
         converged = False
         J = jac(z)
-        g = J.T @ r
+        # rows of inactive penalties (most of the people clearances) are zero: leave them
+        # out of the products (the same normal equations, to rounding)
+        act = np.flatnonzero(J.any(axis=1)) if isinstance(J, np.ndarray) else slice(None)
+        Ja = J[act]
+        g = Ja.T @ r[act]
         if float(np.abs(g).max(initial=0.0)) < 1e-9:
             break
-        H = J.T @ J  # n ~ 100: dense normal equations beat sparse LU's overhead
+        H = Ja.T @ Ja  # n ~ 100: dense normal equations beat sparse LU's overhead
         if lam is None:
             lam = 1e-3 * max(float(H.diagonal().max()), 1e-9)
         for _try in range(6):
