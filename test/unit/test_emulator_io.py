@@ -262,3 +262,22 @@ def test_ee_messages_pose_wrench_and_the_tf_at_sim_now(base_tf):
         base = tfs.transforms[0].transform
         assert (base.translation.x, base.translation.y) == (1.0, 2.0)
         assert yaw_from_quat(_quat(base.rotation)) == pytest.approx(math.pi / 2, abs=1e-12)
+
+
+def test_pedestrians_msg_one_pose_per_pedestrian_in_odom():
+    from adaptive_guide.emulator.pedestrian import PedestrianState
+
+    states = [
+        PedestrianState("pedestrian_0", 1.5, -2.0, 0.3, 1.0, 0.3, 0.22, ((1.5, -1.9), (1.5, -2.1)),
+                        0.055),
+        PedestrianState("pedestrian_2", -4.0, 7.25, -2.5, 0.0, 0.0, 0.3, ((0, 0), (0, 0)), 0.05),
+    ]  # fmt: skip
+    m = io.pedestrians_msg(12.345, states)
+    assert m.header.frame_id == "odom" and m.header.stamp.to_nsec() == 12_345_000_000
+    assert len(m.poses) == 2
+    for pose, st in zip(m.poses, states, strict=True):
+        assert (pose.position.x, pose.position.y, pose.position.z) == (st.x, st.y, 0.0)
+        o = pose.orientation
+        assert yaw_from_quat((o.x, o.y, o.z, o.w)) == pytest.approx(st.heading_rad, abs=1e-12)
+    assert io.pedestrians_msg(0.0, []).poses == []
+    assert io.PEDESTRIANS_TOPIC == "/ground_truth/pedestrians"

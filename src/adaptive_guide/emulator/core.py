@@ -159,6 +159,9 @@ class Emulator:
                 social.append(ped)
         sf = self.scenario.social_force
         self.crowd = SocialCrowd(social, self.world.boxes, sf) if social else None
+        # the pedestrians' time origin [s] sim: the event clock's (start_event_clock); None
+        # holds every pedestrian at its first waypoint
+        self._ped_origin_s: float | None = 0.0
         # the social force's fixed step, in whole physics steps
         self._social_every = max(1, int(round(sf.step_s / self.dt)))
 
@@ -374,10 +377,17 @@ class Emulator:
             w.start_side_step(ev.distance_m, ep.step_aside_speed_mps)
 
     def start_event_clock(self, t_s: float | None) -> None:
-        """Where the events' at_s clock starts [s] sim (None: held until called again); the
-        in-process default is 0, the emulator's start."""
+        """Where the events' at_s clock and the pedestrians' time start [s] sim (None: held
+        until called again; the pedestrians stand at their first waypoints meanwhile); the
+        in-process default is 0, the emulator's start. Pedestrian start_delay_s, pauses and
+        the oblivious walk's timing count from it."""
         if self.faults is not None:
             self.faults.origin_s = t_s
+        self._ped_origin_s = t_s
+
+    def pedestrian_time(self) -> float:
+        """The pedestrians' clock [s]: sim time since their origin (0 while it is held)."""
+        return 0.0 if self._ped_origin_s is None else self.time - self._ped_origin_s
 
     def new_event_records(self) -> list[EventRecord]:
         """The event records since the last call (the node publishes them)."""
@@ -391,6 +401,9 @@ class Emulator:
         the base rectangle, the arm (arm_link0 to ee_link), the guided person, the other
         pedestrians and the walls and boxes."""
         dt = self._social_every * self.dt
+        if self._ped_origin_s is None:
+            return  # held at their first waypoints
+        t = self.pedestrian_time()
         base = self.base
         bvx, bvy, _ = base.world_velocity()
         a0 = self.arm0_frame()
@@ -402,16 +415,17 @@ class Emulator:
             (a0.x, a0.y, ee[0], ee[1]), ARM_RADIUS_M, person,
         )  # fmt: skip
         oblivious = [
-            ped.pedestrian_state(self.time) for ped, _ in self.pedestrians
+            ped.pedestrian_state(t) for ped, _ in self.pedestrians
             if isinstance(ped, Pedestrian)
         ]  # fmt: skip
         others = np.array([(o.x, o.y, o.vx, o.vy) for o in oblivious]).reshape(-1, 4)
-        self.crowd.step(self.time - dt, dt, robot, others)
+        self.crowd.step(t - dt, dt, robot, others)
 
     def pedestrian_states(self) -> list[PedestrianState]:
         """Every pedestrian now (ground truth in odom, scenario order, those left out
         skipped): name ``pedestrian_<i>``, body centre, heading, velocity, body radius, legs."""
-        return [ped.pedestrian_state(self.time) for ped, _ in self.pedestrians]
+        t = self.pedestrian_time()
+        return [ped.pedestrian_state(t) for ped, _ in self.pedestrians]
 
     def _sync_base(self) -> None:
         self.robot.set_base_pose(self.base.x, self.base.y, self.base.yaw)
@@ -420,8 +434,9 @@ class Emulator:
         if self.walker is not None and self._walker_legs is not None:
             for body, (x, y) in zip(self._walker_legs, self.walker.legs(), strict=True):
                 self.world.move_leg(body, x, y)
+        t = self.pedestrian_time()
         for ped, bodies in self.pedestrians:
-            for body, (x, y) in zip(bodies, ped.legs(self.time), strict=True):
+            for body, (x, y) in zip(bodies, ped.legs(t), strict=True):
                 self.world.move_leg(body, x, y)
 
     def _scan(self, name: str) -> None:

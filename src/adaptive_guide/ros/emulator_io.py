@@ -8,6 +8,8 @@ import math
 
 import rospy
 from geometry_msgs.msg import (
+    Pose,
+    PoseArray,
     PoseStamped,
     TransformStamped,
     Twist,
@@ -22,6 +24,7 @@ from tf2_msgs.msg import TFMessage
 
 from adaptive_guide import robot_description as rd
 from adaptive_guide.emulator.events import START, EventRecord, EventTimeline
+from adaptive_guide.emulator.pedestrian import PedestrianState
 from adaptive_guide.emulator.scan import ScanData
 from adaptive_guide.geometry import YawFrame, quat_from_yaw
 
@@ -116,6 +119,26 @@ def wrench_msg(t_s: float, force: tuple, torque: tuple) -> WrenchStamped:
 def human_pose_msg(t_s: float, pose: tuple) -> PoseStamped:
     x, y, heading = pose
     return pose_msg(t_s, ODOM, (x, y, 0.0), quat_from_yaw(heading))
+
+
+#: ground truth of every scenario pedestrian (tests and metrics only, like human_pose)
+PEDESTRIANS_TOPIC = "/ground_truth/pedestrians"
+
+
+def pedestrians_msg(t_s: float, states: list[PedestrianState]) -> PoseArray:
+    """The pedestrians (Emulator.pedestrian_states(), scenario order) as a PoseArray in odom:
+    one pose per pedestrian, position = body centre (z = 0), orientation = heading (contract 3
+    of issue 11)."""
+    m = PoseArray()
+    m.header.stamp = stamp(t_s)
+    m.header.frame_id = ODOM
+    for st in states:
+        pose = Pose()
+        pose.position.x, pose.position.y = st.x, st.y
+        o = pose.orientation
+        o.x, o.y, o.z, o.w = quat_from_yaw(st.heading_rad)
+        m.poses.append(pose)
+    return m
 
 
 def twist_values(m: Twist) -> tuple[float, float, float]:
