@@ -15,6 +15,7 @@ from test_nav_frames import FakeTf
 from adaptive_guide.geometry import Pose2D
 from adaptive_guide.navigation.map_io import corridor_two_turns_map
 from adaptive_guide.navigation.node_core import DIAGNOSTICS_PERIOD_S, ObstacleAvoidanceCore
+from adaptive_guide.navigation.people import PredictedPerson
 from adaptive_guide.navigation.planner import (
     ABORTED,
     ACTIVE,
@@ -263,3 +264,23 @@ def test_guard_decision_and_diagnostics_due_at_1_hz_and_on_a_change():
     assert core.cycle(2.5).guard_diagnostics is False
     assert core.cycle(3.0).guard_diagnostics is True
     assert core.cycle(1.0).guard_diagnostics is True  # the clock went back (a sim restart)
+
+
+def test_the_guards_hold_reaches_the_status_text():
+    """A person walking head-on at the robot (1.2 m/s, 2.5 m ahead, the robot at rest with an
+    active goal): the planner's TTC guard holds; the cycle's status is ACTIVE with the text
+    'hold: ttc ... to person 7 (base)' (contract 2) and the targets are the robot's pose."""
+    core, _, _ = _core()
+    assert core.on_goal(0.0, "map", 0.0, Pose2D(6.0, 0.0, 0.0)).status == ACTIVE
+    out = core.cycle(0.0)
+    assert out.status.text == "goal 1 active" and len(out.targets) >= 3
+    walker = PredictedPerson(7, 2.5, 0.0, -1.2, 0.0, 0.25, 0.1)
+    core.planner.people = lambda now_s: [walker]
+    out = core.cycle(0.1)
+    assert out.guard.stop and out.guard.person_id == 7 and out.guard.part == "base"
+    assert out.status.status == ACTIVE
+    assert out.status.text == out.guard.text and out.status.text.startswith("hold: ttc ")
+    assert out.status.text.endswith("to person 7 (base)")
+    np.testing.assert_allclose(out.targets, [[0.0, 0.0, 0.0]], atol=1e-9)  # hold here
+    assert out.guard_diagnostics  # the level changed: /diagnostics at once
+    assert [q.id for q in out.people] == [7]

@@ -227,9 +227,13 @@ class ObstacleAvoidanceCore:
         (self.log.info if status == ACTIVE else self.log.warn)(text)
         return report
 
-    def _status(self) -> StatusReport:
+    def _status(self, text: str | None = None) -> StatusReport:
+        """The current goal's status; ``text``: this cycle's (StepResult.text: a hold's reason,
+        "hold: ttc 1.1 s to person 3 (arm)", lives one cycle), else the planner's."""
         pl = self.planner
-        return StatusReport(pl.goal_id, self._goal_stamp, pl.status, pl.text)
+        return StatusReport(
+            pl.goal_id, self._goal_stamp, pl.status, pl.text if text is None else text
+        )
 
     # ------------------------------------------------------------------ the timer
     def cycle(self, now_s: float) -> CycleOutput | None:
@@ -256,7 +260,7 @@ class ObstacleAvoidanceCore:
             ):
                 self._last_costmap_s = now_s
                 costmap = self.planner.costmap
-            status = self._status()
+            status = self._status(res.text)
             people = self.planner.people(now_s)
             guard = self.planner.guard_decision
         active = res.status == ACTIVE
