@@ -169,3 +169,42 @@ def test_plan_nodes_with_the_planner_and_with_a_predefined_trajectory(tmp_path):
     assert goal_of(s, targets)[:2] == pytest.approx(s.reference_path_m[-1])
     with pytest.raises(FileNotFoundError, match="no targets file"):
         plan_nodes(BringupParams(planner=str(tmp_path / "nope.csv")), tmp_path, s, tmp_path)
+
+
+def test_report_and_summary_show_contacts_by_part_people_clearance_and_holds(tmp_path):
+    """run_report takes the monitor's contact summary and status texts (its snapshot) through
+    compute_report; the summary prints them."""
+    from adaptive_guide.bringup.reporting import RunTiming, run_report
+    from adaptive_guide.evaluation.clearance import Clearances
+    from adaptive_guide.evaluation.contacts import ContactLog
+
+    log = ContactLog()
+    for k in range(40):  # base still 2 s, then a walking pedestrian 3 cm into its side
+        t = 100.0 + 0.05 * k
+        pairs = {("base", "pedestrian_0"): 0.5 if k < 40 - 10 else -0.03, ("arm", "wall_2"): 0.4}
+        log.add(t, Clearances(0.5, 0.4, 1.0, pairs, pairs["base", "pedestrian_0"]), 0.0, 0.0,
+                {"pedestrian_0": 1.1})  # fmt: skip
+    tr = RunTrace()
+    for k in range(40):
+        tr.add(100.0 + 0.05 * k, (0.0, 0.0, 0.0), (-1.2, 0.0), None, None, 5.0, 0.4)
+    extras = {
+        "contacts": log.summary(),
+        "status_texts": [(100.0, ""), (100.5, "hold: yielding to person 0"), (101.2, "ok")],
+        "goal_sent_s": 100.0,
+    }
+    rep = run_report(
+        BringupParams(), load_scenario("crossing_pedestrian"), tr, extras, run_id="r",
+        outcome="reached", reason="ok", goal=(10.0, 0.0, 0.0),
+        timing=RunTiming(0.0, 1.0, 100.0, 3.0, 101.95),
+    )  # fmt: skip
+    assert rep["contacts_by_part"] == {"base": 1, "arm": 0, "person": 0}
+    assert rep["contacts"][0]["start_s"] == pytest.approx(101.5)
+    assert (rep["contacts_unavoidable"], rep["contacts_avoidable"]) == (1, 0)
+    assert rep["people_min_clearance_m"] == pytest.approx(-0.03)
+    assert rep["holds"] == 1 and rep["hold_time_s"] == pytest.approx(0.7)
+    summary = format_summary(rep, RunFolder.create(None, tmp_path / "s", "s"))
+    assert (
+        "contacts       1: base 1, arm 0, person 0 (1 unavoidable, 0 avoidable): "
+        "base-pedestrian_0" in summary
+    )
+    assert "people         min clearance -0.03 m, holds 1 (0.7 s)" in summary

@@ -159,14 +159,18 @@ def test_people_min_clearance_is_the_smallest_distance_of_any_part_to_a_pedestri
 
 def test_the_body_is_the_disc_of_the_scenario_radius_not_the_legs():
     spec = PedestrianSpec(waypoints_m=[[0.0, 0.0], [1.0, 0.0]])
-    model = ClearanceModel(Scenario(name="p", pedestrians=[spec]))
-    radius = getattr(spec, "body_radius_m", 0.22)
+    wide = PedestrianSpec(waypoints_m=[[0.0, 0.0], [1.0, 0.0]], body_radius_m=0.3)
+    model = ClearanceModel(Scenario(name="p", pedestrians=[spec, wide]))
+    assert model.pedestrian_radii_m == [0.22, 0.3]
+    radius = spec.body_radius_m
+    assert radius == 0.22  # PedestrianSpec's default
     bodies = model.pedestrian_bodies([(5.0, -1.0)], [(0.0, 1.2)])
     assert bodies == [PedestrianBody("pedestrian_0", 5.0, -1.0, 0.0, 1.2, radius)]
     c = model.evaluate((5.0, 0.0, 0.0), pedestrians=bodies)
     assert c.base_m == pytest.approx(1.0 - HALF_W - radius, abs=1e-9)
     # a pedestrian beyond the scenario's (a PoseArray longer than the spec list): 0.22 m
-    assert model.pedestrian_bodies([(0, 0), (1, 1)])[1].body_radius_m == 0.22
+    radii = [b.body_radius_m for b in model.pedestrian_bodies([(0, 0), (1, 1), (2, 2)])]
+    assert radii == [0.22, 0.3, 0.22]
 
 
 def test_pedestrian_velocity_from_poses_over_a_window():

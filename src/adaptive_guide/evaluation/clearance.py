@@ -24,6 +24,7 @@ from typing import NamedTuple, Protocol
 import numpy as np
 
 from adaptive_guide import robot_description as rd
+from adaptive_guide.emulator.pedestrian import BODY_RADIUS_M  # the body disc's default [m]
 from adaptive_guide.emulator.scenario import Scenario
 from adaptive_guide.evaluation.polygons import (
     point_polygon_signed,
@@ -39,8 +40,6 @@ from adaptive_guide.robot_description import ARM_BASE_IN_BASE  # arm_link0 in ba
 #: person_radius_m and arm_radius_m by default)
 PERSON_RADIUS_M = 0.22
 ARM_RADIUS_M = 0.05
-#: a pedestrian's body disc [m] when its spec gives none (PedestrianSpec.body_radius_m's default)
-BODY_RADIUS_M = 0.22
 #: the robot's and the person's parts, in the order of the report's ``contacts_by_part``
 PARTS = ("base", "arm", "person")
 PEDESTRIAN = "pedestrian"  # the kind of a pedestrian's body (the others: "wall", "box")
@@ -117,11 +116,6 @@ def named_obstacle_polygons(scenario: Scenario) -> list[tuple[str, np.ndarray]]:
     return polygons
 
 
-def _pedestrian_radius(spec) -> float:
-    # PedestrianSpec.body_radius_m (issue 11's emulator pedestrians); its default before then
-    return float(getattr(spec, "body_radius_m", BODY_RADIUS_M))
-
-
 class ClearanceModel:
     """Obstacles of one scenario; :meth:`evaluate` per sample, with the pedestrians' bodies of
     that instant."""
@@ -140,7 +134,7 @@ class ClearanceModel:
         self.named_polygons = named_obstacle_polygons(scenario)
         self.polygons = [poly for _n, poly in self.named_polygons]
         #: each scenario pedestrian's body radius [m], for poses that come without it (ROS lane)
-        self.pedestrian_radii_m = [_pedestrian_radius(s) for s in scenario.pedestrians]
+        self.pedestrian_radii_m = [float(s.body_radius_m) for s in scenario.pedestrians]
 
     def pedestrian_bodies(
         self,

@@ -31,7 +31,8 @@ as in the ROS lane, the base has arrived when the planner reports SUCCEEDED), on
 abort, or at the timeout. The metrics come from
 :func:`adaptive_guide.evaluation.report.compute_report` on a
 :class:`~adaptive_guide.evaluation.trace.RunTrace` recorded at ``record_rate_hz``
-(ground-truth Σ_H).
+(ground-truth Σ_H), the contact episodes (:class:`~adaptive_guide.evaluation.contacts.ContactLog`,
+with the emulator's ``pedestrian_states()``) and the target source's status texts (holds).
 """
 
 from __future__ import annotations
@@ -48,6 +49,8 @@ from threadpoolctl import threadpool_limits
 
 from adaptive_guide import robot_description as rd
 from adaptive_guide.evaluation.clearance import ClearanceModel
+from adaptive_guide.evaluation.contacts import ContactLog
+from adaptive_guide.evaluation.holds import StatusTexts
 from adaptive_guide.evaluation.judge import (
     ABORTED,
     REACHED,
@@ -460,15 +463,19 @@ def _track_scan(tracker, scan, sensors: dict, front) -> object:
 
 
 class Recorder:
-    """The trial's measurements: the RunTrace at ``record_rate_hz`` (ground-truth Σ_H) and the
+    """The trial's measurements: the RunTrace at ``record_rate_hz`` (ground-truth Σ_H); the
     clearance at ``clearance_rate_hz`` with the plan-view model of adaptive_guide.evaluation
-    that the ROS lane uses, so both lanes measure the same way."""
+    that the ROS lane uses (the pedestrians: the emulator's own states, each a body disc), so
+    both lanes measure the same way, and its contact episodes (:class:`ContactLog`); the
+    target source's status texts (the holds)."""
 
     def __init__(self, emu, tp: TrialParams, ts: float):
         self.emu = emu
         self.every_rec = max(1, round(1.0 / (tp.record_rate_hz * ts)))
         self.every_clr = max(1, round(1.0 / (tp.clearance_rate_hz * ts)))
         self.clearance_model = ClearanceModel(emu.scenario, person_radius_m=tp.person_radius_m)
+        self.contacts = ContactLog(contact_m=tp.contact_m)
+        self.status = StatusTexts()  # the obstacle avoidance's status text (holds)
         self.trace = RunTrace()
         self.clr = {"robot": math.inf, "person": math.inf}
         self.clr_robot: list[float] = []
@@ -476,12 +483,17 @@ class Recorder:
         self.tracked_err: list[float] = []  # |Σ_H tracked - ground truth| [m]
         self.n_rec = 0
 
-    def clearance(self, k: int, t: float, base: Pose2D) -> None:
+    def clearance(self, k: int, t_rel: float, base: Pose2D) -> None:
+        """Clearances and contacts at tick ``k`` (if due), ``t_rel`` [s] on the trace's clock."""
         if k % self.every_clr:
             return
         hp = self.emu.human_pose()
         ee_xy = self.emu.ee_position_odom()[:2]
-        c = self.clearance_model.evaluate(t, tuple(base), ee_xy, None if hp is None else hp[:2])
+        peds = self.emu.pedestrian_states()  # positions of this instant (social ones react)
+        c = self.clearance_model.evaluate(tuple(base), ee_xy, None if hp is None else hp[:2], peds)
+        vx, vy, wz = self.emu.base_velocity()  # base_link [m/s, rad/s]
+        speeds = {p.name: math.hypot(p.vx, p.vy) for p in peds}
+        self.contacts.add(t_rel, c, math.hypot(vx, vy), wz, speeds)
         self.clr = {"robot": min(c.base_m, c.arm_m), "person": c.person_m}
         self.clr_robot.append(self.clr["robot"])
         self.clr_person.append(self.clr["person"])
@@ -549,7 +561,8 @@ def _run(run: LaneRun) -> TrialResult:
                 src.on_human(t, t, hp[:2], st.odom_frame)
         h_fresh = st.ap.human.fresh(t)
         st.tick(k, t, emu)
-        rec.clearance(k, t, base)
+        rec.clearance(k, t - t0, base)
+        rec.status.observe(t - t0, src.text)  # the holds (contract 2 of issue 11)
         if rec.record(k, t - t0, base, st, h_fresh) and run.on_tick is not None:
             run.on_tick(t - t0, {"base": base, "guidance": st.out, "pull": st.pull, "emu": emu})
         new_scans = emu.step(st.ts)
@@ -606,6 +619,8 @@ def _result(run: LaneRun, rec: Recorder, outcome: str, k: int, t0: float, n_scan
         condition=meta.condition,
         reached=outcome == REACHED,
         contact_m=tp.contact_m,
+        contacts=rec.contacts.summary(),
+        status_texts=rec.status.changes,
     )
     motion_frame = getattr(run.nodes.emulator.arm, "motion_axes_frame", "arm_link0")
     cr, cp, te = rec.clr_robot, rec.clr_person, rec.tracked_err

@@ -4,8 +4,14 @@ Runs inside the bringup process (scripts/bringup) as the node ``/bringup_monitor
 Samples are taken on /odom messages (sim-time stamps), decimated to ``sample_rate_hz``, so the
 trace does not depend on how fast the graph runs. Ground truth for the metrics: /odom (perfect
 odometry in the emulator, odom = map), /ground_truth/human_pose, the handle from
-/cartesian_impedance_controller/ee_pose and ee_wrench; clearance from the scenario geometry
-(:class:`adaptive_guide.evaluation.clearance.ClearanceModel`), since the emulator publishes none.
+/cartesian_impedance_controller/ee_pose and ee_wrench, the pedestrians from
+/ground_truth/pedestrians (body centres, scenario order; their velocities by finite differences,
+:class:`~adaptive_guide.evaluation.contacts.PedestrianVelocity`); clearance from the scenario
+geometry and those pedestrians (:class:`adaptive_guide.evaluation.clearance.ClearanceModel`),
+since the emulator publishes none, and its contact episodes
+(:class:`~adaptive_guide.evaluation.contacts.ContactLog`, with the /odom twist for "standing
+still"). The changes of /obstacle_avoidance/status's text after the goal give the holds
+(:class:`~adaptive_guide.evaluation.holds.StatusTexts`).
 The end of the walk is the :class:`adaptive_guide.evaluation.judge.GoalJudge`'s, the judge of
 the in-process lane too; the runner (:mod:`adaptive_guide.bringup.running`) builds both and
 gets this monitor through a factory, so the bringup package never imports this module.
@@ -23,12 +29,14 @@ from collections.abc import Sequence
 
 import rosgraph
 import rospy
-from geometry_msgs.msg import PoseStamped, Twist, Vector3Stamped, WrenchStamped
+from geometry_msgs.msg import PoseArray, PoseStamped, Twist, Vector3Stamped, WrenchStamped
 from nav_msgs.msg import OccupancyGrid, Odometry, Path
 from std_msgs.msg import Float64, String
 
-from adaptive_guide.evaluation.clearance import ClearanceModel, ee_in_odom
+from adaptive_guide.evaluation.clearance import ClearanceModel, PedestrianBody, ee_in_odom
+from adaptive_guide.evaluation.contacts import ContactLog, PedestrianVelocity
 from adaptive_guide.evaluation.fault_events import FaultEventLog
+from adaptive_guide.evaluation.holds import StatusTexts
 from adaptive_guide.evaluation.judge import ABORTED, GoalJudge
 from adaptive_guide.evaluation.trace import RunTrace
 from adaptive_guide.geometry import Pose2D
@@ -39,6 +47,7 @@ from adaptive_guide.ros.geometry_msgs_io import pose2d_of_pose, quaternion_msg
 
 CTRL = "/cartesian_impedance_controller"
 STATUS_TOPIC = "/obstacle_avoidance/status"
+PEDESTRIANS_TOPIC = "/ground_truth/pedestrians"  # geometry_msgs/PoseArray (contract 3)
 # actionlib_msgs/GoalStatus codes
 REJECTED = 5  # actionlib_msgs/GoalStatus (the planner's own codes are navigation.planner's)
 FRESH_S = 0.5  # an input older than this (sim time) is missing in a sample
@@ -54,6 +63,7 @@ class RunMonitor:
         judge: GoalJudge,
         clearance: ClearanceModel,
         sample_rate_hz: float = 20.0,
+        contact_m: float = 0.0,
         static_targets: Sequence[tuple[float, float, float]] | None = None,
         relay_ground_truth: bool = False,
         goal_frame: str = "odom",
@@ -62,7 +72,8 @@ class RunMonitor:
         patrol_stall_s: float = 120.0,
     ):
         """Watch the run that sends ``goal`` (x [m], y [m], yaw [rad] in ``goal_frame``) and
-        ends by ``judge``; samples at ``sample_rate_hz`` (sim time) with ``clearance``."""
+        ends by ``judge``; samples at ``sample_rate_hz`` (sim time) with ``clearance``, a
+        contact at a clearance <= ``contact_m`` [m]."""
         self.goal = goal
         self.judge = judge
         self.sample_period_s = 1.0 / sample_rate_hz
@@ -85,6 +96,11 @@ class RunMonitor:
         self.fault_events = FaultEventLog()  # the emulator's /emulator/events
         self.safety_state: list[tuple[float, str]] = []  # (t, /safety/state) changes
         self.part_min = {"base": math.inf, "arm": math.inf, "person": math.inf}
+        self.contacts = ContactLog(contact_m=contact_m)
+        self.status_texts = StatusTexts()  # /obstacle_avoidance/status text after the goal
+        self.pedestrian_velocity = PedestrianVelocity()
+        self.pedestrians: list[PedestrianBody] = []  # the latest /ground_truth/pedestrians
+        self._pedestrians_s = -math.inf  # its arrival (sim time)
         self.lock = threading.Lock()
         self.map_msg: OccupancyGrid | None = None
         self.counts: dict[str, int] = {}
@@ -94,6 +110,7 @@ class RunMonitor:
         }
         self.last["human_sync"] = Input(TRUTH_SYNC_S)
         self.speed_mps = 0.0
+        self.yaw_rate_radps = 0.0
         self.speed_log: deque[tuple[float, float]] = deque(maxlen=20000)  # (t [s], |v| [m/s])
         self.sim_now_s = 0.0
         self.goal_sent_s: float | None = None
@@ -116,6 +133,7 @@ class RunMonitor:
         sub = rospy.Subscriber
         sub("/odom", Odometry, self._on_odom, queue_size=50)
         sub("/ground_truth/human_pose", PoseStamped, self._on_truth, queue_size=10)
+        sub(PEDESTRIANS_TOPIC, PoseArray, self._on_pedestrians, queue_size=10)
         sub("/human_guidance/human_desired_pose", PoseStamped, self._pose_cb("hdes"), queue_size=5)
         sub(CTRL + "/equilibrium_pose", PoseStamped, self._pose_cb("eedes"), queue_size=5)
         sub(CTRL + "/ee_pose", PoseStamped, self._on_ee, queue_size=5)
@@ -160,6 +178,23 @@ class RunMonitor:
         self.last["human_sync"].set(xy, now)
         if self._pub_human is not None:
             self._pub_human.publish(msg)
+
+    def _on_pedestrians(self, msg: PoseArray) -> None:
+        """The pedestrians' body centres (odom, scenario order): their bodies, with the
+        scenario's radii and velocities from their motion; a message with a non-finite
+        position is ignored (logged)."""
+        self.counts["pedestrians"] = self.counts.get("pedestrians", 0) + 1
+        if msg.header.frame_id.lstrip("/") not in ("odom", "map", ""):
+            rospy.logwarn_throttle(5.0, "monitor: %s in %r", PEDESTRIANS_TOPIC, msg.header.frame_id)
+            return
+        xy = [(p.position.x, p.position.y) for p in msg.poses]
+        if not all(math.isfinite(v) for q in xy for v in q):
+            rospy.logwarn_throttle(5.0, "monitor: %s with a non-finite pose", PEDESTRIANS_TOPIC)
+            return
+        t = msg.header.stamp.to_sec() or self._now()
+        bodies = self.model.pedestrian_bodies(xy, self.pedestrian_velocity.update(t, xy))
+        with self.lock:
+            self.pedestrians, self._pedestrians_s = bodies, self._now()
 
     def _on_tracked(self, msg: PoseStamped) -> None:
         self.counts["human_pose"] = self.counts.get("human_pose", 0) + 1
@@ -251,6 +286,8 @@ class RunMonitor:
         if self._now() < self.goal_sent_s:
             return
         self.planner_status, self.planner_text = int(code), text
+        with self.lock:
+            self.status_texts.observe(self._now(), text)  # the holds (contract 2, issue 11)
 
     def _on_odom(self, msg: Odometry) -> None:
         t = msg.header.stamp.to_sec() or self._now()
@@ -259,6 +296,7 @@ class RunMonitor:
             return
         v = msg.twist.twist.linear
         self.speed_mps = math.hypot(v.x, v.y)
+        self.yaw_rate_radps = msg.twist.twist.angular.z
         self.sim_now_s = t
         self.speed_log.append((t, self.speed_mps))
         self.last["odom"].set(base, t)
@@ -274,12 +312,15 @@ class RunMonitor:
         human = L["human"].fresh(t)
         ee = L["ee"].fresh(t)
         ee_xy = None if ee is None else ee_in_odom(base, ee)
-        c = self.model.evaluate(t, base, ee_xy, human)
+        peds = self._fresh_pedestrians(t)
+        c = self.model.evaluate(base, ee_xy, human, peds)
         eedes = L["eedes"].fresh(t)
         force = L["force"].fresh(t)
+        speeds = {p.name: math.hypot(p.vx, p.vy) for p in peds}
         with self.lock:
             for k, v in (("base", c.base_m), ("arm", c.arm_m), ("person", c.person_m)):
                 self.part_min[k] = min(self.part_min[k], v)
+            self.contacts.add(t, c, self.speed_mps, self.yaw_rate_radps, speeds)
             self.trace.add(
                 t,
                 base,
@@ -293,6 +334,19 @@ class RunMonitor:
                 L["alpha"].fresh(t),
             )
         self._judge(t, base, human)
+
+    def _fresh_pedestrians(self, t: float) -> list[PedestrianBody]:
+        """The pedestrians' bodies if /ground_truth/pedestrians is fresh at ``t`` [s] sim;
+        a scenario with pedestrians and no fresh message is counted and logged (the sample's
+        pedestrian clearances are missing)."""
+        with self.lock:
+            peds, at = self.pedestrians, self._pedestrians_s
+        if t - at <= FRESH_S:
+            return peds
+        if self.model.pedestrian_radii_m:
+            self.counts["pedestrians_missing"] = self.counts.get("pedestrians_missing", 0) + 1
+            rospy.logwarn_throttle(5.0, "monitor: no fresh %s", PEDESTRIANS_TOPIC)
+        return []
 
     def _judge(self, t: float, base: Pose2D, human) -> None:
         if self.outcome is not None or self.goal_sent_s is None:
@@ -399,6 +453,8 @@ class RunMonitor:
                 "tracker_status": list(self.tracker_status),
                 "events": self.fault_events.events(self.goal_sent_s),
                 "safety_state": list(self.safety_state),
+                "contacts": self.contacts.summary(),
+                "status_texts": list(self.status_texts.changes),
             }
 
     def shutdown(self) -> None:
