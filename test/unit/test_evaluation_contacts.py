@@ -171,6 +171,10 @@ def test_the_body_is_the_disc_of_the_scenario_radius_not_the_legs():
     # a pedestrian beyond the scenario's (a PoseArray longer than the spec list): 0.22 m
     radii = [b.body_radius_m for b in model.pedestrian_bodies([(0, 0), (1, 1), (2, 2)])]
     assert radii == [0.22, 0.3, 0.22]
+    # bad input: a NaN pose is left out (the others keep their names), a NaN velocity is still
+    nan = math.nan
+    bodies = model.pedestrian_bodies([(nan, 0.0), (1.0, 1.0)], [(0.0, 0.0), (nan, 1.0)])
+    assert bodies == [PedestrianBody("pedestrian_1", 1.0, 1.0, 0.0, 0.0, 0.3)]
 
 
 def test_pedestrian_velocity_from_poses_over_a_window():

@@ -144,13 +144,17 @@ class ClearanceModel:
         """Bodies of the pedestrians at ``positions`` ((x, y) [m] in odom, scenario order, as
         /ground_truth/pedestrians gives them) moving at ``velocities`` ((vx, vy) [m/s]; None:
         still), with the scenario's body radii (a pedestrian beyond the scenario's: the
-        default radius)."""
+        default radius). A non-finite position is no pedestrian (bad input: left out, the
+        others keep their names); a non-finite velocity counts as still."""
         out = []
         for i, p in enumerate(positions):
+            x, y = float(p[0]), float(p[1])
+            if not (math.isfinite(x) and math.isfinite(y)):
+                continue
             v = (0.0, 0.0) if velocities is None else velocities[i]
+            vx, vy = (float(v[0]), float(v[1])) if all(map(math.isfinite, v)) else (0.0, 0.0)
             r = self.pedestrian_radii_m[i] if i < len(self.pedestrian_radii_m) else BODY_RADIUS_M
-            name = body_name(PEDESTRIAN, i)
-            out.append(PedestrianBody(name, float(p[0]), float(p[1]), float(v[0]), float(v[1]), r))
+            out.append(PedestrianBody(body_name(PEDESTRIAN, i), x, y, vx, vy, r))
         return out
 
     def _base(self, base: Pose2D, discs, pairs: dict) -> float:

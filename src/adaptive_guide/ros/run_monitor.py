@@ -181,16 +181,15 @@ class RunMonitor:
 
     def _on_pedestrians(self, msg: PoseArray) -> None:
         """The pedestrians' body centres (odom, scenario order): their bodies, with the
-        scenario's radii and velocities from their motion; a message with a non-finite
-        position is ignored (logged)."""
+        scenario's radii and velocities from their motion; a pose with a non-finite position
+        is left out (logged), the others keep their names."""
         self.counts["pedestrians"] = self.counts.get("pedestrians", 0) + 1
         if msg.header.frame_id.lstrip("/") not in ("odom", "map", ""):
             rospy.logwarn_throttle(5.0, "monitor: %s in %r", PEDESTRIANS_TOPIC, msg.header.frame_id)
             return
         xy = [(p.position.x, p.position.y) for p in msg.poses]
-        if not all(math.isfinite(v) for q in xy for v in q):
+        if not all(math.isfinite(v) for q in xy for v in q):  # that pedestrian is left out
             rospy.logwarn_throttle(5.0, "monitor: %s with a non-finite pose", PEDESTRIANS_TOPIC)
-            return
         t = msg.header.stamp.to_sec() or self._now()
         bodies = self.model.pedestrian_bodies(xy, self.pedestrian_velocity.update(t, xy))
         with self.lock:
