@@ -347,3 +347,31 @@ def test_poc_summary_counts_reached_and_collisions():
     assert clean["zero_collisions_every_subject"] is True and clean["collisions_total"] == 0
     assert summarize_poc([reports[2]], p, 0.0)["trials"][0]["min_clearance_m"] is None  # NaN
     assert summarize_poc([], p, 0.0)["min_clearance_m"] is None
+
+
+def test_poc_summary_and_report_sum_contacts_by_part_people_clearance_and_holds():
+    from adaptive_guide.experiments.report import poc_section
+
+    p = load_experiment_params()
+    a = {"subject": 1, "reached": True, "collisions": 2, "min_clearance_m": -0.1,
+         "contacts_by_part": {"base": 2, "arm": 1, "person": 0}, "contacts_unavoidable": 1,
+         "contacts_avoidable": 2, "people_min_clearance_m": -0.1, "holds": 2,
+         "hold_time_s": 3.5, "duration_s": 40.0}  # fmt: skip
+    b = dict(a, subject=2, contacts_by_part={"base": 0, "arm": 0, "person": 1},
+             contacts_unavoidable=0, contacts_avoidable=1, people_min_clearance_m=0.35,
+             holds=1, hold_time_s=1.25)  # fmt: skip
+    c = dict(a, subject=3, contacts_by_part={"base": 0, "arm": 0, "person": 0},
+             contacts_unavoidable=0, contacts_avoidable=0, people_min_clearance_m=None,
+             holds=0, hold_time_s=0.0)  # fmt: skip
+    s = summarize_poc([a, b, c], p, 1.0)
+    assert s["contacts_by_part"] == {"base": 2, "arm": 1, "person": 1}
+    assert (s["contacts_unavoidable"], s["contacts_avoidable"]) == (1, 3)
+    assert s["people_min_clearance_m"] == -0.1
+    assert s["holds"] == 3 and s["hold_time_s"] == pytest.approx(4.75)
+    text = "\n".join(poc_section(s))
+    assert "base / arm / person (unavoidable): 2 / 1 / 1 (1); avoidable: 3" in text
+    assert "pedestrian's body (base, arm or person): -0.100 m" in text
+    assert "holds for people: 3, 4.8 s in total" in text
+    assert "| 2 | True | 2 | 0 / 0 / 1 (0) |" in text  # subject 2's row
+    # trials without a pedestrian: no people clearance
+    assert summarize_poc([c], p, 1.0)["people_min_clearance_m"] is None
