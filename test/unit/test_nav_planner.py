@@ -1,7 +1,11 @@
 """The move_base-like planner core: goal validation (ABORTED with the reason), ACTIVE ->
 SUCCEEDED within the goal tolerance, replanning when the path becomes blocked, ABORTED after
 the patience in a blocked corridor, the guided person is not an obstacle, moving people are
-tracked at constant velocity and not marked."""
+tracked at constant velocity and not marked. People (issue 11): the planner yields ("hold:
+yielding to person <id>") to a head-on pedestrian in a 2.4 m corridor and goes on when he
+turns away; a pedestrian standing in the corridor becomes static after the patience time and
+is planned around (the goal is reached); the guided person is never listed; the TTC guard's
+stop is a hold with its text."""
 
 from __future__ import annotations
 
@@ -161,3 +165,138 @@ def test_a_failing_periodic_replan_keeps_a_clear_path():
     for k in range(1, 12):  # 1.1 s of failing replans, the path itself stays clear
         r = p.step(0.1 * k, np.zeros(3), np.zeros(3))
         assert r.status == ACTIVE and len(r.targets) >= 3
+
+
+# ---------------------------------------------------------------------- people (issue 11)
+LEG_R = 0.055  # [m]
+CYCLE_S = 0.1
+
+
+def _corridor_map(width_m: float):
+    h = width_m / 2
+    walls = [(-4, -h, 14, -h, 0.1), (-4, h, 14, h, 0.1), (-4, -h, -4, h, 0.1), (14, -h, 14, h, 0.1)]
+    return map_from_geometry(walls, [])
+
+
+def _legs_scan(p: NavigationPlanner, stamp: float, sensor, people_xy):
+    """A 360 deg scan (0.5 deg) from ``sensor`` (x, y) that sees only the legs (two discs of
+    LEG_R, 0.2 m apart across y) of the people at ``people_xy``; other rays return nothing."""
+    ang = -math.pi + np.radians(0.5) * np.arange(720)
+    u = np.column_stack([np.cos(ang), np.sin(ang)])
+    ranges = np.full(len(ang), np.inf)
+    for x, y in people_xy:
+        for c in ((x, y + 0.1), (x, y - 0.1)):
+            d = np.asarray(c) - sensor[:2]
+            b = u @ d
+            disc = b * b - (d @ d - LEG_R**2)
+            hit = (disc >= 0) & (b > 0)
+            r = np.where(hit, b - np.sqrt(np.maximum(disc, 0)), np.inf)
+            ranges = np.minimum(ranges, r)
+    p.add_scan(stamp, (sensor[0], sensor[1], 0.0), ranges, ang[0], np.radians(0.5), 0.05, 20.0)
+
+
+def _drive(p: NavigationPlanner, people_at, t_end: float, robot=None):
+    """Closed loop: each cycle a scan of the people (``people_at(t)`` -> [(x, y)]), a step,
+    and the robot moves to the band's pose at t + CYCLE_S (a hold: it stays). Returns the log
+    [(t, robot (3,), StepResult)]."""
+    robot = np.zeros(3) if robot is None else robot
+    vel = np.zeros(3)
+    log = []
+    for k in range(int(round(t_end / CYCLE_S))):
+        t = k * CYCLE_S
+        _legs_scan(p, t, robot, people_at(t))
+        r = p.step(t, robot, vel)
+        log.append((t, robot.copy(), r))
+        if r.status != ACTIVE:
+            break
+        if len(r.targets) > 1:
+            new = np.array(
+                [np.interp(CYCLE_S, r.target_times_s, r.targets[:, i]) for i in range(3)]
+            )
+        else:
+            new = robot.copy()
+        vel, robot = (new - robot) / CYCLE_S, new
+    return log
+
+
+def test_yields_to_a_head_on_pedestrian_in_a_narrow_corridor_and_goes_on_after():
+    p = NavigationPlanner(NavigationParams())
+    p.set_map(_corridor_map(2.4))
+    assert p.set_goal(0.0, 10.0, 0.0, 0.0)[0] == ACTIVE
+
+    def ped(t):  # walks towards the robot at 0.9 m/s, turns at t = 3 s and walks away
+        x = 7.0 - 0.9 * min(t, 3.0) + 1.2 * max(t - 3.0, 0.0)
+        return [(x, 0.1)]
+
+    log = _drive(p, ped, 9.0)
+    texts = [r.text for _, _, r in log]
+    held = [i for i, s in enumerate(texts) if s.startswith("hold: yielding to person")]
+    assert held, texts
+    assert all(log[i][2].status == ACTIVE for i in held)
+    for i in held:  # a hold: the only target is the robot's pose
+        assert len(log[i][2].targets) == 1
+        assert np.allclose(log[i][2].targets[0], log[i][1])
+    # the robot stopped short of the pedestrian and went on once he had turned away
+    x_held = log[held[0]][1][0]
+    assert ped(log[held[0]][0])[0][0] - x_held > 2.0
+    resumed = [i for i in range(held[-1] + 1, len(log)) if not texts[i].startswith("hold: ")]
+    assert resumed and len(log[resumed[0]][2].targets) > 1
+    assert log[-1][1][0] > x_held + 1.0  # and moved on
+    # never closer than 1 m (base centre to the pedestrian)
+    assert min(math.hypot(ped(t)[0][0] - r[0], 0.1 - r[1]) for t, r, _ in log) > 1.0
+
+
+def test_a_pedestrian_standing_in_a_corridor_becomes_an_obstacle_planned_around():
+    p = NavigationPlanner(NavigationParams(people_patience_s=3.0))
+    p.set_map(_corridor_map(2.4))
+    assert p.set_goal(0.0, 7.0, 0.0, 0.0)[0] == ACTIVE
+    stand = (3.0, 0.4)  # no room to sidestep a predicted person: yield, then plan around
+    log = _drive(p, lambda t: [stand], 25.0)
+    texts = [r.text for _, _, r in log]
+    assert any(s.startswith("hold: yielding to person") for s in texts), texts
+    assert log[-1][2].status == SUCCEEDED, (texts[-5:], log[-1][1])
+    (q,) = p.people(log[-1][0])
+    assert q.static  # measured: yielding from 2.6 s, static at 3.0 s, the goal at 15.4 s
+    # the robot passed him: its path went below him, the base never touched his legs
+    xs = np.array([r[0] for _, r, _ in log])
+    ys = np.array([r[1] for _, r, _ in log])
+    at = np.argmin(np.abs(xs - stand[0]))
+    assert ys[at] < stand[1] - 0.5
+    cm = p.costmap
+    assert cm.cost_at(np.array([[stand[0], stand[1] + 0.1]]))[0] == LETHAL  # marked: static
+
+
+def test_the_guided_person_is_never_listed_among_the_people():
+    p = NavigationPlanner(NavigationParams())
+    p.set_map(_corridor_map(4.0))
+    robot = np.zeros(3)
+    for k in range(8):  # a stranger at (3, 1) and someone at (-3, 1) before Σ_H is known
+        t = k * CYCLE_S
+        _legs_scan(p, t, robot, [(3.0, 1.0), (-3.0, 1.0)])
+        p.step(t, robot, np.zeros(3))
+    assert len(p.people(0.7)) == 2
+    # Σ_H arrives there (/human_pose): that track is no longer listed, its points not tracked
+    for k in range(8, 16):
+        t = k * CYCLE_S
+        p.set_human_position(t, -3.0, 1.05)
+        _legs_scan(p, t, robot, [(3.0, 1.0), (-3.0, 1.0)])
+        p.step(t, robot, np.zeros(3))
+        (q,) = p.people(t)
+        assert math.hypot(q.x - 3.0, q.y - 1.0) < 0.1
+
+
+def test_the_ttc_guard_holds_on_a_pedestrian_rushing_at_the_base():
+    p = NavigationPlanner(NavigationParams())
+    p.set_map(_corridor_map(4.0))
+    assert p.set_goal(0.0, 10.0, 0.0, 0.0)[0] == ACTIVE
+    robot, vel = np.zeros(3), np.array([0.5, 0.0, 0.0])
+    texts = []
+    for k in range(10):  # 1.5 m/s towards the base from 4.5 m, 0.1 m off its line
+        t = k * CYCLE_S
+        _legs_scan(p, t, robot, [(4.5 - 1.5 * t, 0.1)])
+        r = p.step(t, robot, vel)
+        texts.append(r.text)
+    d = p.guard_decision
+    assert d.stop and d.part == "base" and d.ttc_s < 1.5, d
+    assert texts[-1] == d.text and d.text.startswith("hold: ttc ")
+    assert r.status == ACTIVE and len(r.targets) == 1

@@ -573,18 +573,22 @@ class NavigationPlanner:
             band.poses, self.costmap.obstacle_tree, self.p.path_spacing_m, parts=True
         )
         band.info["min_base_clearance_m"] = float(base_c[1:].min()) if len(base_c) > 1 else 1.0
-        if band.info["min_base_clearance_m"] < 0.0:
+        in_collision = band.info["min_base_clearance_m"] < 0.0
+        if in_collision:
             self.teb.reset()
-            log.warning(
-                "local plan in collision (%.2f m): holding", band.info["min_base_clearance_m"]
-            )
-            self.text = "local plan in collision: holding"
-            return self._hold_here(robot, new_plan, band)
+        # a hold because of a person first (the reason the band may have been pushed into a
+        # wall), then the band's own collision
         if self.guard_decision.stop:  # the last line (contract 5): it does not trust the band
             return self._hold_here(robot, new_plan, band, self.guard_decision.text)
         blocker = self._yield_to(robot, band, dyn)
         if blocker is not None:
             return self._hold_here(robot, new_plan, band, f"hold: yielding to person {blocker}")
+        if in_collision:
+            log.warning(
+                "local plan in collision (%.2f m): holding", band.info["min_base_clearance_m"]
+            )
+            self.text = "local plan in collision: holding"
+            return self._hold_here(robot, new_plan, band)
         return StepResult(self.status, self.text, band.poses.copy(), band.times, new_plan, band)
 
     def _hold_here(
@@ -618,14 +622,16 @@ class NavigationPlanner:
             for o in dyn
             if c * (o.x - robot[0]) + s * (o.y - robot[1]) > -self.fp.half_length_m
         }
-        need = p.yield_clearance_m + (
-            p.yield_resume_margin_m if self.yielding_to is not None else 0.0
-        )
+        # start yielding for a violation within yield_horizon_s; once yielding, go on only
+        # when the whole band clears by the resume margin (hysteresis in space and time)
+        yielding = self.yielding_to is not None
+        need = p.yield_clearance_m + (p.yield_resume_margin_m if yielding else 0.0)
+        horizon = math.inf if yielding else p.yield_horizon_s
         clear = band.info["people_clearance_m"]
         ids = band.info["people_clearance_id"]
         bad = [
             int(ids[i])
-            for i in np.nonzero((band.times <= p.yield_horizon_s) & (clear < need))[0]
+            for i in np.nonzero((band.times <= horizon) & (clear < need))[0]
             if int(ids[i]) in ahead
         ]
         now = bad[0] if bad else None
