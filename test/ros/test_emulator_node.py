@@ -237,6 +237,7 @@ def test_fault_events_silence_a_scan_hold_odom_and_publish_e_stop(
         wait(lambda: clock[-1] > t_last_end + 1.0, "1 s of sim time after the faults")
         wait(lambda: got["odom"][-1] > t_last_end + 0.5, "/odom after the faults")
     finally:
+        goal.unregister()  # latched: a later node of this session must not hear it
         for s in subs:
             s.unregister()
     with lock:
@@ -271,3 +272,57 @@ def test_fault_events_silence_a_scan_hold_odom_and_publish_e_stop(
     w = np.array(snap["wrench"])
     after = w[w[:, 0] > ev[("let_go", "start")] + 0.011]
     assert len(after) > 100 and np.abs(after[:, 1:]).max() == 0.0
+
+
+def test_ground_truth_pedestrians_published_and_moving(ros_graph, ros_client, node_procs, tmp_path):
+    """/ground_truth/pedestrians: a PoseArray in odom at the odom rate, one pose per scenario
+    pedestrian (social_crossing: a social one, an oblivious one), standing at their first
+    waypoints until the first goal, then walking."""
+    rospy = ros_client
+    from geometry_msgs.msg import PoseArray, PoseStamped
+
+    cfg, path = _config(tmp_path)
+    cfg["scenario"] = "config/scenarios/social_crossing.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    got: list = []
+    lock = threading.Lock()
+
+    def keep(m):
+        with lock:
+            got.append((m.header.stamp.to_sec(), m.header.frame_id,
+                        [(p.position.x, p.position.y) for p in m.poses]))  # fmt: skip
+
+    sub = rospy.Subscriber("/ground_truth/pedestrians", PoseArray, keep, queue_size=1000)
+    # the goal remapped: no latched goal of another test of this session reaches the node
+    goal = rospy.Publisher("/test_pedestrians/goal", PoseStamped, queue_size=1, latch=True)
+    proc = node_procs(
+        "emulator", f"_config_file:={path}", "/move_base_simple/goal:=/test_pedestrians/goal"
+    )
+
+    def wait(pred, what: str, timeout_s: float = 60.0) -> None:
+        wait_until(pred, what, timeout_s, alive=lambda: proc.poll() is None)
+
+    try:
+        wait(lambda: len(got) > 25, "/ground_truth/pedestrians")
+        with lock:
+            before = list(got)
+        msg = PoseStamped()
+        msg.header.frame_id = "odom"
+        goal.publish(msg)
+        # the social one's start_delay_s is 5.3 s after the goal: 8 s of sim time after it
+        wait(lambda: got[-1][0] > before[-1][0] + 8.0, "8 s of pedestrians after the goal")
+    finally:
+        goal.unregister()
+        sub.unregister()
+    with lock:
+        snap = list(got)
+    assert {m[1] for m in snap} == {"odom"}
+    assert {len(m[2]) for m in snap} == {2}
+    stamps = np.array([m[0] for m in snap])
+    assert np.median(np.diff(stamps)) == pytest.approx(1.0 / cfg["rates"]["odom_rate_hz"], rel=0.1)
+    # before the goal both stand at their first waypoints
+    for _, _, poses in before:
+        assert poses == [(4.0, -3.0), (-1.0, 3.2)]
+    (sx, sy), (ox, oy) = snap[-1][2]
+    assert ox - (-1.0) > 0.9 * 6.0 and oy == pytest.approx(3.2)  # oblivious: 0.9 m/s along y = 3.2
+    assert sy > -3.0 + 1.0 and sx == pytest.approx(4.0, abs=0.3)  # social: crossing north
