@@ -100,11 +100,11 @@ people:                          # people.py: legs -> people -> constant-velocit
   gate_m: 0.5                    # leg to a person's predicted position
   confirm_hits: 3
   max_age_s: 0.6                 # dropped this long after the last measurement
-  accel_std_mps2: 1.0            # Kalman filter: white-acceleration process noise
+  accel_std_mps2: 0.5            # Kalman filter: white-acceleration process noise
   meas_std_m: 0.05
   one_leg_meas_std_factor: 2.0
   max_speed_mps: 2.5
-  static_speed_mps: 0.15         # slower for people_patience_s: static (marked, planned around)
+  static_speed_mps: 0.15         # slower for people_patience_s (or never moved): static (marked)
   moving_speed_mps: 0.3          # faster: moving again (not marked, predicted)
   n_sigma: 1.0                   # predicted disc: body_radius_m + n_sigma sigma(t)
   prediction_horizon_s: 1.0      # sigma(t) linear: the chord of the filter's propagation

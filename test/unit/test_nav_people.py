@@ -1,7 +1,7 @@
 """The people tracker (navigation/people.py) on synthetic leg points: two pedestrians who cross
 keep their ids, velocities within 0.1 m/s after 1 s, the prediction's uncertainty grows with
-the prediction time, a pedestrian who stands still becomes static after the patience time (and
-is then marked), NaN points and stamps are ignored."""
+the prediction time, a pedestrian who stops becomes static after the patience time (and is then
+marked; something that never moved is static at once), NaN points and stamps are ignored."""
 
 from __future__ import annotations
 
@@ -97,27 +97,37 @@ def test_prediction_uncertainty_grows_with_the_prediction_time():
     assert later.y == pytest.approx(q.y + 0.4 * q.vy, abs=1e-9)
 
 
-def test_a_standing_pedestrian_becomes_static_after_the_patience_time():
+def test_a_pedestrian_who_stops_becomes_static_after_the_patience_time():
     rng = np.random.default_rng(3)
     tr = PeopleTracker(PeopleParams(), patience_s=3.0)
     static_at, unmarked = None, []
-    for k in range(60):
+    for k in range(80):  # walks at 0.8 m/s for 1 s, then stands at (2.8, 1.0)
         t = k * RATE_S
-        pts = _person_points((2.0, 1.0), 0.0, (0, 0), rng)
+        pts = _person_points((2.0 + 0.8 * min(t, 1.0), 1.0), 0.0, (0, 0), rng)
         keep = tr.update(pts, t, np.zeros(2))
         (q,) = tr.people(t) or (None,)
         if q is not None and q.static and static_at is None:
             static_at = t
         unmarked.append(bool(keep.any()))
-    # confirmed at the third hit (0.2 s), then still for 3 s
-    assert static_at is not None and 3.0 <= static_at <= 3.4
-    assert unmarked[5] and not unmarked[-1]  # predicted (unmarked) first, then marked
+    # still (< 0.15 m/s) a few cycles after 1.0 s, then the 3 s of patience
+    assert static_at is not None and 4.0 <= static_at <= 4.8, static_at
+    assert all(unmarked[5:38]) and not any(unmarked[50:])  # predicted first, then marked
     # walks on: moving again, unmarked again
     for k in range(10):
-        t = 6.0 + k * RATE_S
-        keep = tr.update(_person_points((2.0 + 0.8 * k * RATE_S, 1.0), 0.0, (0, 0), rng), t)
+        t = 8.0 + k * RATE_S
+        keep = tr.update(_person_points((2.8 + 0.8 * k * RATE_S, 1.0), 0.0, (0, 0), rng), t)
     (q,) = tr.people(t)
     assert not q.static and keep.all()
+
+
+def test_something_leg_sized_that_never_moved_is_static_at_once():
+    rng = np.random.default_rng(5)
+    tr = PeopleTracker(PeopleParams(), patience_s=3.0)
+    for k in range(4):  # a post (or someone standing): an obstacle from its confirmation on
+        keep = tr.update(_leg_points((1.5, -0.6), (0, 0), rng), k * RATE_S, np.zeros(2))
+        assert not keep.any()
+    (q,) = tr.people(0.3)
+    assert q.static and q.speed_mps < 0.15
 
 
 def test_nan_points_and_stamps_are_ignored():

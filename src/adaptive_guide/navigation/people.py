@@ -21,8 +21,10 @@ map, not on the robot, the handle or the guided person: ``NavigationPlanner._per
    dropped ``max_age_s`` after the last one;
 4. a confirmed person slower than ``static_speed_mps`` for ``people_patience_s`` is *static*:
    an obstacle the global planner must plan around (its points are marked in the costmap),
-   so a pedestrian who stops in a corridor cannot trap the robot in a hold; faster than
-   ``moving_speed_mps`` it moves again. The points of a moving confirmed person are not marked
+   so a pedestrian who stops in a corridor cannot trap the robot in a hold; one that never
+   moved since it was first seen is static at once (a post or a table leg is leg-sized too,
+   and someone standing is an obstacle until they walk); faster than ``moving_speed_mps`` it
+   moves again. The points of a moving confirmed person are not marked
    (the band predicts them); those of unconfirmed people are (as any obstacle).
 
 The prediction's standard deviation is the filter's: sigma0 from the position covariance at
@@ -104,7 +106,7 @@ class PeopleParams:
     confirm_hits: int = param(3, lo=1, hi=100)
     max_age_s: float = param(0.6, lo=0.0, hi=10.0)  # dropped this long after the last hit
     # constant-velocity Kalman filter (legs/filter.py): white acceleration, position noise
-    accel_std_mps2: float = param(1.0, lo=0.0, lo_open=True, hi=100.0)
+    accel_std_mps2: float = param(0.5, lo=0.0, lo_open=True, hi=100.0)
     meas_std_m: float = param(0.05, lo=0.0, lo_open=True, hi=1.0)
     one_leg_meas_std_factor: float = param(2.0, lo=1.0, hi=100.0)  # one leg: less trusted
     max_speed_mps: float = param(2.5, lo=0.0, lo_open=True, hi=20.0)
@@ -144,6 +146,7 @@ class TrackedPerson:
     hits: int = 1
     still_since_s: float | None = None
     static: bool = False
+    has_moved: bool = False  # faster than moving_speed_mps at least once
     legs: list[int] = field(default_factory=list)  # this update's leg clusters
 
 
@@ -297,15 +300,18 @@ class PeopleTracker:
             self.people_tracks.append(t)
 
     def _update_still(self, t: TrackedPerson, stamp_s: float) -> None:
-        """Static after standing still (slower than static_speed_mps) for the patience time;
-        moving again above moving_speed_mps (hysteresis)."""
+        """Static after standing still (slower than static_speed_mps) for the patience time,
+        or at once if it never moved since it was first seen (a post, a table leg, someone
+        standing: obstacles until they walk); moving again above moving_speed_mps."""
         speed = float(np.hypot(*t.kf.velocity))
         if speed > self.p.moving_speed_mps:
-            t.still_since_s, t.static = None, False
+            t.still_since_s, t.static, t.has_moved = None, False, True
         elif speed < self.p.static_speed_mps:
             if t.still_since_s is None:
                 t.still_since_s = stamp_s
-            if t.hits >= self.p.confirm_hits and stamp_s - t.still_since_s >= self.patience_s:
+            if t.hits >= self.p.confirm_hits and (
+                not t.has_moved or stamp_s - t.still_since_s >= self.patience_s
+            ):
                 t.static = True
 
     # ------------------------------------------------------------------ output
