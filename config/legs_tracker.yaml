@@ -31,6 +31,26 @@ expected_person_y_m: 0.0
 acquire_radius_m: 0.6
 release_radius_m: 1.2
 acquire_scans: 2
+# the handle (ee_link, tf per scan): nominal 0.80 m behind the base centre
+# (robot_description.HANDLE_DISTANCE_M); the expected place moves with it; a person within
+# reach of it (pelvis to hand ~0.7 m) is searched for, locked again after lost, never let go
+handle_frame: ee_link
+handle_x_m: -0.80
+handle_y_m: 0.0
+handle_reach_m: 0.9
+# the track is kept in odom (tf odom <- base_link at the scan's stamp): a turn does not sweep it
+odom_frame: odom
+# furniture: in the same 0.08 m odom cell (+- 1 cell) for 1.5 s while the base moved > 0.3 m;
+# remembered 30 s
+static_window_s: 2.0
+static_cell_m: 0.08
+static_base_motion_m: 0.6
+static_memory_s: 30.0
+# gait: travelled > 0.4 m in odom over 2 s with the inter-leg vector within 0.06 m: no walker
+gait_window_s: 2.0
+gait_min_travel_m: 0.4
+gait_min_leg_motion_m: 0.06
+gait_min_samples: 10
 lost_timeout_s: 1.0
 coast_gate_growth_mps: 1.0
 coast_velocity_decay: 0.5

@@ -36,3 +36,19 @@ one_leg_meas_std_factor: 2.0
 max_speed_mps: 3.0
 coast_gate_growth_mps: 1.0
 coast_velocity_decay: 0.5
+# issue 12: the bag has no odometry and nobody holds a handle (the person walks ahead): no
+# handle disc, the track stays in the laser frame, the furniture and gait rules (which need
+# odometry) are off; their values below are those of our robot, unused here
+handle_frame: ""
+handle_x_m: 1.1
+handle_y_m: 0.0
+handle_reach_m: 0.0
+odom_frame: ""
+static_window_s: 2.0
+static_cell_m: 0.08
+static_base_motion_m: 0.6
+static_memory_s: 30.0
+gait_window_s: 2.0
+gait_min_travel_m: 0.4
+gait_min_leg_motion_m: 0.06
+gait_min_samples: 10

@@ -54,6 +54,36 @@ class LegsTrackerParams:
     release_radius_m: float = param(1.2, lo=0.0, lo_open=True, hi=20.0)
     # a candidate must be seen coherently in this many consecutive scans before it is locked
     acquire_scans: int = param(2, lo=1, hi=100)
+    # --- the handle (ee_link) and re-acquisition around it (issue 12) ---
+    # the handle's nominal place in the base frame (robot_description.HANDLE_DISTANCE_M behind
+    # the base centre); the node reads its actual place from tf (handle_frame, "" = nominal):
+    # the expected person place moves with the handle (expected - nominal handle = offset)
+    handle_frame: str = "ee_link"
+    handle_x_m: float = param(-0.80)
+    handle_y_m: float = param(0.0)
+    # a person within this distance of the handle can be holding it: that disc (outside the
+    # chassis, range >= roi_min_range_m) is searched as well as the passthrough window, a
+    # leg pair in it is locked after acquire_scans scans, and a locked person in it is never
+    # let go; 0 = no handle disc (the real bag: the person walks ahead, nobody holds a handle)
+    handle_reach_m: float = param(0.9, lo=0.0, hi=5.0)
+    # --- ego-motion: the track is kept in odom_frame (tf odom <- base at the scan's stamp), so
+    #     a turning base does not sweep the prediction; "" = no odometry (the base frame) ---
+    odom_frame: str = "odom"
+    # --- furniture: what stays in one odom cell (static_cell_m, +- one cell) in 80 % of a
+    #     laser's scans over static_window_s while the base moved more than
+    #     static_base_motion_m is never the person; those cells are remembered for
+    #     static_memory_s (the base may stop); needs odometry (rejection.StaticMap) ---
+    static_window_s: float = param(1.5, lo=0.1, hi=30.0)
+    static_cell_m: float = param(0.08, lo=0.01, hi=1.0)
+    static_base_motion_m: float = param(0.3, lo=0.0, lo_open=True, hi=10.0)
+    static_memory_s: float = param(30.0, lo=0.0, hi=3600.0)
+    # --- gait: a locked track that travelled more than gait_min_travel_m in odom over
+    #     gait_window_s (it should be walking) while its inter-leg vector moved less than
+    #     gait_min_leg_motion_m (over at least gait_min_samples two-leg scans) is let go ---
+    gait_window_s: float = param(2.0, lo=0.1, hi=30.0)
+    gait_min_travel_m: float = param(0.4, lo=0.0, lo_open=True, hi=10.0)
+    gait_min_leg_motion_m: float = param(0.06, lo=0.0, hi=1.0)
+    gait_min_samples: int = param(10, lo=1, hi=10000)
     # --- lost state: nothing coherent for this long -> "lost", no pose ---
     lost_timeout_s: float = param(1.0, lo=0.0, lo_open=True, hi=60.0)
     # while coasting, the person-level gate grows by this speed times the time unseen [m/s],

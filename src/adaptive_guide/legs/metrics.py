@@ -57,3 +57,22 @@ def clear_mot(
             fps += 1
     motp = float(np.mean(dists)) if dists else float("nan")
     return ClearMot(len(truths), len(dists), misses, fps, motp)
+
+
+def identity_switches(
+    track_ids: Sequence[int],
+    estimates: Sequence[np.ndarray | None],
+    truths: Sequence[np.ndarray],
+    threshold_m: float = MATCH_THRESHOLD_M,
+) -> int:
+    """CLEAR-MOT identity switches of the one annotated person: how often the track matched to
+    them (estimate within threshold_m) is another track than at their previous match.
+    track_ids[k]: the tracker's id of the estimate of frame k (a re-lock is a new id)."""
+    switches, last = 0, None
+    for tid, est, gt in zip(track_ids, estimates, truths, strict=True):
+        if est is None or np.hypot(*(np.asarray(est) - np.asarray(gt))) > threshold_m:
+            continue
+        if last is not None and tid != last:
+            switches += 1
+        last = tid
+    return switches

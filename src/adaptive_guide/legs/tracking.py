@@ -11,7 +11,16 @@ Beyond the paper:
   legs" elsewhere are never associated;
 - one leg hidden: Sigma_H from the visible leg plus the last inter-leg offset;
 - a constant-velocity Kalman filter smooths Sigma_H (filter.py);
-- "lost" after ``lost_timeout_s`` with nothing coherent: no pose, one log line, a status.
+- "lost" after ``lost_timeout_s`` with nothing coherent: no pose, one log line, a status;
+  never final: the region around the handle is searched and a person there is locked again;
+- ego-motion (issue 12): the track (legs, filter) is kept in odom (``base_in_odom`` per scan),
+  so a base turning in place does not sweep the prediction away from the person; outputs are
+  in the base frame. Without odometry the odom frame is the base frame (as before);
+- the expected place moves with the handle (``handle_xy`` per scan, from tf), and the disc of
+  ``handle_reach_m`` around the handle is searched and never let go: after a sharp turn the
+  person walks beside the handle, outside the window behind the base;
+- furniture (clusters fixed in odom while the base moves) is never associated, and a track
+  without gait is let go (rejection.py).
 """
 
 from __future__ import annotations
@@ -30,6 +39,7 @@ from adaptive_guide.legs.clustering import LegCluster, leg_clusters
 from adaptive_guide.legs.config import LegsTrackerParams
 from adaptive_guide.legs.filter import ConstantVelocityFilter
 from adaptive_guide.legs.passthrough import passthrough_mask, ranges_to_points
+from adaptive_guide.legs.rejection import GaitCheck, StaticMap
 
 _LOG = logging.getLogger("adaptive_guide.legs")
 
@@ -54,6 +64,8 @@ class TrackerOutput:
     n_legs_seen: int = 0  # 0, 1 or 2 coherent leg clusters of the guided person this scan
     clusters: list[LegCluster] = field(default_factory=list)  # all leg-like clusters
     n_points: int = 0  # points inside the passthrough region
+    track_id: int = 0  # 1, 2, ... one per lock (a re-acquisition is a new track); 0 = none
+    n_static: int = 0  # clusters rejected as furniture this scan
 
 
 class OnceLogger:
@@ -81,7 +93,20 @@ class LegsTracker:
         self.p = params or LegsTrackerParams()
         self.warn_once = OnceLogger(warn)
         self._info = info or _LOG.info
-        self.expected = np.array([self.p.expected_person_x_m, self.p.expected_person_y_m])
+        self.expected_nominal = np.array([self.p.expected_person_x_m, self.p.expected_person_y_m])
+        self.handle_nominal = np.array([self.p.handle_x_m, self.p.handle_y_m])
+        self.static = StaticMap(
+            self.p.static_window_s,
+            self.p.static_cell_m,
+            self.p.static_base_motion_m,
+            self.p.static_memory_s,
+        )
+        self.gait = GaitCheck(
+            self.p.gait_window_s,
+            self.p.gait_min_travel_m,
+            self.p.gait_min_leg_motion_m,
+            self.p.gait_min_samples,
+        )
         self.kf = ConstantVelocityFilter(
             self.p.filter_accel_std_mps2, self.p.filter_meas_std_m, self.p.max_speed_mps
         )
@@ -96,6 +121,30 @@ class LegsTracker:
         self._sensor = np.zeros(2)  # the current scan's sensor origin in the base frame [m]
         self._candidate: np.ndarray | None = None
         self._candidate_count = 0
+        self.track_id = 0
+        self.n_tracks = 0
+        # base in the track frame (odom; identity without odometry) and the handle in the base
+        # frame, both of the current scan
+        self.odom = Pose2D()
+        self.odom_known = False
+        self.handle = self.handle_nominal.copy()
+        self._handle_odom_prev: np.ndarray | None = None
+        self._handle_vel = np.zeros(2)  # the handle's velocity in the track frame [m/s]
+        self.static.reset()
+        self.gait.reset()
+
+    @property
+    def expected(self) -> np.ndarray:
+        """The expected person place in the base frame [m]: moves with the handle."""
+        return self.expected_nominal + (self.handle - self.handle_nominal)
+
+    def _to_base(self, xy: np.ndarray) -> np.ndarray:
+        """A point (2,) or points (N, 2) of the track frame (odom) in the base frame [m]."""
+        return (
+            self.odom.inverse()
+            .apply(np.asarray(xy, dtype=float).reshape(-1, 2))
+            .reshape(np.shape(xy))
+        )
 
     # ------------------------------------------------------------------ inputs
     def process_scan(
@@ -108,8 +157,13 @@ class LegsTracker:
         range_max_m: float,
         sensor_in_base: Pose2D,
         source: str = "scan",
+        base_in_odom: Pose2D | None = None,
+        handle_xy: np.ndarray | None = None,
     ) -> TrackerOutput:
-        """One LaserScan (its fields) whose frame is at ``sensor_in_base`` in the base frame."""
+        """One LaserScan (its fields) whose frame is at ``sensor_in_base`` in the base frame.
+
+        base_in_odom: the base's pose in odom at the scan's stamp (None: unknown, the last one
+        is held); handle_xy: the handle (ee_link) in the base frame [m] (None: the last one)."""
         sp = ranges_to_points(ranges, angle_min_rad, angle_increment_rad, range_min_m, range_max_m)
         if not (math.isfinite(angle_min_rad) and math.isfinite(angle_increment_rad)):
             self.warn_once(f"angles:{source}", f"{source}: scan angles are not finite; skipped")
@@ -119,9 +173,25 @@ class LegsTracker:
             self.warn_once(f"allnan:{source}", f"{source}: every range is NaN")
         pts = sensor_in_base.apply(sp.points) if len(sp.points) else sp.points
         n = sp.n_beams
+        self._set_frames(base_in_odom, handle_xy)
         covers = self._covers(sensor_in_base, angle_min_rad, angle_increment_rad, n, range_max_m)
         origin = np.array([sensor_in_base.x, sensor_in_base.y])
-        return self.process_points(stamp_s, pts, origin, covers)
+        return self.process_points(stamp_s, pts, origin, covers, source=source)
+
+    def _set_frames(self, base_in_odom: Pose2D | None, handle_xy: np.ndarray | None) -> None:
+        """The scan's base pose in odom and handle place; non-finite ones are ignored (held)."""
+        if base_in_odom is not None:
+            if Pose2D(*base_in_odom).is_finite():
+                self.odom = Pose2D(*base_in_odom)
+                self.odom_known = True
+            else:
+                self.warn_once("odom", "non-finite base pose in odom ignored (last one held)")
+        if handle_xy is not None:
+            h = np.asarray(handle_xy, dtype=float).reshape(2)
+            if np.isfinite(h).all():
+                self.handle = h
+            else:
+                self.warn_once("handle", "non-finite handle position ignored (last one held)")
 
     def _covers(
         self, sensor: Pose2D, angle_min: float, angle_inc: float, n: int, range_max: float
@@ -131,7 +201,7 @@ class LegsTracker:
         a robot whose person walks behind), so its scans neither confirm nor lose them."""
         if n == 0 or not (math.isfinite(angle_min) and math.isfinite(angle_inc)):
             return True  # a bad scan: judged as one that saw nothing
-        target = self.kf.position if self.legs is not None else self.expected
+        target = self._to_base(self.kf.position) if self.legs is not None else self.expected
         dx, dy = target[0] - sensor.x, target[1] - sensor.y
         c, s = math.cos(sensor.yaw), math.sin(sensor.yaw)
         bearing = math.atan2(-s * dx + c * dy, c * dx + s * dy)
@@ -149,12 +219,15 @@ class LegsTracker:
         points_base: np.ndarray,
         sensor_xy: np.ndarray,
         covers_target: bool = True,
+        base_in_odom: Pose2D | None = None,
+        handle_xy: np.ndarray | None = None,
+        source: str = "scan",
     ) -> TrackerOutput:
         """Points (N, 2) [m] in the base frame seen from sensor_xy (2,) at stamp_s [s].
 
         covers_target: False if the sensor cannot see the person (see _covers): the scan only
-        advances the prediction."""
-        p = self.p
+        advances the prediction. base_in_odom, handle_xy: as in process_scan."""
+        self._set_frames(base_in_odom, handle_xy)
         pts = np.asarray(points_base, dtype=float).reshape(-1, 2)
         finite = np.isfinite(pts).all(axis=1)
         if not finite.all():
@@ -169,13 +242,52 @@ class LegsTracker:
             dt = 0.0
         else:
             self.last_stamp_s = stamp_s
-        keep = passthrough_mask(
-            pts, p.roi_min_range_m, p.roi_max_range_m, p.roi_min_angle_rad, p.roi_max_angle_rad
-        )
-        roi = pts[keep]
-        clusters = leg_clusters(
-            roi,
-            np.asarray(sensor_xy, dtype=float),
+        self._sensor = np.asarray(sensor_xy, dtype=float)
+        self._update_handle_velocity(dt)
+        clusters, use, n_points, n_static = self._candidates(stamp_s, pts, source)
+        C = self.odom.apply(np.array([c.centroid for c in clusters]).reshape(-1, 2))
+        if not covers_target:
+            out = self._blind(stamp_s, dt)
+        elif self.legs is None:
+            out = self._acquire(stamp_s, dt, C[use])
+        else:
+            out = self._track(stamp_s, dt, [c for c, u in zip(clusters, use, strict=True) if u],
+                              C[use])  # fmt: skip
+        out.clusters = [c for c, u in zip(clusters, use, strict=True) if u]
+        out.n_points = n_points
+        out.n_static = n_static
+        out.track_id = self.track_id if out.person_xy is not None else 0
+        return out
+
+    def _candidates(
+        self, stamp_s: float, pts: np.ndarray, source: str
+    ) -> tuple[list[LegCluster], np.ndarray, int, int]:
+        """(leg-like clusters of the region, mask of those that may be the person, points
+        searched, points dropped as furniture). The paper's pipeline (Sec. II-D): passthrough,
+        DBSCAN, leg-like clusters. With odometry, every point within the ranges around the base
+        (360 deg: furniture is learnt before it comes near the person) enters the static map
+        (rejection.py), and the region's static points are dropped before DBSCAN."""
+        p = self.p
+        region = self._region(pts)
+        n_static = 0
+        if self.odom_known:
+            rng = np.hypot(pts[:, 0], pts[:, 1])
+            near = (rng >= p.roi_min_range_m) & (rng <= p.roi_max_range_m)
+            static = np.zeros(len(pts), dtype=bool)
+            static[near] = self.static.update(
+                stamp_s, np.array(self.odom[:2]), self.odom.apply(pts[near]), source
+            )
+            n_static = int((region & static).sum())
+            region &= ~static
+        clusters = self._leg_clusters(pts[region])
+        return clusters, np.ones(len(clusters), dtype=bool), int(region.sum()), n_static
+
+    def _leg_clusters(self, pts: np.ndarray) -> list[LegCluster]:
+        """DBSCAN and the leg-like clusters (paper Sec. II-D) of points (N, 2) in the base frame."""
+        p = self.p
+        return leg_clusters(
+            pts,
+            self._sensor,
             p.dbscan_eps_m,
             p.dbscan_min_samples,
             p.leg_min_width_m,
@@ -184,17 +296,35 @@ class LegsTracker:
             p.leg_max_points,
             p.leg_centre_offset_m,
         )
-        self._sensor = np.asarray(sensor_xy, dtype=float)
-        if not covers_target:
-            out = self._blind(stamp_s, dt)
-        elif self.legs is None:
-            C = np.array([c.centroid for c in clusters]).reshape(-1, 2)
-            out = self._acquire(stamp_s, dt, C)
-        else:
-            out = self._track(stamp_s, dt, clusters)
-        out.clusters = clusters
-        out.n_points = len(roi)
-        return out
+
+    def _region(self, pts: np.ndarray) -> np.ndarray:
+        """Mask of the points (N, 2) in the base frame that are searched: the passthrough window
+        (paper Sec. II-D) and the disc of handle_reach_m around the handle, outside the
+        chassis (range >= roi_min_range_m)."""
+        p = self.p
+        keep = passthrough_mask(
+            pts, p.roi_min_range_m, p.roi_max_range_m, p.roi_min_angle_rad, p.roi_max_angle_rad
+        )
+        if p.handle_reach_m > 0.0 and len(pts):
+            near = np.hypot(*(pts - self.handle).T) <= p.handle_reach_m
+            keep |= near & (np.hypot(pts[:, 0], pts[:, 1]) >= p.roi_min_range_m)
+        return keep
+
+    def _update_handle_velocity(self, dt: float) -> None:
+        """The handle's velocity in the track frame: a person holding it moves with it."""
+        h = self.odom.apply(self.handle.reshape(1, 2))[0]
+        if self._handle_odom_prev is not None and dt > 0.0:
+            self._handle_vel = (h - self._handle_odom_prev) / dt
+        self._handle_odom_prev = h
+
+    def _place(self, xy_odom: np.ndarray) -> tuple[float, bool]:
+        """(distance [m] of a track-frame point to the expected place, whether it is within
+        handle_reach_m of the handle): where a person holding the handle can be."""
+        xy = self._to_base(xy_odom)
+        reach = (
+            self.p.handle_reach_m > 0.0 and np.hypot(*(xy - self.handle)) <= self.p.handle_reach_m
+        )
+        return float(np.hypot(*(xy - self.expected))), bool(reach)
 
     # ------------------------------------------------------------------ states
     def _set_status(self, status: Status, why: str = "") -> None:
@@ -204,23 +334,27 @@ class LegsTracker:
             self.status = status
 
     def _acquire(self, stamp_s: float, dt: float, C: np.ndarray) -> TrackerOutput:
-        """No lock: find the person nearest the expected place; confirm it over a few scans."""
+        """No lock (searching, or lost: never final): the person nearest the expected place,
+        or within reach of the handle; confirmed over acquire_scans scans. C (N, 2): the
+        clusters' centroids in the track frame (furniture removed)."""
         p = self.p
         cands: list[tuple[float, np.ndarray]] = []  # (distance to expected, legs (2, 2))
         n = len(C)
         for i in range(n):
             for j in range(i + 1, n):
                 if np.hypot(*(C[i] - C[j])) <= p.max_leg_separation_m:
-                    legs = np.vstack((C[i], C[j]))
-                    cands.append((float(np.hypot(*(legs.mean(0) - self.expected))), legs))
+                    cands.append((0.0, np.vstack((C[i], C[j]))))
         if not cands:  # one leg-like cluster: legs together, or one hidden
-            for i in range(n):
-                cands.append((float(np.hypot(*(C[i] - self.expected))), np.vstack((C[i], C[i]))))
-        cands = [c for c in cands if c[0] <= p.acquire_radius_m]
-        if not cands:
+            cands = [(0.0, np.vstack((C[i], C[i]))) for i in range(n)]
+        kept = []
+        for _, legs in cands:
+            d, reach = self._place(legs.mean(0))
+            if d <= p.acquire_radius_m or reach:
+                kept.append((d, legs))
+        if not kept:
             self._candidate, self._candidate_count = None, 0
             return TrackerOutput(stamp_s, self.status, None)
-        _, legs = min(cands, key=lambda c: c[0])
+        _, legs = min(kept, key=lambda c: c[0])
         centre = legs.mean(0)
         if (
             self._candidate is not None
@@ -236,11 +370,23 @@ class LegsTracker:
         # lock (Sigma_H = mean of the legs' centroids, Sec. II-D)
         self.legs = legs.copy()
         self.offset = legs[1] - legs[0]
-        self.kf.reset(centre)
+        self.kf.reset(centre, self._handle_vel if self.odom_known else None)
         self.last_seen_s = stamp_s
         self._candidate, self._candidate_count = None, 0
-        self._set_status(Status.TRACKING, f" at ({centre[0]:.2f}, {centre[1]:.2f}) m")
-        return TrackerOutput(stamp_s, Status.TRACKING, centre, list(self.legs), 2)
+        self.n_tracks += 1
+        self.track_id = self.n_tracks
+        self.gait.reset()
+        c_base = self._to_base(centre)
+        self._set_status(Status.TRACKING, f" at ({c_base[0]:.2f}, {c_base[1]:.2f}) m")
+        return self._output(stamp_s, Status.TRACKING, centre, self.legs, 2)
+
+    def _output(
+        self, stamp_s: float, status: Status, person: np.ndarray, legs: np.ndarray, seen: int
+    ) -> TrackerOutput:
+        """An output with a pose: the track frame's person and legs in the base frame."""
+        return TrackerOutput(
+            stamp_s, status, self._to_base(person), list(self._to_base(legs)), seen
+        )
 
     def _blind(self, stamp_s: float, dt: float) -> TrackerOutput:
         """A scan that cannot see the person: predict; lost only by the timeout."""
@@ -250,12 +396,15 @@ class LegsTracker:
         self.legs = self.legs + self.kf.velocity * dt
         if stamp_s - self.last_seen_s >= self.p.lost_timeout_s:
             return self._lose(stamp_s, f" (not seen for {self.p.lost_timeout_s:.2f} s)")
-        return TrackerOutput(stamp_s, self.status, self.kf.position, list(self.legs), 0)
+        return self._output(stamp_s, self.status, self.kf.position, self.legs, 0)
 
-    def _track(self, stamp_s: float, dt: float, clusters: list[LegCluster]) -> TrackerOutput:
+    def _track(
+        self, stamp_s: float, dt: float, clusters: list[LegCluster], C: np.ndarray
+    ) -> TrackerOutput:
+        """Locked: associate (paper Sec. II-D) the clusters (C: their centroids in the track
+        frame, furniture removed) with the person's legs, filter, check release and gait."""
         p = self.p
         assert self.legs is not None
-        C = np.array([c.centroid for c in clusters]).reshape(-1, 2)
         W = np.array([c.width_m for c in clusters])
         self.kf.predict(dt)
         pred = self.legs + self.kf.velocity * dt  # both legs move with the person
@@ -267,18 +416,26 @@ class LegsTracker:
                 return self._lose(stamp_s, f" (nothing coherent for {p.lost_timeout_s:.2f} s)")
             self._set_status(Status.COASTING)
             # nothing seen: a person who is not seen has more likely slowed (or the robot caught
-            # up) than kept their relative velocity; decay it towards rest
-            self.kf.x[2:] *= p.coast_velocity_decay
-            return TrackerOutput(stamp_s, Status.COASTING, self.kf.position, list(pred), 0)
+            # up) than kept their velocity relative to the handle they hold; decay it towards
+            # the handle's (zero without odometry: the base frame)
+            v_ref = self._handle_vel if self.odom_known else np.zeros(2)
+            self.kf.x[2:] = v_ref + (self.kf.x[2:] - v_ref) * p.coast_velocity_decay
+            return self._output(stamp_s, Status.COASTING, self.kf.position, pred, 0)
         self.legs = legs
         # Sigma_H = mean of the two legs' centroids (Sec. II-D), then the CV filter
         self.kf.update(legs.mean(0), 1.0 if n_seen == 2 else p.one_leg_meas_std_factor)
         self.last_seen_s = stamp_s
         person = self.kf.position
-        if np.hypot(*(person - self.expected)) > p.release_radius_m:
+        d, reach = self._place(person)
+        if d > p.release_radius_m and not reach:
             return self._lose(stamp_s, " (left the region around the handle)")
+        apart = n_seen == 2 and np.hypot(*(legs[1] - legs[0])) > 1e-9
+        if self.odom_known and self.gait.no_gait(
+            stamp_s, person, legs[1] - legs[0] if apart else None
+        ):
+            return self._lose(stamp_s, " (no gait while moving: not a walker)")
         self._set_status(Status.TRACKING)
-        return TrackerOutput(stamp_s, Status.TRACKING, person, list(legs), n_seen)
+        return self._output(stamp_s, Status.TRACKING, person, legs, n_seen)
 
     def _hidden_leg(self, visible: np.ndarray, slot: int) -> np.ndarray:
         """The leg hidden behind ``visible`` (in leg slot ``slot``): the last inter-leg offset."""
@@ -353,6 +510,7 @@ class LegsTracker:
 
     def _lose(self, stamp_s: float, why: str) -> TrackerOutput:
         self.legs = None
+        self.track_id = 0
         self._candidate, self._candidate_count = None, 0
         self._set_status(Status.LOST, why)
         return TrackerOutput(stamp_s, Status.LOST, None)

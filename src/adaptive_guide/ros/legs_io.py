@@ -81,6 +81,36 @@ def legs_msg(legs: list[np.ndarray], stamp, frame_id: str):
     return msg
 
 
+def lookup_planar(tf_buffer, parent: str, child: str, stamp, max_age_s: float):
+    """The planar pose (Pose2D) of ``child`` in ``parent`` at ``stamp`` (rospy.Time) from a
+    tf2 buffer, without waiting: at the stamp if the buffer holds it, else the latest one if
+    it is at most max_age_s [s] older than the stamp (e.g. odom's tf is a few ms behind a
+    scan). Returns (pose or None, reason of the failure or "")."""
+    import rospy
+    import tf2_ros
+
+    from adaptive_guide.ros.geometry_msgs_io import pose2d_of_transform
+
+    errors = (
+        tf2_ros.LookupException,
+        tf2_ros.ConnectivityException,
+        tf2_ros.ExtrapolationException,
+        tf2_ros.TimeoutException,
+    )
+    try:
+        tf = tf_buffer.lookup_transform(parent, child, stamp)
+    except errors:
+        try:
+            tf = tf_buffer.lookup_transform(parent, child, rospy.Time(0))
+        except errors as e:
+            return None, str(e).strip() or type(e).__name__
+        age_s = (stamp - tf.header.stamp).to_sec()
+        if age_s > max_age_s:
+            return None, f"latest transform {age_s:.2f} s older than the scan"
+    pose = pose2d_of_transform(tf)
+    return (pose, "") if pose is not None else (None, "transform not finite")
+
+
 # ---------------------------------------------------------------------------- the real bag
 BAG_DIR = Path(__file__).resolve().parents[4] / "shared" / "data" / "legs"
 BAG_PATH = BAG_DIR / "person_following_outdoor_1_first240s.bag"
