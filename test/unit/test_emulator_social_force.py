@@ -11,6 +11,7 @@ import pytest
 
 from adaptive_guide import robot_description as rd
 from adaptive_guide.emulator.social_force import (
+    CONTACT_MARGIN_M,
     REACH_M,
     Robot,
     SocialCrowd,
@@ -18,6 +19,7 @@ from adaptive_guide.emulator.social_force import (
     SocialPedestrian,
     convex_hull,
     inside_any,
+    keep_apart,
     obstacle_repulsion,
     pedestrian_repulsion,
     rect_nearest,
@@ -212,3 +214,43 @@ def test_geometry_helpers():
     xs, ys = h[:, 0], h[:, 1]
     assert xs.min() <= 5.0 - 1.3 - 0.22 - 0.5 and xs.max() >= 5.0 + HL + 0.5
     assert ys.max() >= HW + 0.5
+
+
+def test_keep_apart_removes_only_the_approach():
+    rects = rect_table([(0.0, -0.05, 0.0, 10.0, 0.1, 2.0)])  # wall face at y = 0
+    pos = np.array([[0.0, 0.22 + 0.03]])  # body disc 3 cm off the wall
+    vel = np.array([[1.0, -2.0]])
+    out = keep_apart(pos, vel, np.array([0.22]), np.zeros((0, 5)), np.array([-1]), rects, None,
+                     DT)  # fmt: skip
+    # it may close the gap down to the margin in this step, no further; it slides along
+    assert out[0] == pytest.approx([1.0, -(0.03 - CONTACT_MARGIN_M) / DT])
+    # another pedestrian (moving too): half the gap
+    other = np.array([[0.0, 1.0 + 0.44 + 0.06, 0.0, 0.0, 0.22]])
+    out = keep_apart(np.array([[0.0, 1.0]]), np.array([[0.0, 5.0]]), np.array([0.22]), other,
+                     np.array([-1]), np.zeros((0, 6)), None, DT)  # fmt: skip
+    assert out[0] == pytest.approx([0.0, 0.5 * (0.06 - CONTACT_MARGIN_M) / DT])
+
+
+@pytest.mark.parametrize(("width_m", "min_gap_m"), [(2.4, 0.0), (3.0, 0.1)])
+def test_overtaking_the_guided_system_from_behind_never_touches_it(width_m, min_gap_m):
+    """Robot and guided person walk at 0.5 m/s along a corridor's centre, the pedestrian comes
+    from behind at 1.3 m/s: in 3 m it passes (measured 0.17 m from base and person); in 2.4 m
+    there is no room beside them for the paper's wall and robot forces, and it follows behind
+    the person (the elliptical potential alone would let it walk into the person's disc,
+    -0.15 m; the impenetrable bodies keep 0.02 m)."""
+    h = 0.5 * width_m + 0.05
+    ped = SocialPedestrian([(-6.0, 0.2), (16.0, 0.2)], 1.3)
+    crowd = SocialCrowd([ped], [(5.0, h, 0.0, 40.0, 0.1, 2.0), (5.0, -h, 0.0, 40.0, 0.1, 2.0)])
+    gaps = []
+    t = 0.0
+    while t < 30.0 and not ped.done:
+        rx = 0.5 * t
+        person = (rx - 1.3, 0.0, 0.5, 0.0, 0.22)
+        robot = Robot(rx, 0.0, 0.0, HL, HW, 0.5, 0.0, (rx + 0.3, 0.0, rx - 0.6, 0.0), 0.05, person)
+        crowd.step(t, DT, robot)
+        t += DT
+        rect = np.array([[rx, 0.0, 1.0, 0.0, HL, HW]])
+        gaps.append(rect_nearest(ped.pos[None], rect)[1][0, 0] - 0.22)
+        gaps.append(math.dist(ped.pos, person[:2]) - 0.44)
+    assert min(gaps) > min_gap_m
+    assert ped.done == (width_m > 2.5)

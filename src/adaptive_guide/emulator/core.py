@@ -418,7 +418,8 @@ class Emulator:
             ped.pedestrian_state(t) for ped, _ in self.pedestrians
             if isinstance(ped, Pedestrian)
         ]  # fmt: skip
-        others = np.array([(o.x, o.y, o.vx, o.vy) for o in oblivious]).reshape(-1, 4)
+        others = np.array([(o.x, o.y, o.vx, o.vy, o.body_radius_m) for o in oblivious])
+        others = others.reshape(-1, 5)
         self.crowd.step(t - dt, dt, robot, others)
 
     def pedestrian_states(self) -> list[PedestrianState]:

@@ -74,6 +74,8 @@ class SocialForceParams:
 
 #: a pause's waypoint counts as reached within this distance [m]
 REACH_M = 0.05
+#: a pedestrian does not walk closer than this to another body (keep_apart) [m]
+CONTACT_MARGIN_M = 0.02
 #: below this speed [m/s] the heading is kept (a standing person does not turn)
 HEADING_MIN_SPEED_MPS = 0.05
 
@@ -254,7 +256,7 @@ def pedestrian_repulsion(
     prm: SocialForceParams,
 ) -> np.ndarray:  # fmt: skip
     """sum_b w(e_a, -f_ab) f_ab (N, 2) [m/s^2] on pedestrians at ``pos`` (N, 2) heading
-    ``e`` (N, 2, unit) from the pedestrians ``others`` (K, >= 4: x, y, vx, vy); others[
+    ``e`` (N, 2, unit) from the pedestrians ``others`` (K, >= 4: x, y, vx, vy, ...); others[
     self_index[a]] is a itself (-1: not among them). f_ab = -grad V(b), V(b) = V0 exp(-b /
     sigma), b the semi-minor axis of the ellipse through r_a with foci r_b and r_b + v_b dt_s
     (Helbing & Molnár 1995), plus the pass-on-the-right share to a's right when b is in view."""
@@ -310,6 +312,45 @@ def obstacle_repulsion(
         n, d = segment_nearest(pos, np.array([ax, ay]), np.array([bx, by]))
         out += push(n, d - robot.arm_radius_m)
     return out
+
+
+def keep_apart(
+    pos: np.ndarray, vel: np.ndarray, radius: np.ndarray, bodies: np.ndarray,
+    self_index: np.ndarray, rects: np.ndarray, robot: Robot | None, dt_s: float,
+) -> np.ndarray:  # fmt: skip
+    """Bodies are impenetrable (the extension of Helbing, Farkas & Vicsek 2000, Nature 407:487,
+    whose body force acts once discs touch; here a kinematic constraint before they do): the
+    velocities ``vel`` (N, 2) of the body discs (``radius`` (N,)) at ``pos`` are limited so
+    that no step closes a gap below CONTACT_MARGIN_M to a wall or box (the whole gap), the
+    base, the arm or a pedestrian (``bodies`` (K, 5): x, y, vx, vy, radius; half the gap, as
+    they move too); bodies[self_index[a]] is a itself. Only the approach is removed: the
+    pedestrian slides along. Returns the new velocities."""
+    cons: list[tuple[np.ndarray, np.ndarray, float]] = []  # (gaps (N, K), normals, share)
+    if len(rects):
+        n, d = rect_nearest(pos, rects)
+        cons.append((d - radius[:, None], n, 1.0))
+    if robot is not None:
+        base = np.array([[robot.x, robot.y, math.cos(robot.yaw), math.sin(robot.yaw),
+                          robot.half_length_m, robot.half_width_m]])  # fmt: skip
+        n, d = rect_nearest(pos, base)
+        cons.append((d - radius[:, None], n, 0.5))
+        ax, ay, bx, by = robot.arm
+        n, d = segment_nearest(pos, np.array([ax, ay]), np.array([bx, by]))
+        cons.append(((d - robot.arm_radius_m - radius)[:, None], n[:, None, :], 0.5))
+    if len(bodies):
+        r = pos[:, None, :] - bodies[None, :, 0:2]
+        dist = np.maximum(np.hypot(r[..., 0], r[..., 1]), 1e-9)
+        gap = dist - radius[:, None] - bodies[None, :, 4]
+        rows = np.nonzero(self_index >= 0)[0]
+        gap[rows, self_index[rows]] = np.inf
+        cons.append((gap, r / dist[..., None], 0.5))
+    for _ in range(2):  # a second pass for what one constraint's correction did to another
+        for gap, n, share in cons:
+            vn = n[..., 0] * vel[:, None, 0] + n[..., 1] * vel[:, None, 1]
+            allowed = -share * np.maximum(gap - CONTACT_MARGIN_M, 0.0) / dt_s
+            deficit = np.where(vn < allowed, allowed - vn, 0.0)
+            vel = vel + np.sum(deficit[..., None] * n, axis=1)
+    return vel
 
 
 # ==================================================================== pedestrians
@@ -455,15 +496,15 @@ class SocialCrowd:
         self, t_s: float, dt_s: float, robot: Robot | None = None, others: np.ndarray | None = None
     ) -> None:
         """Advance every social pedestrian from t_s by dt_s [s], avoiding each other, the
-        ``others`` (K, 4: x, y, vx, vy of oblivious pedestrians), the robot and the guided
-        person (``robot``), walls and boxes."""
+        ``others`` (K, 5: x, y, vx, vy, body radius of the oblivious pedestrians), the robot
+        and the guided person (``robot``), walls and boxes."""
         prm = self.prm
-        bodies = [np.concatenate((p.pos, p.vel)) for p in self.peds]
+        bodies = [np.array([*p.pos, *p.vel, p.body_radius_m]) for p in self.peds]
         if others is not None and len(others):
-            bodies += list(np.asarray(others, dtype=float)[:, :4])
+            bodies += list(np.asarray(others, dtype=float)[:, :5])
         if robot is not None and robot.person is not None:
-            bodies.append(np.array(robot.person[:4], dtype=float))
-        bodies_a = np.array(bodies).reshape(-1, 4)
+            bodies.append(np.array(robot.person, dtype=float))
+        bodies_a = np.array(bodies).reshape(-1, 5)
         moving, targets, speeds = [], [], []
         hulls: dict[float, tuple[np.ndarray, np.ndarray]] = {}
         for i, ped in enumerate(self.peds):
@@ -486,15 +527,19 @@ class SocialCrowd:
 
     def _integrate(self, idx, e, v_des, bodies, robot, dt_s) -> None:
         """Semi-implicit Euler of dv/dt = driving + pedestrians + obstacles for the moving
-        pedestrians ``idx`` (their e_a and desired speeds), speed capped at v_max = 1.3 v0."""
+        pedestrians ``idx`` (their e_a and desired speeds), the bodies kept apart, the speed
+        capped at v_max = 1.3 v0."""
         prm = self.prm
         peds = [self.peds[i] for i in idx]
         pos = np.array([p.pos for p in peds])
         vel = np.array([p.vel for p in peds])
+        own = np.array(idx)
         acc = (v_des[:, None] * e - vel) / prm.relaxation_time_s  # driving term
-        acc += pedestrian_repulsion(pos, e, bodies, np.array(idx), prm)
+        acc += pedestrian_repulsion(pos, e, bodies, own, prm)
         acc += obstacle_repulsion(pos, self.rects, robot, prm)
         vel = vel + acc * dt_s
+        radius = np.array([p.body_radius_m for p in peds])
+        vel = keep_apart(pos, vel, radius, bodies, own, self.rects, robot, dt_s)
         v_max = prm.max_speed_factor * np.array([p.speed for p in peds])
         speed = np.hypot(vel[:, 0], vel[:, 1])
         vel *= np.minimum(1.0, v_max / np.maximum(speed, 1e-12))[:, None]
