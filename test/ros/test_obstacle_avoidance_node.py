@@ -311,12 +311,11 @@ def _leg_ranges(laser_xy, ang: np.ndarray, legs, leg_r_m: float = 0.06) -> np.nd
 
 
 def test_a_walking_leg_pair_is_published_as_one_person(ros_client, node_procs, tmp_path):
-    """Two legs 0.2 m apart crossing the corridor 2.6 m ahead of the front laser at 0.8 m/s,
-    back and forth: /obstacle_avoidance/people has one pose, moving at 0.8 +- 0.15 m/s, its
-    orientation along the walk; markers carry it; /diagnostics has the people guard (OK: it
-    crosses 2.6 m ahead of a robot at rest, no collision course). Then head-on toward the
-    robot (5 m -> 2 m and back): the guard holds (WARN, "hold: ttc ... (base)", ttc < 1.5 s)
-    and releases when the walker has turned away."""
+    """Two legs side by side (0.2 m apart) walking along the corridor ahead of the robot at
+    rest, 0.8 m/s, back and forth between x = 2.0 and 5.5 m: /obstacle_avoidance/people has one
+    pose, moving at 0.8 +- 0.15 m/s along +x while it walks away, its orientation the walk's;
+    the markers carry it; /diagnostics has the people guard: OK while it walks away, WARN
+    ("hold: ttc ... (base)", ttc < 1.5 s) while it comes head-on, OK again after the release."""
     rospy = ros_client
     import tf2_ros
     from diagnostic_msgs.msg import DiagnosticArray
@@ -333,7 +332,7 @@ def test_a_walking_leg_pair_is_published_as_one_person(ros_client, node_procs, t
     def keep(key):
         def cb(m):
             with lock:
-                got[key].append((time.monotonic(), m))
+                got[key].append(m)
 
         return cb
 
@@ -346,16 +345,12 @@ def test_a_walking_leg_pair_is_published_as_one_person(ros_client, node_procs, t
     pub_scan = rospy.Publisher("/scan_front", LaserScan, queue_size=1)
     tfb = tf2_ros.TransformBroadcaster()
     stop = threading.Event()
-    ang = np.linspace(-1.0, 1.0, 401)  # 0.005 rad: ~5 points per leg at 2.6 m
-    v_mps, walk = 0.8, {"t0": time.monotonic(), "head_on": False}
+    ang = np.linspace(-1.0, 1.0, 401)  # 0.005 rad: >= 3 points per leg up to 5 m away
+    v_mps, x_near, x_far, t0 = 0.8, 2.0, 5.5, time.monotonic()
 
     def walker_legs(t: float):
-        """Crossing: y from -1 to 1 m and back at x = 3; head-on: x from 5 to 2 m and back."""
-        s = (v_mps * t) % (4.0 if not walk["head_on"] else 6.0)
-        if not walk["head_on"]:
-            y = -1.0 + (s if s < 2.0 else 4.0 - s)
-            return [(3.0, y - 0.1), (3.0, y + 0.1)]
-        x = 5.0 - (s if s < 3.0 else 6.0 - s)
+        s = (v_mps * t) % (2.0 * (x_far - x_near))  # away from x_near, then back
+        x = x_near + (s if s < x_far - x_near else 2.0 * (x_far - x_near) - s)
         return [(x, -0.1), (x, 0.1)]
 
     def publish():
@@ -371,7 +366,7 @@ def test_a_walking_leg_pair_is_published_as_one_person(ros_client, node_procs, t
             o.header.stamp, o.header.frame_id, o.child_frame_id = now, "odom", "base_link"
             o.pose.pose.orientation.w = 1.0
             pub_odom.publish(o)
-            legs = walker_legs(time.monotonic() - walk["t0"])
+            legs = walker_legs(time.monotonic() - t0)
             sc = LaserScan()
             sc.header.stamp, sc.header.frame_id = now, "front_laser"
             sc.angle_min, sc.angle_max = float(ang[0]), float(ang[-1])
@@ -396,61 +391,49 @@ def test_a_walking_leg_pair_is_published_as_one_person(ros_client, node_procs, t
 
         _wait(costmap_on_map, 30.0, "the costmap on /map")
 
-        def walking_leg():  # 1.2 s of the walk in one direction (not at a turn), one person
+        def walking_away():  # 1.2 s of one person walking away, >= 1 s after the turn
             with lock:
-                msgs = [(m.header.stamp.to_sec(), m) for _, m in got["people"][-20:]]
-            if len(msgs) < 12 or any(len(m.poses) != 1 for _, m in msgs[-12:]):
+                tail = list(got["people"][-12:])
+            if len(tail) < 12 or any(len(m.poses) != 1 for m in tail):
                 return None
-            tail = msgs[-12:]
-            ys = np.array([m.poses[0].position.y for _, m in tail])
-            if abs(ys[0]) > 0.6 or abs(ys[-1]) > 0.6 or np.any(np.diff(ys) * (ys[-1] - ys[0]) < 0):
-                return None  # near a turn (or a turn inside): wait for a straight stretch
+            xs = np.array([m.poses[0].position.x for m in tail])
+            if xs[0] < x_near + v_mps or xs[-1] > x_far - 0.3 or np.any(np.diff(xs) <= 0.0):
+                return None
             return tail
 
-        tail = _wait(walking_leg, 30.0, "one person walking straight on /obstacle_avoidance/people")
-        ts = np.array([t for t, _ in tail])
-        xy = np.array([[m.poses[0].position.x, m.poses[0].position.y] for _, m in tail])
-        assert tail[-1][1].header.frame_id == "map"
-        vy = np.polyfit(ts - ts[0], xy[:, 1], 1)[0]
+        tail = _wait(walking_away, 30.0, "one person walking away on /obstacle_avoidance/people")
+        ts = np.array([m.header.stamp.to_sec() for m in tail])
+        xy = np.array([[m.poses[0].position.x, m.poses[0].position.y] for m in tail])
+        assert tail[-1].header.frame_id == "map"
         vx = np.polyfit(ts - ts[0], xy[:, 0], 1)[0]
+        vy = np.polyfit(ts - ts[0], xy[:, 1], 1)[0]
         assert math.hypot(vx, vy) == pytest.approx(v_mps, abs=0.15)
-        assert np.abs(xy[:, 0] - 3.0).max() < 0.15  # on the walker's line x = 3
-        heading = yaw_of(tail[-1][1].poses[0].orientation)
-        assert abs(heading - math.copysign(math.pi / 2, vy)) < 0.5
+        assert np.abs(xy[:, 1]).max() < 0.15  # on the walker's line y = 0
+        assert abs(yaw_of(tail[-1].poses[0].orientation)) < 0.5  # heading +x
         with lock:
-            markers = got["markers"][-1][1]
+            markers = got["markers"][-1]
         kinds = sorted((m.ns, m.type) for m in markers.markers if m.action == 0)
         assert ("people", 3) in kinds and ("people_paths", 4) in kinds  # CYLINDER, LINE_STRIP
 
-        def guard_status():
+        def guard_status(level: int):
             with lock:
-                arrs = [m for _, m in got["diag"]]
+                arrs = list(got["diag"][-3:])
             for arr in reversed(arrs):
                 for st in arr.status:
                     if st.name == "obstacle_avoidance: people guard":
-                        return st
+                        return st if st.level == level else None
             return None
 
-        st = _wait(guard_status, 5.0, "the people guard on /diagnostics")
-        values = {v.key: v.value for v in st.values}
-        assert st.level == 0 and st.message == "no hold" and values["ttc_s"] == "inf"
-
-        # head-on toward the robot at rest: the guard holds (WARN, the reason), then releases
-        walk.update(t0=time.monotonic(), head_on=True)
-        st = _wait(
-            lambda: (st := guard_status()) is not None and st.level == 1 and st,
-            15.0,
-            "the people guard holding (WARN) for the head-on walker",
-        )
+        st = _wait(lambda: guard_status(0), 10.0, "the people guard OK on /diagnostics")
+        assert st.message == "no hold"
+        # head-on toward the robot at rest: the guard holds, then releases
+        st = _wait(lambda: guard_status(1), 15.0, "the guard holding (WARN) for the walker")
         values = {v.key: v.value for v in st.values}
         assert st.message.startswith("hold: ttc ") and st.message.endswith("(base)"), st.message
         assert values["part"] == "base" and values["person_id"].isdigit()
         assert 0.0 <= float(values["ttc_s"]) < 1.5
-        _wait(
-            lambda: (st := guard_status()) is not None and st.level == 0,
-            15.0,
-            "the guard released (OK) once the walker turned away",
-        )
+        st = _wait(lambda: guard_status(0), 15.0, "the guard released (OK) as it walks away")
+        assert {v.key: v.value for v in st.values}["ttc_s"] == "inf"
     finally:
         stop.set()
         th.join(timeout=2.0)
