@@ -1,6 +1,9 @@
 """The legs tracker on the emulator's scans (PyBullet DIRECT) while the robot drives: the
 blindfolded walker holding the handle against the emulator's ground truth (the walker's pelvis,
-what /ground_truth/human_pose publishes), a pedestrian crossing behind, and a walker letting go.
+what /ground_truth/human_pose publishes), a pedestrian crossing behind, a walker letting go, and
+a square patrol's 90 deg in-place turns (issue 12: lost for good before). The tracker gets the
+base's pose in odom and the handle's place in base_link with every scan, as the node reads them
+from tf (odom -> base_link, base_link -> ee_link).
 """
 
 from __future__ import annotations
@@ -11,6 +14,7 @@ import numpy as np
 import pytest
 
 from adaptive_guide.emulator import Emulator, EmulatorParams
+from adaptive_guide.geometry import Pose2D
 from adaptive_guide.legs import LegsTracker, LegsTrackerParams, Status
 from adaptive_guide.params import load_yaml
 from adaptive_guide.robot_description import PACKAGE_ROOT
@@ -33,11 +37,14 @@ def run(bullet, scenario: str, subject: int, duration_s: float, cmd, let_go_s: f
     nearest_other = math.inf  # closest approach of a pedestrian to the walker [m]
     while emu.time < duration_s:
         if emu.time >= let_go_s and emu.walker.holding:
-            emu.walker.holding = False
+            emu.walker.let_go()  # the hand leaves the handle; the walker stands
         for s in emu.step(CHUNK_S, cmd_vel=cmd(emu.time)):
+            base = Pose2D(*emu.base_pose())
+            handle = base.inverse().transform_point(*emu.ee_position_odom()[:2])
             out = tracker.process_scan(
                 s.stamp_s, s.ranges, s.angle_min, s.angle_increment, s.range_min, s.range_max,
-                lasers[s.frame_id], source=s.frame_id,
+                lasers[s.frame_id], source=s.frame_id, base_in_odom=base,
+                handle_xy=np.array(handle),
             )  # fmt: skip
         bx, by, byaw = emu.base_pose()
         hx, hy, _ = emu.human_pose()
@@ -94,3 +101,24 @@ def test_walker_letting_go_is_lost_once(bullet):
     lost_at = rows[first]
     assert np.hypot(lost_at[3][0] - P.expected_person_x_m, lost_at[3][1]) > P.release_radius_m - 0.2
     assert sum("-> lost" in m for m in info) == 1
+
+
+def test_square_patrol_corners_never_lose_the_walker(bullet):
+    """2 s at 0.5 m/s, then 90 deg in place at 1 rad/s (the base's yaw-rate limit), repeated:
+    the walker swings round beside the handle (|y| > 0.8 m in base_link, outside the window
+    behind the base). Before issue 12 the tracker let go at the first corner ("left the
+    region around the handle") and stayed lost while the walker held the handle."""
+    period_s = 2.0 + (math.pi / 2) / 1.0
+
+    def cmd(t: float) -> tuple[float, float, float]:
+        if t < 1.0:
+            return (0.0, 0.0, 0.0)
+        return (0.5, 0.0, 0.0) if (t - 1.0) % period_s < 2.0 else (0.0, 0.0, 1.0)
+
+    rows, info = run(bullet, "open_lab", 3, 16.0, cmd)
+    assert max(abs(r[3][1]) for r in rows) > 0.8
+    assert Status.LOST not in {r[1] for r in rows}
+    e, missing = errors(rows)
+    assert missing == 0
+    assert e.mean() < 0.04 and e.max() < 0.3
+    assert sum("lost" in m for m in info) == 0
