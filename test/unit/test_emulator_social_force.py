@@ -254,3 +254,58 @@ def test_overtaking_the_guided_system_from_behind_never_touches_it(width_m, min_
         gaps.append(math.dist(ped.pos, person[:2]) - 0.44)
     assert min(gaps) > min_gap_m
     assert ped.done == (width_m > 2.5)
+
+
+def _guided_system_at(t: float, vx: float) -> Robot:
+    """The robot driving along +x at vx from x = 0, its arm, and the guided person 1.3 m
+    behind the base centre."""
+    rx = vx * t
+    person = (rx - 1.3, 0.0, vx, 0.0, 0.22)
+    return Robot(rx, 0.0, 0.0, HL, HW, vx, 0.0, (rx + 0.3, 0.0, rx - 0.6, 0.0), 0.05, person)
+
+
+def _worst_gap(peds, walls, vx: float, t_end_s: float) -> tuple[float, float]:
+    """Smallest body-disc gap [m] of the pedestrians to base, arm and person, and to each
+    other, while the guided system drives at vx (it does not yield)."""
+    crowd = SocialCrowd(peds, walls)
+    robot_gap = ped_gap = math.inf
+    t = 0.0
+    while t < t_end_s and not all(p.done for p in peds):
+        robot = _guided_system_at(t, vx)
+        crowd.step(t, DT, robot)
+        t += DT
+        robot = _guided_system_at(t, vx)
+        rect = np.array([[robot.x, 0.0, 1.0, 0.0, HL, HW]])
+        for p in peds:
+            robot_gap = min(
+                robot_gap,
+                rect_nearest(p.pos[None], rect)[1][0, 0] - 0.22,
+                math.dist(p.pos, robot.person[:2]) - 0.44,
+                abs(p.pos[1]) - 0.05 - 0.22 if robot.arm[2] <= p.pos[0] <= robot.arm[0] else 1.0,
+            )
+        for i, a in enumerate(peds):
+            for b in peds[:i]:
+                ped_gap = min(ped_gap, math.dist(a.pos, b.pos) - 0.44)
+    return robot_gap, ped_gap
+
+
+@pytest.mark.parametrize("angle_deg", [45, 90, 135])
+def test_crossing_a_driving_robot_passes_behind_or_ahead_without_contact(angle_deg):
+    """A pedestrian at 0.8 m/s crossing the path of the robot driving at 0.5 m/s, timed to meet
+    it: it goes round the moving system on the quicker side (a corner of a 45 deg crossing
+    used to run away from it: it walked 10 m alongside) and arrives."""
+    a = math.radians(angle_deg)
+    start, end = (5 - 4 * math.cos(a), -4 * math.sin(a)), (5 + 4 * math.cos(a), 4 * math.sin(a))
+    ped = SocialPedestrian([start, end], 0.8, start_delay_s=8.0)
+    robot_gap, _ = _worst_gap([ped], [], 0.5, 30.0)
+    assert robot_gap > 0.2  # measured 0.35-0.52 m
+    assert ped.done and ped.pos == pytest.approx(end, abs=REACH_M)
+
+
+def test_a_group_of_three_head_on_in_a_4_m_hall():
+    peds = [SocialPedestrian([(14.0, y), (-6.0, y)], 1.1) for y in (-0.6, 0.0, 0.6)]
+    hall = [(5.0, 2.05, 0.0, 40.0, 0.1, 2.0), (5.0, -2.05, 0.0, 40.0, 0.1, 2.0)]
+    robot_gap, ped_gap = _worst_gap(peds, hall, 0.5, 30.0)
+    assert robot_gap > 0.1  # measured 0.24 m
+    assert ped_gap >= 0.0  # measured 0.02 m: side by side, never overlapping
+    assert all(p.done for p in peds)

@@ -76,6 +76,8 @@ class SocialForceParams:
 REACH_M = 0.05
 #: a pedestrian does not walk closer than this to another body (keep_apart) [m]
 CONTACT_MARGIN_M = 0.02
+#: a pedestrian slower than this [m/s] within pass_waypoint_m of a pause's waypoint is there
+STUCK_SPEED_MPS = 0.05
 #: below this speed [m/s] the heading is kept (a standing person does not turn)
 HEADING_MIN_SPEED_MPS = 0.05
 
@@ -230,6 +232,31 @@ def inflate_convex(poly: np.ndarray, r_m: float) -> np.ndarray:
         q /= np.maximum(np.hypot(q[:, 0], q[:, 1]), 1e-12)[:, None]
         out.append(poly + (r_m / np.cos(0.5 * half))[:, None] * q)
     return np.stack(out, axis=1).reshape(-1, 2)
+
+
+class RobotHull(NamedTuple):
+    """The robot's convex hull for the detour: polygon (K, 2) counter-clockwise [m], its
+    polygon_edges, and the robot's velocity (2,) [m/s] it moves with."""
+
+    poly: np.ndarray
+    edges: np.ndarray
+    velocity: np.ndarray
+
+
+def intercept(d: np.ndarray, u: np.ndarray, speed_mps: float) -> float:
+    """The time [s] for a walker at speed_mps to meet a point at d (relative, [m]) that moves
+    with u [m/s]: the smallest t > 0 with |d + u t| = speed t (inf if never)."""
+    a = float(u @ u) - speed_mps * speed_mps
+    b = float(d @ u)
+    c = float(d @ d)
+    if abs(a) < 1e-12:
+        return c / (-2.0 * b) if b < 0.0 else math.inf
+    disc = b * b - a * c
+    if disc < 0.0:
+        return math.inf
+    roots = [(-b - math.sqrt(disc)) / a, (-b + math.sqrt(disc)) / a]
+    pos = [r for r in roots if r > 0.0]
+    return min(pos) if pos else math.inf
 
 
 def robot_hull(robot: Robot, inflate_m: float, anticipation_s: float) -> np.ndarray:
@@ -421,7 +448,10 @@ class SocialPedestrian:
             target = self.wp[self.k]
             d = math.dist(self.pos, target)
             if self.waits[self.k] > 0.0 or self._ends_here(self.k):
-                if d < REACH_M:  # arrived: stand for the pause (or for good at the end)
+                # arrived (or as near as the others let it come): stand for the pause, or
+                # for good at the end
+                blocked = d < prm.pass_waypoint_m and math.hypot(*self.vel) < STUCK_SPEED_MPS
+                if d < REACH_M or blocked:
                     self.done = self._ends_here(self.k)
                     self.wait_left = None if self.done else self.waits[self.k]
                     return None
@@ -431,32 +461,36 @@ class SocialPedestrian:
             self._advance()
         return self.wp[self.k], self.speed
 
-    def direction(
-        self, target: np.ndarray, hull: tuple[np.ndarray, np.ndarray] | None
-    ) -> np.ndarray:
-        """e_a: toward the target, or toward the nearer corner of the robot's hull (polygon,
-        its edges) when the straight line crosses it (the polygonal shortest way; the side kept
-        while blocked)."""
+    def direction(self, target: np.ndarray, hull: RobotHull | None) -> np.ndarray:
+        """e_a: toward the target, or, when the straight line crosses the robot's hull, toward
+        the corner of the hull on the quicker side: the corner moves with the robot, so each
+        side is timed as walking at v0 to meet its corner (intercept) and on to the target
+        (the polygonal shortest way in time: behind a robot that drives across, ahead of it
+        only when clearly faster). The side is kept while the hull blocks."""
         p = self.pos
         to_t = target - p
-        hull, edges = (None, None) if hull is None else hull
         if (
             hull is None
-            or len(hull) < 3
-            or inside_convex(p, hull, edges)
-            or inside_convex(target, hull, edges)
-            or not segment_crosses_convex(p, target, hull, edges)
+            or len(hull.poly) < 3
+            or inside_convex(p, hull.poly, hull.edges)
+            or inside_convex(target, hull.poly, hull.edges)
+            or not segment_crosses_convex(p, target, hull.poly, hull.edges)
         ):
             self._side = 0
         else:
-            rel = hull - p
+            rel = hull.poly - p
             ang = np.arctan2(to_t[0] * rel[:, 1] - to_t[1] * rel[:, 0], rel @ to_t)
-            left, right = hull[int(np.argmax(ang))], hull[int(np.argmin(ang))]
+            corners = {1: hull.poly[int(np.argmax(ang))], -1: hull.poly[int(np.argmin(ang))]}
+            meet = {k: intercept(c - p, hull.velocity, self.speed) for k, c in corners.items()}
             if self._side == 0:
-                via_l = math.dist(p, left) + math.dist(left, target)
-                via_r = math.dist(p, right) + math.dist(right, target)
-                self._side = 1 if via_l < via_r else -1
-            to_t = (left if self._side > 0 else right) - p
+                cost = {
+                    k: t + math.dist(corners[k] + hull.velocity * t, target) / self.speed
+                    for k, t in meet.items()
+                }
+                self._side = 1 if cost[1] <= cost[-1] else -1
+            t = meet[self._side]
+            aim = corners[self._side] + (hull.velocity * t if math.isfinite(t) else 0.0)
+            to_t = aim - p
         n = math.hypot(to_t[0], to_t[1])
         return to_t / n if n > 1e-9 else np.zeros(2)
 
@@ -506,7 +540,7 @@ class SocialCrowd:
             bodies.append(np.array(robot.person, dtype=float))
         bodies_a = np.array(bodies).reshape(-1, 5)
         moving, targets, speeds = [], [], []
-        hulls: dict[float, tuple[np.ndarray, np.ndarray]] = {}
+        hulls: dict[float, RobotHull] = {}
         for i, ped in enumerate(self.peds):
             want = ped.desired(t_s, dt_s, prm)
             if want is None:
@@ -517,7 +551,8 @@ class SocialCrowd:
                 r = ped.body_radius_m + prm.detour_margin_m
                 if r not in hulls:
                     poly = robot_hull(robot, r, prm.anticipation_s)
-                    hulls[r] = (poly, polygon_edges(poly))
+                    velocity = np.array([robot.vx, robot.vy])
+                    hulls[r] = RobotHull(poly, polygon_edges(poly), velocity)
                 hull = hulls[r]
             moving.append(i)
             targets.append(ped.direction(want[0], hull))
