@@ -132,3 +132,77 @@ def test_robot_rear_laser_with_tf_person_behind(ros_client, node_procs):
         rospy.sleep(0.05)
     assert statuses[0] == "searching" and "tracking" in statuses
     rep.close()
+
+
+def _tf(frame: str, child: str, pose: Pose2D, stamp, z: float = 0.0):
+    from geometry_msgs.msg import TransformStamped
+
+    t = TransformStamped()
+    t.header.stamp = stamp
+    t.header.frame_id, t.child_frame_id = frame, child
+    t.transform.translation.x, t.transform.translation.y = pose.x, pose.y
+    t.transform.translation.z = z
+    t.transform.rotation.z = math.sin(pose.yaw / 2)
+    t.transform.rotation.w = math.cos(pose.yaw / 2)
+    return t
+
+
+def test_robot_turning_with_odom_and_a_swung_handle(ros_client, node_procs):
+    """Issue 12: the node reads odom -> base_link and base_link -> ee_link from tf with every
+    scan. The handle has swung to (-0.75, 0.6) (a sharp turn); the person stands beside it at
+    (-0.45, 0.95), outside the window behind the base and beyond the lock radius around the
+    nominal expected place, seen by the front laser; the base then turns in place (-0.03 rad
+    per scan), the person sweeping in base_link. The node locks them and its answers are the
+    in-process core's given the same odometry and handle (so it used both transforms)."""
+    import rospy
+    import tf2_ros
+
+    from adaptive_guide.ros.legs_io import LockstepReplayer, ScanArrays, arrays_to_scan
+
+    front = Pose2D(0.45, 0.27, math.pi / 4)  # urdf/adaptive_guide.urdf front_laser
+    handle = Pose2D(-0.75, 0.6, 0.0)
+    static = tf2_ros.StaticTransformBroadcaster()
+    now = rospy.Time.now()
+    static.sendTransform([_tf("base_link", "front_laser", front, now, 0.28),
+                          _tf("base_link", "ee_link", handle, now, 0.94)])  # fmt: skip
+    odom_tf = tf2_ros.TransformBroadcaster()
+    proc = node_procs(
+        "legs_tracker",
+        f"_config_file:={PACKAGE_ROOT / 'config' / 'legs_tracker.yaml'}",
+        log_name="legs_tracker_turning",
+    )
+    rep = LockstepReplayer("/scan_front", timeout_s=2.0)
+    assert rep.wait_connected(), f"connections {rep.connections()}"
+    params = load_yaml(LegsTrackerParams, PACKAGE_ROOT / "config" / "legs_tracker.yaml")
+    core = LegsTracker(params, warn=lambda m: None, info=lambda m: None)
+    laser = LaserModel()
+    person_odom = np.array([-0.45, 0.95])  # the base starts at the odom origin
+    t0, answers = 2000.0, []
+    for k in range(25):
+        base = Pose2D(0.0, 0.0, -0.03 * max(k - 5, 0))
+        stamp = rospy.Time.from_sec(t0 + 0.1 * k)
+        odom_tf.sendTransform(_tf("odom", "base_link", base, stamp))
+        rospy.sleep(0.03)  # the node's listener has this scan's odometry
+        scene = Scene()
+        legs = scene.add_person(tuple(person_odom), heading_rad=math.pi / 2)
+        ranges = cast(scene, base.compose(front), laser)
+        s = ScanArrays(t0 + 0.1 * k, "front_laser", ranges, laser.angle_min_rad,
+                       laser.angle_increment_rad, laser.range_min_m, laser.range_max_m)  # fmt: skip
+        xy, dt = rep.step(arrays_to_scan(s, seq=k))
+        if dt is None:  # before the node had the static transforms: skipped
+            continue
+        out = core.process_scan(s.stamp_s, s.ranges, s.angle_min_rad, s.angle_increment_rad,
+                                s.range_min_m, s.range_max_m, front, base_in_odom=base,
+                                handle_xy=np.array([handle.x, handle.y]))  # fmt: skip
+        truth = np.array(base.inverse().transform_point(*np.mean(legs, axis=0)))
+        answers.append((xy, out.person_xy, truth))
+    assert proc.poll() is None
+    assert len(answers) >= 15
+    tracked = [(a, b, g) for a, b, g in answers if b is not None]
+    assert len(tracked) >= len(answers) - 3  # locked within acquire_scans
+    for node_xy, core_xy, truth in tracked:
+        assert node_xy is not None and np.hypot(*(node_xy - core_xy)) < 1e-6
+        assert np.hypot(*(node_xy - truth)) < 0.05
+    # it swept > 0.3 m in base_link while tracked
+    assert np.hypot(*(tracked[0][2] - tracked[-1][2])) > 0.3
+    rep.close()
