@@ -304,3 +304,24 @@ def test_the_ttc_guard_holds_on_a_pedestrian_rushing_at_the_base():
     assert d.stop and d.part == "base" and d.ttc_s < 1.5, d
     assert texts[-1] == d.text and d.text.startswith("hold: ttc ")
     assert r.status == ACTIVE and len(r.targets) == 1
+
+
+def test_a_person_standing_in_the_way_is_waited_for_not_aborted():
+    p = NavigationPlanner(NavigationParams(planner_patience_s=1.0))
+    p.set_map(_corridor_map(2.0))
+    assert p.set_goal(0.0, 7.0, 0.0, 0.0)[0] == ACTIVE
+
+    def ped(t):  # two people stand across the corridor for 8 s, then walk out of it
+        x = 3.0 + 1.0 * max(t - 8.0, 0.0) ** 2
+        return [(x, -0.45), (x, 0.45)] if t < 12.0 else []
+
+    log = _drive(p, ped, 30.0)
+    texts = [r.text for _, _, r in log]
+    waiting = [t for (t, _, r) in log if r.text.startswith("hold: waiting for person")]
+    # far beyond planner_patience_s (1 s) of no path: held, status ACTIVE, then on to the goal
+    assert waiting and waiting[-1] - waiting[0] >= 4.0, texts
+    assert all(r.status == ACTIVE for _, _, r in log[:-1])
+    assert log[-1][2].status == SUCCEEDED, texts[-3:]
+    # the robot never came within 0.5 m of them (base centre to body centre, minus the base)
+    xs = [r[0] for t, r, _ in log if t < 8.0]
+    assert max(xs) < 3.0 - 0.5 - p.fp.half_length_m

@@ -59,6 +59,9 @@ BEHIND_MARGIN_M = 0.1
 #: moving-obstacle candidates are laser points farther than this from static map obstacles
 #: [cells] (points on walls are not tracked)
 STATIC_NEIGHBOURHOOD_CELLS = 2
+#: a static person closer than the footprint's inscribed radius + their body + this to the
+#: blocked path is in the way: wait for them instead of aborting [m]
+PERSON_BLOCK_MARGIN_M = 0.3
 
 
 @dataclass(frozen=True)
@@ -175,6 +178,7 @@ class NavigationPlanner:
         )
         self.guard_decision = GuardDecision(False, math.inf, None, None, "")
         self.yielding_to: int | None = None  # the person the planner yields to (holding)
+        self._last_path: np.ndarray | None = None  # the last valid path before it was blocked
         self.costmap: Costmap | None = None
         self.scans: list[Scan] = []
         self.goal: np.ndarray | None = None
@@ -225,6 +229,7 @@ class NavigationPlanner:
         self.last_valid_plan_s = now_s
         self.guard.reset()
         self.yielding_to = None
+        self._last_path = None
         if frame_error:
             return self._abort(f"goal rejected: {frame_error}")
         if not all(math.isfinite(v) for v in (x, y, yaw)):
@@ -522,9 +527,18 @@ class NavigationPlanner:
         except NoPathError as e:
             self.last_plan_s = now_s
             if blocked:
+                if self.path is not None:
+                    self._last_path = self.path
                 self.path = None
             else:  # a periodic replan failed but the current path is still clear: keep it
                 self.last_valid_plan_s = now_s
+            blocker = self._person_in_the_way(now_s, robot) if self.path is None else None
+            if blocker is not None:
+                # a (static) person blocks the way: wait for them, never give up on a person
+                # (holding must not trap, nor abort: issue 11)
+                self.last_valid_plan_s = now_s
+                self.text = f"hold: waiting for person {blocker} (in the way)"
+                return None, True
             if now_s - self.last_valid_plan_s >= self.p.planner_patience_s:
                 self._abort(
                     f"no path to the goal for {self.p.planner_patience_s:.1f} s: {e.reason}"
@@ -536,7 +550,33 @@ class NavigationPlanner:
             return None, False
         self.last_valid_plan_s = now_s
         self.last_plan_s = now_s
+        self._last_path = None
         return self.path, False
+
+    def _person_in_the_way(self, now_s: float, robot: np.ndarray) -> int | None:
+        """The static person (marked in the costmap) standing on the last valid path (or the
+        straight line to the goal, if there never was one) within blocked_check_distance_m ahead - closer to it than the footprint's inscribed radius plus
+        the person's body and PERSON_BLOCK_MARGIN_M - or None (then the path is blocked by
+        something else and the planner's patience runs)."""
+        if self.goal is None:
+            return None
+        path = self._last_path if self._last_path is not None else self.path
+        if path is None:  # never had a path: the straight line to the goal
+            n = max(int(np.hypot(*(self.goal[:2] - robot[:2])) / self.p.path_spacing_m), 1) + 1
+            path = np.linspace(robot[:2], self.goal[:2], n)
+        d = np.linalg.norm(path[:, :2] - robot[:2], axis=1)
+        ahead = path[int(np.argmin(d)) :, :2]
+        s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(ahead, axis=0), axis=1))])
+        ahead = ahead[s <= self.p.blocked_check_distance_m]
+        reach = self.fp.inscribed_radius_m + self.p.people.body_radius_m + PERSON_BLOCK_MARGIN_M
+        best = None
+        for q in self.people(now_s):
+            if not q.static or not len(ahead):
+                continue
+            dq = float(np.min(np.hypot(ahead[:, 0] - q.x, ahead[:, 1] - q.y)))
+            if dq <= reach and (best is None or dq < best[0]):
+                best = (dq, q.id)
+        return None if best is None else best[1]
 
     def _local_segment(self, robot: np.ndarray) -> tuple[np.ndarray, bool]:
         """The next horizon_m of the global path after the robot's nearest pose, and whether it
