@@ -63,7 +63,8 @@ def crossing(cid: int, behaviour: str) -> tuple[dict[str, float], float, set]:
 def test_social_pedestrian_crossing_keeps_off_base_arm_and_person(bullet):
     _, cid = bullet
     worst, y_max, seen = crossing(cid, "social")
-    # measured: base 0.40 m, arm 1.05 m, person 1.97 m between the body disc and each part
+    # measured: base 0.92 m, arm 1.51 m, person 2.29 m between the body disc and each part (it
+    # passes behind the guided person)
     assert worst["base"] > 0.1 and worst["arm"] > 0.1 and worst["person"] > 0.1, worst
     assert y_max > 2.5  # it crossed to the far side
     assert seen  # its legs are in the scans

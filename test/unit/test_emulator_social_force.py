@@ -21,6 +21,7 @@ from adaptive_guide.emulator.social_force import (
     inside_any,
     keep_apart,
     obstacle_repulsion,
+    obstacles_near,
     pedestrian_repulsion,
     rect_nearest,
     rect_table,
@@ -81,7 +82,7 @@ def test_a_wall_at_0_3_m_pushes_away_with_u0_over_r_exp():
     prm = SocialForceParams()
     assert (prm.obstacle_strength_m2ps2, prm.obstacle_range_m) == (10.0, 0.2)
     rects = rect_table([(0.0, -0.05, 0.0, 10.0, 0.1, 2.0)])  # wall face at y = 0
-    f = obstacle_repulsion(np.array([[1.0, 0.3]]), rects, None, prm)
+    f = obstacle_repulsion(obstacles_near(np.array([[1.0, 0.3]]), rects, None), prm)
     assert f[0] == pytest.approx([0.0, 10.0 / 0.2 * math.exp(-0.3 / 0.2)])  # 11.16 m/s^2, +y
     # walking along it at 0.3 m, the pedestrian moves away from it and never nearer
     ped = SocialPedestrian([(-3.0, 0.3), (5.0, 0.3)], 1.0)
@@ -209,6 +210,10 @@ def test_geometry_helpers():
     assert inside_any((0.1, 0.1), rects) and not inside_any((2.0, 0.0), rects)
     n, d = rect_nearest(np.array([[0.0, 0.0]]), rect_table([(0.0, 0.0, 0.0, 2.0, 1.0, 1.0)]))
     assert d[0, 0] == pytest.approx(-0.5) and abs(n[0, 0, 1]) == pytest.approx(1.0)
+    # the robot as obstacles: the base rectangle (half of a gap) and the arm capsule's surface
+    near = obstacles_near(np.array([[5.0, 1.0]]), np.zeros((0, 6)), _robot(0.0))
+    assert near.d[0] == pytest.approx([1.0 - HW, 1.0 - 0.05]) and near.share.tolist() == [0.5] * 2
+    assert near.n[0].ravel() == pytest.approx([0.0, 1.0, 0.0, 1.0])
     # the robot's hull holds the base, the arm, the person and the inflation
     h = robot_hull(_robot(0.0), 0.5, 0.0)
     xs, ys = h[:, 0], h[:, 1]
@@ -220,14 +225,16 @@ def test_keep_apart_removes_only_the_approach():
     rects = rect_table([(0.0, -0.05, 0.0, 10.0, 0.1, 2.0)])  # wall face at y = 0
     pos = np.array([[0.0, 0.22 + 0.03]])  # body disc 3 cm off the wall
     vel = np.array([[1.0, -2.0]])
-    out = keep_apart(pos, vel, np.array([0.22]), np.zeros((0, 5)), np.array([-1]), rects, None,
-                     DT)  # fmt: skip
+    near = obstacles_near(pos, rects, None)
+    out = keep_apart(pos, vel, np.array([0.22]), np.zeros((0, 5)), np.array([-1]), near, DT)
     # it may close the gap down to the margin in this step, no further; it slides along
     assert out[0] == pytest.approx([1.0, -(0.03 - CONTACT_MARGIN_M) / DT])
     # another pedestrian (moving too): half the gap
     other = np.array([[0.0, 1.0 + 0.44 + 0.06, 0.0, 0.0, 0.22]])
-    out = keep_apart(np.array([[0.0, 1.0]]), np.array([[0.0, 5.0]]), np.array([0.22]), other,
-                     np.array([-1]), np.zeros((0, 6)), None, DT)  # fmt: skip
+    pos = np.array([[0.0, 1.0]])
+    near = obstacles_near(pos, np.zeros((0, 6)), None)
+    out = keep_apart(pos, np.array([[0.0, 5.0]]), np.array([0.22]), other, np.array([-1]), near,
+                     DT)  # fmt: skip
     assert out[0] == pytest.approx([0.0, 0.5 * (0.06 - CONTACT_MARGIN_M) / DT])
 
 

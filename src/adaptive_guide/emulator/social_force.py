@@ -315,62 +315,68 @@ def pedestrian_repulsion(
     return f.sum(axis=1) + side.sum(axis=1)[:, None] * right
 
 
-def obstacle_repulsion(
-    pos: np.ndarray, rects: np.ndarray, robot: Robot | None, prm: SocialForceParams
-) -> np.ndarray:
+class Obstacles(NamedTuple):
+    """Away-vectors n (N, M, 2) and surface distances d (N, M) [m] from N points to the M
+    obstacles (walls and boxes, then the base rectangle, then the arm's capsule surface), and
+    each one's share (N,) of a gap a pedestrian may close per step (1 for what stands still,
+    0.5 for the robot, which moves too)."""
+
+    n: np.ndarray
+    d: np.ndarray
+    share: np.ndarray
+
+
+def obstacles_near(pos: np.ndarray, rects: np.ndarray, robot: Robot | None) -> Obstacles:
+    """:class:`Obstacles` of the points ``pos`` (N, 2): the rectangles (M, 6), and the robot's
+    base and arm unless ``robot`` is None (one rect_nearest for all rectangles)."""
+    share = [1.0] * len(rects)
+    if robot is not None:
+        base = [robot.x, robot.y, math.cos(robot.yaw), math.sin(robot.yaw),
+                robot.half_length_m, robot.half_width_m]  # fmt: skip
+        rects = np.vstack((rects, [base])) if len(rects) else np.array([base])
+        share.append(0.5)
+    if len(rects):
+        n, d = rect_nearest(pos, rects)
+    else:
+        n, d = np.zeros((len(pos), 0, 2)), np.zeros((len(pos), 0))
+    if robot is not None:
+        ax, ay, bx, by = robot.arm
+        na, da = segment_nearest(pos, np.array([ax, ay]), np.array([bx, by]))
+        n = np.concatenate((n, na[:, None, :]), axis=1)
+        d = np.concatenate((d, (da - robot.arm_radius_m)[:, None]), axis=1)
+        share.append(0.5)
+    return Obstacles(n, d, np.array(share))
+
+
+def obstacle_repulsion(obstacles: Obstacles, prm: SocialForceParams) -> np.ndarray:
     """sum_B -grad U(d_aB) (N, 2) [m/s^2], U(d) = U0 exp(-d / R), d the distance from r_a to
     the nearest point of each wall and box, of the robot's base rectangle and of the arm's
     capsule (Helbing & Molnár 1995's border term)."""
     k = prm.obstacle_strength_m2ps2 / prm.obstacle_range_m
-
-    def push(n: np.ndarray, d: np.ndarray) -> np.ndarray:
-        return (k * np.exp(-np.maximum(d, -1.0) / prm.obstacle_range_m))[..., None] * n
-
-    out = np.zeros_like(pos)
-    if len(rects):
-        n, d = rect_nearest(pos, rects)
-        out += push(n, d).sum(axis=1)
-    if robot is not None:
-        base = np.array([[robot.x, robot.y, math.cos(robot.yaw), math.sin(robot.yaw),
-                          robot.half_length_m, robot.half_width_m]])  # fmt: skip
-        n, d = rect_nearest(pos, base)
-        out += push(n, d).sum(axis=1)
-        ax, ay, bx, by = robot.arm
-        n, d = segment_nearest(pos, np.array([ax, ay]), np.array([bx, by]))
-        out += push(n, d - robot.arm_radius_m)
-    return out
+    mag = k * np.exp(-np.maximum(obstacles.d, -1.0) / prm.obstacle_range_m)
+    return np.sum(mag[..., None] * obstacles.n, axis=1)
 
 
 def keep_apart(
     pos: np.ndarray, vel: np.ndarray, radius: np.ndarray, bodies: np.ndarray,
-    self_index: np.ndarray, rects: np.ndarray, robot: Robot | None, dt_s: float,
+    self_index: np.ndarray, obstacles: Obstacles, dt_s: float,
 ) -> np.ndarray:  # fmt: skip
     """Bodies are impenetrable (the extension of Helbing, Farkas & Vicsek 2000, Nature 407:487,
     whose body force acts once discs touch; here a kinematic constraint before they do): the
     velocities ``vel`` (N, 2) of the body discs (``radius`` (N,)) at ``pos`` are limited so
-    that no step closes a gap below CONTACT_MARGIN_M to a wall or box (the whole gap), the
-    base, the arm or a pedestrian (``bodies`` (K, 5): x, y, vx, vy, radius; half the gap, as
-    they move too); bodies[self_index[a]] is a itself. Only the approach is removed: the
-    pedestrian slides along. Returns the new velocities."""
-    cons: list[tuple[np.ndarray, np.ndarray, float]] = []  # (gaps (N, K), normals, share)
-    if len(rects):
-        n, d = rect_nearest(pos, rects)
-        cons.append((d - radius[:, None], n, 1.0))
-    if robot is not None:
-        base = np.array([[robot.x, robot.y, math.cos(robot.yaw), math.sin(robot.yaw),
-                          robot.half_length_m, robot.half_width_m]])  # fmt: skip
-        n, d = rect_nearest(pos, base)
-        cons.append((d - radius[:, None], n, 0.5))
-        ax, ay, bx, by = robot.arm
-        n, d = segment_nearest(pos, np.array([ax, ay]), np.array([bx, by]))
-        cons.append(((d - robot.arm_radius_m - radius)[:, None], n[:, None, :], 0.5))
+    that no step closes a gap below CONTACT_MARGIN_M to an obstacle (its share of the gap:
+    walls and boxes all of it, the robot half) or a pedestrian (``bodies`` (K, 5): x, y, vx,
+    vy, radius; half the gap, as they move too); bodies[self_index[a]] is a itself. Only the
+    approach is removed: the pedestrian slides along. Returns the new velocities."""
+    # (gaps (N, K), normals (N, K, 2), shares (K,))
+    cons = [(obstacles.d - radius[:, None], obstacles.n, obstacles.share)]
     if len(bodies):
         r = pos[:, None, :] - bodies[None, :, 0:2]
         dist = np.maximum(np.hypot(r[..., 0], r[..., 1]), 1e-9)
         gap = dist - radius[:, None] - bodies[None, :, 4]
         rows = np.nonzero(self_index >= 0)[0]
         gap[rows, self_index[rows]] = np.inf
-        cons.append((gap, r / dist[..., None], 0.5))
+        cons.append((gap, r / dist[..., None], np.full(len(bodies), 0.5)))
     for _ in range(2):  # a second pass for what one constraint's correction did to another
         for gap, n, share in cons:
             vn = n[..., 0] * vel[:, None, 0] + n[..., 1] * vel[:, None, 1]
@@ -571,10 +577,11 @@ class SocialCrowd:
         own = np.array(idx)
         acc = (v_des[:, None] * e - vel) / prm.relaxation_time_s  # driving term
         acc += pedestrian_repulsion(pos, e, bodies, own, prm)
-        acc += obstacle_repulsion(pos, self.rects, robot, prm)
+        near = obstacles_near(pos, self.rects, robot)
+        acc += obstacle_repulsion(near, prm)
         vel = vel + acc * dt_s
         radius = np.array([p.body_radius_m for p in peds])
-        vel = keep_apart(pos, vel, radius, bodies, own, self.rects, robot, dt_s)
+        vel = keep_apart(pos, vel, radius, bodies, own, near, dt_s)
         v_max = prm.max_speed_factor * np.array([p.speed for p in peds])
         speed = np.hypot(vel[:, 0], vel[:, 1])
         vel *= np.minimum(1.0, v_max / np.maximum(speed, 1e-12))[:, None]
