@@ -173,6 +173,13 @@ HALL_PEOPLE = (
 )
 
 
+#: the people's disc and uncertainty as the PeopleTracker's defaults give them (body radius
+#: 0.25 m; sigma 0.04 m now, + 0.15 m/s, one sigma, capped at 0.3 m)
+HALL_UNCERTAINTY = dict(
+    radius_m=0.25, sigma0_m=0.04, sigma_growth_mps=0.15, n_sigma=1.0, sigma_max_m=0.3
+)
+
+
 def hall_people(t_s: float) -> list[PredictedPerson]:
     """The hall's people at ``t_s`` [s] (position, velocity of their walk now), predicted at
     constant velocity with a growing uncertainty (people.py)."""
@@ -183,7 +190,9 @@ def hall_people(t_s: float) -> list[PredictedPerson]:
         s = (v * t_s) % (2.0 * length)  # arc along a -> b -> a [m]
         u = (b - a) / length
         xy, vel = (a + s * u, v * u) if s < length else (b - (s - length) * u, -v * u)
-        out.append(PredictedPerson(i, *map(float, xy), *map(float, vel), 0.3, t_s, 0.05, 0.1, 2.0))
+        out.append(
+            PredictedPerson(i, *map(float, xy), *map(float, vel), stamp_s=t_s, **HALL_UNCERTAINTY)
+        )
     return out
 
 

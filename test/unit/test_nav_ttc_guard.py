@@ -139,6 +139,7 @@ def test_release_after_the_hysteresis():
         t = 1.0 + i * DT_S
         d = g.update(t, [person(2.0, 0.0, -0.5, 0.0, t)], **system(0.0, 0.0))
         assert d.stop and d.ttc_s == pytest.approx(1.95, abs=0.01)
+        assert d.text == "hold: ttc 1.9 s to person 3 (base)"
     # now it turns away: TTC inf; released only after release_time_s (1.0 s) of that
     t0 = 4.0
     away = person(2.0, 0.0, 1.0, 0.0, t0)
@@ -149,7 +150,7 @@ def test_release_after_the_hysteresis():
         if not d.stop:
             released_at = t
             break
-        assert d.text.startswith("hold: ")
+        assert d.text == "hold: ttc guard releasing (no person on a collision course)"
     assert released_at == pytest.approx(t0 + 1.0, abs=1e-9)
     assert d.text == "" and d.ttc_s == math.inf
 
@@ -191,3 +192,12 @@ def test_params_from_the_yaml_block_and_validation():
         from_mapping(GuardParams, {"ttc_threshold_s": 3.0, "horizon_s": 3.0}, "guard")
     with pytest.raises(ParamError, match="guard/ttc_threshold_s"):
         from_mapping(GuardParams, {"ttc_threshold_s": -1.0}, "guard")
+
+
+def test_releasing_with_a_person_far_in_time_says_so():
+    g = guard()
+    assert g.update(0.0, [person(2.0, 0.0, -1.0, 0.0, 0.0)], **system(0.0, 0.0)).stop
+    far = person(3.0, 0.0, -0.5, 0.0, 0.5)  # gap 3.0 - 0.35 - 0.68 = 1.97 m: TTC 3.95 s
+    d = g.update(0.5, [far], **system(0.0, 0.0))
+    assert d.stop and d.ttc_s == pytest.approx(3.95, abs=0.01)
+    assert d.text == "hold: ttc guard releasing (ttc 3.9 s to person 3)"

@@ -281,9 +281,11 @@ class TtcGuard:
             if self._clear_since_s is not None and now_s - self._clear_since_s >= p.release_time_s:
                 self.reset()
         text = ""
-        if self._holding:
-            if pid is not None:
+        if self._holding:  # contract 2: "hold: " + the reason
+            if pid is not None and ttc <= p.ttc_threshold_s + p.release_margin_s:
                 text = f"hold: ttc {ttc:.1f} s to person {pid} ({part})"
+            elif pid is not None:  # clear for less than release_time_s yet
+                text = f"hold: ttc guard releasing (ttc {ttc:.1f} s to person {pid})"
             else:
                 text = "hold: ttc guard releasing (no person on a collision course)"
         self.last = GuardDecision(self._holding, ttc, pid, part, text)
