@@ -52,7 +52,7 @@ def test_summary_and_specs():
                   "contacts_unavoidable": 1}  # fmt: skip
     s = ps.summary(list(zip(specs, reports, strict=True)))
     assert s["runs"] == 8 and s["ok"] == 7 and s["social_contacts"] == 1
-    assert s["failed"] == ["people_b/social/s2"]
+    assert s["failed"] == ["people_b_social_s02"]
 
 
 def test_line_names_the_run_and_the_figures():
@@ -71,3 +71,25 @@ def test_the_library_has_every_kind_of_the_issue():
     for kind in ("headon", "crossing_90", "crossing_45", "overtaking", "group", "stopping",
                  "doorway"):  # fmt: skip
         assert any(kind in n for n in names), (kind, names)
+
+
+def test_other_instances_are_seeded_bounded_and_load_with_every_pedestrian(tmp_path):
+    from adaptive_guide.emulator import load_scenario
+
+    for f in ps.library():
+        lib = yaml.safe_load(f.read_text())
+        assert ps.perturb(yaml.safe_load(f.read_text()), 0) == lib  # instance 0: the file
+        for k in (1, 2, 3):
+            a = ps.perturb(yaml.safe_load(f.read_text()), k)
+            assert a == ps.perturb(yaml.safe_load(f.read_text()), k)  # seeded
+            for p0, p1 in zip(lib["pedestrians"], a["pedestrians"], strict=True):
+                assert ps.MIN_SPEED_MPS <= p1["speed_mps"] <= ps.MAX_SPEED_MPS
+                pairs = zip(p0["waypoints_m"], p1["waypoints_m"], strict=True)
+                dy = {round(w1[1] - w0[1], 6) for w0, w1 in pairs}
+                assert len(dy) == 1 and abs(dy.pop()) <= ps.LATERAL_SHIFT_M + 1e-3
+                assert p1["start_delay_s"] >= 0.0
+            path = ps.write_variant(f, "social", tmp_path, k)
+            scn = load_scenario(path)
+            assert scn.name == f"{lib['name']}_social_i{k}"
+            # no pedestrian moved into a wall (the loader would drop it)
+            assert len(scn.pedestrians) == len(lib["pedestrians"]), path

@@ -47,6 +47,13 @@ class RunSpec:
     behaviour: str  # oblivious | social
     subject: int  # emulated walker 1..12
     seed: int
+    instance: int = 0  # 0: the library file; k > 0: perturb(..., k)
+
+    @property
+    def tag(self) -> str:
+        """The run's name: scenario_behaviour[_i<k>]_s<subject>."""
+        inst = f"_i{self.instance}" if self.instance else ""
+        return f"{self.scenario}_{self.behaviour}{inst}_s{self.subject:02d}"
 
 
 def library(names: Iterable[str] | None = None) -> list[Path]:
@@ -62,13 +69,42 @@ def library(names: Iterable[str] | None = None) -> list[Path]:
     return [by_stem[n] for n in wanted]
 
 
-def write_variant(scenario_file: Path, behaviour: str, out_dir: Path) -> Path:
-    """``scenario_file`` with every pedestrian's behaviour set to ``behaviour``, written to
-    ``out_dir/<name>_<behaviour>.yaml`` (its name suffixed the same way). Returns the path."""
+#: other instances of a kind (--instances): speed x U(1 -/+ SPEED_SCALE), clipped to
+#: [MIN_SPEED_MPS, MAX_SPEED_MPS]; the path shifted across the robot's line (the library walks
+#: along x) by U(-/+ LATERAL_SHIFT_M); the start delay moved by U(-/+ DELAY_SHIFT_S), >= 0
+SPEED_SCALE = 0.15
+MIN_SPEED_MPS, MAX_SPEED_MPS = 0.6, 1.6
+LATERAL_SHIFT_M = 0.2
+DELAY_SHIFT_S = 1.5
+
+
+def perturb(data: dict, instance: int) -> dict:
+    """Another instance of the same kind: every pedestrian's speed, lateral offset and start
+    delay drawn around the library's (seeded by ``instance``; 0 = the library file itself)."""
+    import random
+
+    if instance == 0:
+        return data
+    rng = random.Random(instance)
+    for ped in data.get("pedestrians") or []:
+        v = float(ped.get("speed_mps", 1.0)) * rng.uniform(1 - SPEED_SCALE, 1 + SPEED_SCALE)
+        ped["speed_mps"] = round(min(max(v, MIN_SPEED_MPS), MAX_SPEED_MPS), 3)
+        dy = rng.uniform(-LATERAL_SHIFT_M, LATERAL_SHIFT_M)
+        ped["waypoints_m"] = [[float(x), round(float(y) + dy, 3)] for x, y in ped["waypoints_m"]]
+        d = float(ped.get("start_delay_s", 0.0)) + rng.uniform(-DELAY_SHIFT_S, DELAY_SHIFT_S)
+        ped["start_delay_s"] = round(max(d, 0.0), 2)
+    return data
+
+
+def write_variant(scenario_file: Path, behaviour: str, out_dir: Path, instance: int = 0) -> Path:
+    """``scenario_file`` with every pedestrian's behaviour set to ``behaviour`` (and, for
+    ``instance`` > 0, :func:`perturb`-ed), written to ``out_dir/<name>_<behaviour>[_i<k>].yaml``
+    (its name suffixed the same way). Returns the path."""
     if behaviour not in BEHAVIOURS:
         raise ValueError(f"behaviour must be one of {BEHAVIOURS}, got {behaviour!r}")
-    data = yaml.safe_load(Path(scenario_file).read_text())
+    data = perturb(yaml.safe_load(Path(scenario_file).read_text()), instance)
     name = f"{data.get('name', Path(scenario_file).stem)}_{behaviour}"
+    name += f"_i{instance}" if instance else ""
     data["name"] = name
     for ped in data.get("pedestrians") or []:
         ped["behaviour"] = behaviour
@@ -96,7 +132,7 @@ def verdict(report: dict, behaviour: str) -> str:
 def run_ros(spec: RunSpec, scenario_yaml: Path, out_dir: Path, timeout_s: float) -> dict:
     """One run through scripts/bringup; its report.json (``outcome`` "error" and the stderr
     tail when the bringup failed to produce one)."""
-    run_dir = out_dir / "runs" / f"{spec.scenario}_{spec.behaviour}_s{spec.subject:02d}"
+    run_dir = out_dir / "runs" / spec.tag
     cmd = [
         sys.executable, str(PACKAGE_ROOT / "scripts" / "bringup"),
         "--scenario", str(scenario_yaml), "--subject", str(spec.subject),
@@ -142,7 +178,7 @@ def line(spec: RunSpec, report: dict) -> str:
     parts = report.get("contacts_by_part") or {}
     by_part = ",".join(f"{k}{parts[k]}" for k in ("base", "arm", "person") if parts.get(k))
     return (
-        f"{spec.scenario:32s} {spec.behaviour:9s} s{spec.subject:02d} "
+        f"{spec.scenario:28s} i{spec.instance} {spec.behaviour:9s} s{spec.subject:02d} "
         f"reached={bool(report.get('reached'))!s:5s} t={f('duration_s', '.1f')}s "
         f"contacts={report.get('collisions', '-')}[{by_part or '-'}] "
         f"avoidable={report.get('contacts_avoidable', '-')} "
@@ -154,10 +190,19 @@ def line(spec: RunSpec, report: dict) -> str:
 
 
 def specs(
-    scenarios: Sequence[Path], behaviours: Sequence[str], subjects: Sequence[int]
+    scenarios: Sequence[Path],
+    behaviours: Sequence[str],
+    subjects: Sequence[int],
+    instances: Sequence[int] = (0,),
 ) -> list[RunSpec]:
-    """Every (scenario, behaviour, subject); the seed is the subject's number."""
-    return [RunSpec(f.stem, b, s, s) for f in scenarios for b in behaviours for s in subjects]
+    """Every (scenario, instance, behaviour, subject); the seed is the subject's number."""
+    return [
+        RunSpec(f.stem, b, s, s, i)
+        for f in scenarios
+        for i in instances
+        for b in behaviours
+        for s in subjects
+    ]
 
 
 def summary(results: Sequence[tuple[RunSpec, dict]]) -> dict:
@@ -176,9 +221,5 @@ def summary(results: Sequence[tuple[RunSpec, dict]]) -> dict:
         "oblivious_unavoidable_contacts": sum(
             int(r.get("contacts_unavoidable") or 0) for r in oblivious
         ),
-        "failed": [
-            f"{s.scenario}/{s.behaviour}/s{s.subject}"
-            for (s, _), k in zip(results, ok, strict=True)
-            if not k
-        ],
+        "failed": [s.tag for (s, _), k in zip(results, ok, strict=True) if not k],
     }

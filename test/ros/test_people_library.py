@@ -1,0 +1,51 @@
+"""The moving-people library through the full ROS graph (scripts/bringup, the planner node, the
+legs tracker), one kind per test (issue 11): each scenario of config/scenarios/people_*.yaml
+with one pedestrian behaviour, subject 3. The goal is reached with no contact with a social
+pedestrian and no avoidable contact with an oblivious one (a pedestrian walking into a robot that
+stood still >= 1 s is the only unavoidable contact). The whole library x behaviours x 12
+subjects is scripts/people_sweep (docs/obstacle_avoidance.md), not a test."""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+
+from adaptive_guide.experiments import people_sweep as ps
+
+pytestmark = pytest.mark.ros
+
+#: (library scenario, behaviour): every kind once, the two behaviours alternating
+CASES = [
+    ("people_headon_hall_4m", "oblivious"),
+    ("people_headon_corridor_2p4m", "social"),
+    ("people_crossing_90", "oblivious"),
+    ("people_crossing_45", "social"),
+    ("people_overtaking", "oblivious"),
+    ("people_group_three", "social"),
+    ("people_stopping_corridor", "oblivious"),
+    ("people_doorway", "social"),
+]
+SUBJECT = 3
+
+
+@pytest.mark.parametrize("scenario, behaviour", CASES)
+def test_a_library_kind_through_the_ros_graph(scenario, behaviour, tmp_path, monkeypatch):
+    for k in ("ROS_MASTER_URI", "ROS_IP", "ROS_HOSTNAME"):  # the bringup starts its own master
+        monkeypatch.delenv(k, raising=False)
+    (f,) = ps.library([scenario])
+    variant = ps.write_variant(f, behaviour, tmp_path / "scenarios")
+    spec = ps.RunSpec(scenario, behaviour, SUBJECT, SUBJECT)
+    rep = ps.run_ros(spec, variant, tmp_path, ps.DEFAULT_TIMEOUT_S)
+    line = ps.line(spec, rep)
+    assert rep.get("outcome") != "error", rep.get("error")
+    assert rep["reached"], line
+    if behaviour == "social":
+        assert rep["collisions"] == 0, (line, rep["contacts"])
+        assert rep["people_min_clearance_m"] > 0.0, line
+    else:
+        assert rep["contacts_avoidable"] == 0, (line, rep["contacts"])
+    assert rep["stalls"]["count"] == 0, (line, rep["stalls"])
+    assert os.path.isfile(
+        tmp_path / "runs" / f"{scenario}_{behaviour}_s{SUBJECT:02d}" / "report.json"
+    )
