@@ -316,3 +316,24 @@ def test_a_group_of_three_head_on_in_a_4_m_hall():
     assert robot_gap > 0.1  # measured 0.24 m
     assert ped_gap >= 0.0  # measured 0.02 m: side by side, never overlapping
     assert all(p.done for p in peds)
+
+
+@pytest.mark.parametrize(
+    ("door_m", "range_m"), [(1.2, 0.2), (0.9, 0.1), (0.8, 0.1)]
+)  # fmt: skip
+def test_through_a_doorway(door_m, range_m):
+    """Through a door in a wall at x = 5: with the paper's R = 0.2 m a door of 1.2 m (a
+    narrower one holds the pedestrian in front of it: the jambs' border forces exceed the
+    driving force, docs/emulator.md), with R = 0.1 m (social_force/obstacle_range_m) 0.8 m."""
+    h = 0.5 * door_m
+    walls = [
+        (5.0, h + 2.0, math.pi / 2, 4.0, 0.1, 2.0),
+        (5.0, -h - 2.0, math.pi / 2, 4.0, 0.1, 2.0),
+    ]
+    ped = SocialPedestrian([(0.0, 0.2), (5.0, 0.0), (10.0, 0.2)], 1.2)
+    crowd = SocialCrowd([ped], walls, SocialForceParams(obstacle_range_m=range_m))
+    rects = rect_table(walls)
+    gaps = []
+    run(crowd, 15.0, on_step=lambda t: gaps.append(rect_nearest(ped.pos[None], rects)[1].min()))
+    assert ped.done
+    assert min(gaps) - ped.body_radius_m > 0.15  # measured 0.18 m (0.8 m door) to 0.38 m
