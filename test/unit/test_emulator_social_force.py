@@ -131,7 +131,7 @@ def test_walks_around_a_standing_robot(yaw, y0):
         clear.append(math.dist(ped.pos, robot.person[:2]) - 0.22 - ped.body_radius_m)
 
     t = run(crowd, 15.0, robot, watch)
-    assert min(clear) > 0.1  # measured >= 0.38 m
+    assert min(clear) > 0.1  # measured >= 0.35 m
     assert ped.done and t == pytest.approx(15.0)  # it got past (to its goal)
 
 
