@@ -201,3 +201,17 @@ def test_releasing_with_a_person_far_in_time_says_so():
     d = g.update(0.5, [far], **system(0.0, 0.0))
     assert d.stop and d.ttc_s == pytest.approx(3.95, abs=0.01)
     assert d.text == "hold: ttc guard releasing (ttc 3.9 s to person 3)"
+
+
+def test_a_turning_base_sweeps_its_front_circle_toward_a_person():
+    """Turning in place at 1 rad/s, the front circle (x = 0.35 m) moves at 0.35 m/s sideways
+    (v + wz x r); a person standing 0.9 m to that side is reached in (0.9 - 0.68) / 0.35 s."""
+    g = guard()
+    front_x = float(FP.base_circles()[0][-1])
+    standing = person(front_x, 0.9, 0.0, 0.0, 0.0)
+    s = {**system(0.0, 0.0), "base_vel": (0.0, 0.0, 1.0)}
+    d = g.update(0.0, [standing], **s)
+    r_sum = g.circle_r_m + 0.25 + g.p.clearance_margin_m
+    assert d.stop and d.part == "base"
+    assert d.ttc_s == pytest.approx((0.9 - r_sum) / front_x, abs=1e-9)
+    assert guard().update(0.0, [standing], **system(0.0, 0.0)).ttc_s == math.inf  # no turn
