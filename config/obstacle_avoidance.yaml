@@ -108,7 +108,7 @@ people:                          # people.py: legs -> people -> constant-velocit
   moving_speed_mps: 0.3          # faster: moving again (not marked, predicted)
   n_sigma: 1.0                   # predicted disc: body_radius_m + n_sigma sigma(t)
   prediction_horizon_s: 1.0      # sigma(t) linear: the chord of the filter's propagation
-  sigma_max_m: 0.3               # sigma(t) capped
+  sigma_max_m: 0.15              # sigma(t) capped (0.3: the sim pedestrian passed the held base at 0.14 m)
 guard:                           # ttc_guard.py: time-to-collision guard (the last line)
   enabled: true
   ttc_threshold_s: 1.5           # stop below this time to collision [s]

@@ -224,8 +224,8 @@ def test_yields_to_a_head_on_pedestrian_in_a_narrow_corridor_and_goes_on_after()
     p.set_map(_corridor_map(2.4))
     assert p.set_goal(0.0, 10.0, 0.0, 0.0)[0] == ACTIVE
 
-    def ped(t):  # walks towards the robot at 0.9 m/s, turns at t = 3 s and walks away
-        x = 7.0 - 0.9 * min(t, 3.0) + 1.2 * max(t - 3.0, 0.0)
+    def ped(t):  # walks towards the robot at 0.9 m/s, turns at t = 4.5 s and walks away
+        x = 7.0 - 0.9 * min(t, 4.5) + 1.2 * max(t - 4.5, 0.0)
         return [(x, 0.1)]
 
     log = _drive(p, ped, 9.0)

@@ -117,7 +117,7 @@ class PeopleParams:
     # horizon, capped
     n_sigma: float = param(1.0, lo=0.0, hi=10.0)
     prediction_horizon_s: float = param(1.0, lo=0.1, hi=30.0)
-    sigma_max_m: float = param(0.3, lo=0.0, hi=10.0)
+    sigma_max_m: float = param(0.15, lo=0.0, hi=10.0)
 
     def __post_init__(self) -> None:
         if self.moving_speed_mps < self.static_speed_mps:
