@@ -555,9 +555,10 @@ class NavigationPlanner:
 
     def _person_in_the_way(self, now_s: float, robot: np.ndarray) -> int | None:
         """The static person (marked in the costmap) standing on the last valid path (or the
-        straight line to the goal, if there never was one) within blocked_check_distance_m ahead - closer to it than the footprint's inscribed radius plus
-        the person's body and PERSON_BLOCK_MARGIN_M - or None (then the path is blocked by
-        something else and the planner's patience runs)."""
+        straight line to the goal, if there never was one) within blocked_check_distance_m
+        ahead - closer to it than the footprint's inscribed radius plus the person's body and
+        PERSON_BLOCK_MARGIN_M - or None (then the path is blocked by something else and the
+        planner's patience runs)."""
         if self.goal is None:
             return None
         path = self._last_path if self._last_path is not None else self.path
@@ -624,6 +625,9 @@ class NavigationPlanner:
         if blocker is not None:
             return self._hold_here(robot, new_plan, band, f"hold: yielding to person {blocker}")
         if in_collision:
+            near = self._static_person_near(now_s, band.poses)
+            if near is not None:  # the cells it touches are a (static) person's
+                return self._hold_here(robot, new_plan, band, f"hold: person {near} in the way")
             log.warning(
                 "local plan in collision (%.2f m): holding", band.info["min_base_clearance_m"]
             )
@@ -644,6 +648,19 @@ class NavigationPlanner:
             new_plan,
             band,
         )
+
+    def _static_person_near(self, now_s: float, poses: np.ndarray) -> int | None:
+        """A static person within reach of the band's base rectangle (its circumscribed
+        radius plus the person's body and PERSON_BLOCK_MARGIN_M) of some pose, or None."""
+        reach = (
+            self.fp.base_circumscribed_radius_m
+            + self.p.people.body_radius_m
+            + PERSON_BLOCK_MARGIN_M
+        )
+        for q in self.people(now_s):
+            if q.static and np.min(np.hypot(poses[:, 0] - q.x, poses[:, 1] - q.y)) <= reach:
+                return q.id
+        return None
 
     def _yield_to(self, robot: np.ndarray, band: Band, dyn: list[DynamicObstacle]) -> int | None:
         """The person to yield to, or None. The band still violates the people clearance when
