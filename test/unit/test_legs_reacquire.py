@@ -118,3 +118,18 @@ def test_lost_is_never_final_reacquired_beside_the_handle():
     assert np.hypot(*(outs[-1].person_xy - beside)) < 0.05
     assert {o.track_id for o in outs if o.person_xy is not None} == {1, 2}
     assert np.hypot(*(beside - [P.expected_person_x_m, P.expected_person_y_m])) > P.acquire_radius_m
+
+
+def test_an_odom_gap_in_a_turn_is_bridged():
+    """Odometry missing for 0.6 s in the middle of the first turn (an odom freeze: the node
+    holds the last pose): the track is kept meanwhile as in the base frame and moved to the
+    new pose when odometry is back, so the base's turn during the gap is no jump."""
+    tr = LegsTracker(P, info=lambda m: None)
+    gap = (3.4, 4.0)  # the first turn runs 3.0-4.57 s
+    res = track_walk(tr, FRAMES, every=2, odom_missing=lambda t: gap[0] <= t < gap[1])
+    st = [o.status for o in res.outputs]
+    assert Status.LOST not in st
+    assert {o.track_id for o in res.outputs[2:]} == {1}
+    e = [np.hypot(*(o.person_xy - g)) for o, g in zip(res.outputs, res.truth_base, strict=True)
+         if o.person_xy is not None]  # fmt: skip
+    assert np.mean(e) < 0.03 and np.max(e) < 0.2

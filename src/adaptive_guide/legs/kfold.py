@@ -249,3 +249,59 @@ def summary_record(records: list[dict], pooled: FoldScore, targets: Mapping[str,
         "targets": dict(targets),
         "every_fold_meets_targets": met,
     }
+
+
+#: the grid of scripts/legs_kfold: the three settings chosen while looking at the real bag
+#: (docs/legs_tracker.md) and the paper's coherence threshold (Sec. II-D: 0.2 m)
+BAG_GRID = {
+    "coherence_threshold_m": [0.15, 0.2, 0.25],
+    "merged_legs_min_width_m": [0.12, 0.15, 0.2],
+    "leg_centre_offset_m": [0.03, 0.05, 0.07],
+}
+QUICK_GRID = {
+    "coherence_threshold_m": [0.2, 0.25],
+    "merged_legs_min_width_m": [0.12, 0.15],
+    "leg_centre_offset_m": [0.05, 0.07],
+}
+#: issue 12's targets on held-out data
+TARGETS = {"motp_m": 0.07, "miss_rate_pct": 1.0, "false_positive_rate_pct": 1.0}
+
+
+@dataclass
+class Judgement:
+    held_out: list[dict]  # one record per fold (fold_record + cold_start_scans)
+    fixed: list[dict]  # the base configuration's figures per fold (for comparison)
+    summary: dict
+
+
+def judge(
+    scans: Sequence,
+    annotated_scan: np.ndarray,
+    truth_xy: np.ndarray,
+    base_params,
+    values: Mapping[str, Sequence],
+    k: int = 5,
+    workers: int = 2,
+) -> Judgement:
+    """The whole k-fold judgement of a grid (values) around base_params on a sequence."""
+    folds = contiguous_folds(annotated_scan, len(scans), k)
+    fixed = {name: getattr(base_params, name) for name in values}
+    settings = grid(values)
+    if fixed not in settings:
+        settings.append(fixed)
+    factory = scan_runner_factory(scans)
+    scores = score_grid(factory, base_params, settings, folds, annotated_scan, truth_xy, workers)
+    records, pooled = [], _ZERO
+    for fold, (best, train, held) in zip(folds, select_and_report(scores), strict=True):
+        rec = fold_record(fold, settings[best], train, held)
+        chosen = dataclasses.replace(base_params, **settings[best])
+        rec["cold_start_scans"] = cold_start_scans(factory(chosen), fold)
+        records.append(rec)
+        pooled = pooled + held
+    fixed_recs = [
+        fold_record(f, fixed, h, h)
+        for f, h in zip(folds, scores[settings.index(fixed)], strict=True)
+    ]
+    summary = summary_record(records, pooled, TARGETS)
+    summary.update(grid_size=len(settings), k=k)
+    return Judgement(records, fixed_recs, summary)

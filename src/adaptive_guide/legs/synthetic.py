@@ -213,6 +213,7 @@ def track_walk(
     noise_std_m: float = 0.005,
     seed: int = 0,
     hidden=None,
+    odom_missing=None,
 ) -> WalkResult:
     """Scan the walk with the lasers in turn (one scan per ``every`` frames) and track it.
 
@@ -220,7 +221,8 @@ def track_walk(
     (centre (2,), heading [rad], phase [rad] or None) of other people in odom. use_odom: give
     the tracker the base's pose in odom and the handle's place, as the node reads them from
     tf (False: the tracker sees the base frame only, as before issue 12). hidden(t) -> bool:
-    the guided person is not in the scene then (occluded)."""
+    the guided person is not in the scene then (occluded). odom_missing(t) -> bool: no odometry
+    for that scan (an odom freeze: tf has none)."""
     rng = np.random.default_rng(seed)
     res = WalkResult([], [], [], [])
     for k, fr in enumerate(frames[::every]):
@@ -246,7 +248,9 @@ def track_walk(
             laser_model.range_max_m,
             laser,
             source=f"laser{k % len(lasers)}",
-            base_in_odom=fr.base if use_odom else None,
+            base_in_odom=fr.base
+            if use_odom and not (odom_missing and odom_missing(fr.t_s))
+            else None,
             handle_xy=fr.handle_base if use_odom else None,
         )
         inv = fr.base.inverse()

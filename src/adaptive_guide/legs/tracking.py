@@ -127,6 +127,7 @@ class LegsTracker:
         # frame, both of the current scan
         self.odom = Pose2D()
         self.odom_known = False
+        self._odom_held = False  # odometry known before, missing now: the last pose held
         self.handle = self.handle_nominal.copy()
         self._handle_odom_prev: np.ndarray | None = None
         self._handle_vel = np.zeros(2)  # the handle's velocity in the track frame [m/s]
@@ -176,22 +177,47 @@ class LegsTracker:
         self._set_frames(base_in_odom, handle_xy)
         covers = self._covers(sensor_in_base, angle_min_rad, angle_increment_rad, n, range_max_m)
         origin = np.array([sensor_in_base.x, sensor_in_base.y])
-        return self.process_points(stamp_s, pts, origin, covers, source=source)
+        return self._process(stamp_s, pts, origin, covers, source)
 
     def _set_frames(self, base_in_odom: Pose2D | None, handle_xy: np.ndarray | None) -> None:
-        """The scan's base pose in odom and handle place; non-finite ones are ignored (held)."""
-        if base_in_odom is not None:
-            if Pose2D(*base_in_odom).is_finite():
-                self.odom = Pose2D(*base_in_odom)
-                self.odom_known = True
-            else:
-                self.warn_once("odom", "non-finite base pose in odom ignored (last one held)")
+        """The scan's base pose in odom and handle place; missing or non-finite ones are held
+        (e.g. an odom freeze: the base is then taken as still in odom)."""
+        if base_in_odom is None:
+            self._odom_held = self.odom_known
+        elif Pose2D(*base_in_odom).is_finite():
+            new = Pose2D(*base_in_odom)
+            if self._odom_held:
+                self._reanchor(new)
+            self.odom, self.odom_known, self._odom_held = new, True, False
+        else:
+            self._odom_held = self.odom_known
+            self.warn_once("odom", "non-finite base pose in odom ignored (last one held)")
         if handle_xy is not None:
             h = np.asarray(handle_xy, dtype=float).reshape(2)
             if np.isfinite(h).all():
                 self.handle = h
             else:
                 self.warn_once("handle", "non-finite handle position ignored (last one held)")
+
+    def _reanchor(self, new: Pose2D) -> None:
+        """Odometry back after scans without it: the track, kept meanwhile under the held pose
+        (as in the base frame), is moved to the new pose, so the base's motion during the gap
+        is not read as a jump of the person."""
+        old = self.odom
+
+        def move(xy: np.ndarray) -> np.ndarray:
+            return new.apply(old.inverse().apply(np.asarray(xy, dtype=float).reshape(-1, 2)))
+
+        if self.legs is not None:
+            self.legs = move(self.legs)
+            self.kf.x[:2] = move(self.kf.x[:2])[0]
+            rot = Pose2D(0.0, 0.0, new.yaw - old.yaw)  # vectors turn with the frame
+            self.kf.x[2:] = rot.apply(self.kf.x[2:].reshape(1, 2))[0]
+            self.offset = rot.apply(self.offset.reshape(1, 2))[0]
+        if self._candidate is not None:
+            self._candidate = move(self._candidate)[0]
+        self._handle_odom_prev = None
+        self.gait.reset()
 
     def _covers(
         self, sensor: Pose2D, angle_min: float, angle_inc: float, n: int, range_max: float
@@ -228,6 +254,17 @@ class LegsTracker:
         covers_target: False if the sensor cannot see the person (see _covers): the scan only
         advances the prediction. base_in_odom, handle_xy: as in process_scan."""
         self._set_frames(base_in_odom, handle_xy)
+        return self._process(stamp_s, points_base, sensor_xy, covers_target, source)
+
+    def _process(
+        self,
+        stamp_s: float,
+        points_base: np.ndarray,
+        sensor_xy: np.ndarray,
+        covers_target: bool,
+        source: str,
+    ) -> TrackerOutput:
+        """process_points once the scan's frames are set."""
         pts = np.asarray(points_base, dtype=float).reshape(-1, 2)
         finite = np.isfinite(pts).all(axis=1)
         if not finite.all():
