@@ -10,6 +10,10 @@ of the later scans with a published pose is printed for information only (not sc
 Latency: the node's figure is the round trip publish -> /legs received (ROS transport
 included); the core's is wall time and thread CPU time of process_scan (the CPU figure does
 not grow when other processes load the machine).
+k-fold (issue 12, adaptive_guide.legs.kfold, as scripts/legs_kfold): 5 contiguous time slices,
+settings chosen on the other folds from the grid kfold.BAG_GRID, figures on the held-back fold:
+``kfold_motp_m`` etc. per fold (``fold``, ``chosen``) and their mean (``kfold_mean_*``).
+Skip it with BENCH_LEGS_KFOLD=0 (it adds ~2 min on 2 cores).
 """
 
 from __future__ import annotations
@@ -31,6 +35,7 @@ sys.path.insert(0, str(ROOT / "src"))
 from adaptive_guide.bringup.supervisor import free_port, ros_env, wait_for_master  # noqa: E402
 from adaptive_guide.geometry import Pose2D  # noqa: E402
 from adaptive_guide.legs import LegsTracker, LegsTrackerParams  # noqa: E402
+from adaptive_guide.legs.kfold import BAG_GRID, judge  # noqa: E402
 from adaptive_guide.legs.metrics import MATCH_THRESHOLD_M, clear_mot  # noqa: E402
 from adaptive_guide.params import load_yaml  # noqa: E402
 from adaptive_guide.ros.legs_io import (  # noqa: E402
@@ -174,7 +179,25 @@ def main() -> int:
         for a, b in zip(core_est, node_est, strict=True)
     ]
     emit("node_matches_core_pct", round(100.0 * float(np.mean(same)), 3), "%")
+    if os.environ.get("BENCH_LEGS_KFOLD", "1") != "0":
+        kfold(bag, params)
     return 0
+
+
+def kfold(bag, params) -> None:
+    """The k-fold figures (held-out folds) as bench records."""
+    scans = [scan_to_arrays(m) for m in bag.scans]
+    j = judge(scans, bag.annotated_scan, bag.truth_xy, params, BAG_GRID, k=5, workers=2)
+    units = {"motp_m": "m", "miss_rate_pct": "%", "false_positive_rate_pct": "%",
+             "id_switches": "count"}  # fmt: skip
+    for rec in j.held_out:
+        for name, unit in units.items():
+            emit(f"kfold_{name}", rec[name], unit, fold=rec["fold"], chosen=rec["chosen"],
+                 annotations=rec["annotations"])  # fmt: skip
+    for name, unit in units.items():
+        emit(f"kfold_mean_{name}", j.summary["mean"][name], unit, folds=j.summary["folds"],
+             target=j.summary["targets"].get(name))  # fmt: skip
+    emit("kfold_every_fold_meets_targets", int(j.summary["every_fold_meets_targets"]), "bool")
 
 
 if __name__ == "__main__":
