@@ -337,3 +337,19 @@ def test_through_a_doorway(door_m, range_m):
     run(crowd, 15.0, on_step=lambda t: gaps.append(rect_nearest(ped.pos[None], rects)[1].min()))
     assert ped.done
     assert min(gaps) - ped.body_radius_m > 0.15  # measured 0.18 m (0.8 m door) to 0.38 m
+
+
+@pytest.mark.parametrize("impatience_s", [0.0, 2.0])
+def test_impatience_presses_through_a_1_m_door(impatience_s):
+    """Held up in front of a 1.0 m door at 1.2 m/s (the jambs' border forces balance the
+    driving term), the impatient pedestrian's desired speed rises toward v_max and it gets
+    through; without impatience it stays in front. Walking freely it keeps v0."""
+    walls = [(5.0, 2.5, math.pi / 2, 4.0, 0.1, 2.0), (5.0, -2.5, math.pi / 2, 4.0, 0.1, 2.0)]
+    prm = SocialForceParams(impatience_time_s=impatience_s)
+    ped = SocialPedestrian([(0.0, 0.2), (5.0, 0.0), (10.0, 0.2)], 1.2)
+    run(SocialCrowd([ped], walls, prm), 20.0)
+    assert ped.done == (impatience_s > 0.0)
+    free = SocialPedestrian([(0.0, 0.0), (20.0, 0.0)], 1.1)
+    speeds = []
+    run(SocialCrowd([free], [], prm), 12.0, on_step=lambda t: speeds.append(np.hypot(*free.vel)))
+    assert max(speeds) < 1.1 * 1.01  # measured 1.101 (no impatience while setting off)

@@ -60,6 +60,9 @@ class SocialForceParams:
     field_of_view_deg: float = param(200.0, lo=0.0, hi=360.0)  # 2 phi
     outside_view_weight: float = param(0.5, lo=0.0, hi=1.0)  # c
     max_speed_factor: float = param(1.3, lo=1.0, hi=3.0)  # v_max / v0
+    # impatience (Helbing, Farkas & Vicsek 2000): the averaging time [s] of the speed along
+    # e_a; held up, the desired speed rises toward v_max (0: off)
+    impatience_time_s: float = param(2.0, lo=0.0, hi=60.0)
     # extensions (module docstring): the sideways share of a repulsion in view [1] ...
     pass_right_weight: float = param(0.3, lo=0.0, hi=2.0)
     # ... and the route around the robot: margin beyond body contact [m], look-ahead [s]
@@ -427,6 +430,8 @@ class SocialPedestrian:
         self.wait_left: float | None = None  # pausing at waypoint k, this long still [s]
         self.done = False  # stands at the end of a path that does not loop
         self._side = 0  # detour around the robot: +1 left, -1 right, 0 none
+        self.v_bar: float | None = None  # mean speed along e_a [m/s] (None: standing)
+        self.moving_s = 0.0  # since it set off [s]
 
     # ------------------------------------------------------------------ route
     def _ends_here(self, k: int) -> bool:
@@ -500,6 +505,24 @@ class SocialPedestrian:
         n = math.hypot(to_t[0], to_t[1])
         return to_t / n if n > 1e-9 else np.zeros(2)
 
+    def impatient_speed(
+        self, e: np.ndarray, v_des: float, dt_s: float, prm: SocialForceParams
+    ) -> float:
+        """The desired speed with impatience (Helbing, Farkas & Vicsek 2000, Nature 407:487):
+        v0(t) = (1 - n) v0 + n v_max, n = 1 - v_bar / v0, v_bar the speed along e_a averaged
+        over impatience_time_s (v0 while the pedestrian sets off, for 3 tau). Held up in front
+        of a narrow door it presses on harder; walking freely n = 0."""
+        if prm.impatience_time_s <= 0.0 or v_des <= 0.0:
+            return v_des
+        if self.v_bar is None:
+            self.v_bar, self.moving_s = v_des, 0.0
+        self.moving_s += dt_s
+        if self.moving_s > 3.0 * prm.relaxation_time_s:  # setting off is not being held up
+            along = float(self.vel @ e)
+            self.v_bar += (along - self.v_bar) * min(1.0, dt_s / prm.impatience_time_s)
+        n = min(1.0, max(0.0, 1.0 - self.v_bar / v_des))
+        return (1.0 - n) * v_des + n * prm.max_speed_factor * self.speed
+
     # ------------------------------------------------------------------ reading
     def state(self, t_s: float | None = None) -> tuple[float, float, float, float]:
         """(x, y, heading, speed) now (``t_s`` is ignored: the state is the current one)."""
@@ -551,6 +574,7 @@ class SocialCrowd:
             want = ped.desired(t_s, dt_s, prm)
             if want is None:
                 ped.vel[:] = 0.0  # stands (start delay, a pause, the end)
+                ped.v_bar = None
                 continue
             hull = None
             if robot is not None:  # one hull per body radius and step
@@ -561,8 +585,9 @@ class SocialCrowd:
                     hulls[r] = RobotHull(poly, polygon_edges(poly), velocity)
                 hull = hulls[r]
             moving.append(i)
-            targets.append(ped.direction(want[0], hull))
-            speeds.append(want[1])
+            e = ped.direction(want[0], hull)
+            targets.append(e)
+            speeds.append(ped.impatient_speed(e, want[1], dt_s, prm))
         if moving:
             self._integrate(moving, np.array(targets), np.array(speeds), bodies_a, robot, dt_s)
 
