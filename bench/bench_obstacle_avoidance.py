@@ -29,7 +29,6 @@ from adaptive_guide.navigation.global_planner import GlobalPlannerParams, GridPl
 from adaptive_guide.navigation.map_io import corridor_two_turns_map, map_from_geometry
 from adaptive_guide.navigation.people import PredictedPerson
 from adaptive_guide.navigation.planner import NavigationPlanner
-from adaptive_guide.navigation.teb import DynamicObstacle
 from adaptive_guide.navigation.ttc_guard import GuardParams, TtcGuard
 
 BENCH = "obstacle_avoidance"
@@ -142,8 +141,9 @@ def bench_local() -> None:
     # tracked moving obstacle (the tracker is benchmarked with the scans in the sim test)
     for _ in range(700):
         y = 1.1 - 0.8 * max(t - 4.0, 0.0)
-        nav.tracker.moving_obstacles = lambda now, y=y: (
-            [DynamicObstacle(5.0, y, 0.0, -0.8, 0.3)] if -1.1 < y < 1.1 else []
+        # (the planner's people, contract 1: a plain disc of 0.3 m, no uncertainty, as before)
+        nav.people = lambda now, y=y, t=t: (
+            [PredictedPerson(0, 5.0, y, 0.0, -0.8, 0.3, t)] if -1.1 < y < 1.1 else []
         )
         t0 = time.perf_counter()
         r = nav.step(t, robot, vel)
@@ -193,15 +193,6 @@ def hall_people(t_s: float) -> list[PredictedPerson]:
         out.append(
             PredictedPerson(i, *map(float, xy), *map(float, vel), stamp_s=t_s, **HALL_UNCERTAINTY)
         )
-    return out
-
-
-def _teb_people(people: list[PredictedPerson], now_s: float) -> list[DynamicObstacle]:
-    """The people as the TEB's moving obstacles (its `dynamic` argument), now, radius inflated."""
-    out = []
-    for q in people:
-        x, y, r = q.at(now_s - q.stamp_s)
-        out.append(DynamicObstacle(x, y, q.vx, q.vy, r))
     return out
 
 
@@ -270,7 +261,6 @@ def bench_local_people() -> None:
         guard_t.append(time.perf_counter() - t0)
         guard_stops += d.stop
         nav.people = lambda now, people=people: people
-        nav.tracker.moving_obstacles = lambda now, people=people: _teb_people(people, now)
         r = nav.step(t, robot, vel)
         if r.status != 1:
             break
