@@ -251,12 +251,20 @@ def summary_record(records: list[dict], pooled: FoldScore, targets: Mapping[str,
     }
 
 
-#: the grid of scripts/legs_kfold: the three settings chosen while looking at the real bag
-#: (docs/legs_tracker.md) and the paper's coherence threshold (Sec. II-D: 0.2 m)
-BAG_GRID = {
+#: the first grid of scripts/legs_kfold (``--grid v1``): the three settings chosen while looking
+#: at the real bag (docs/legs_tracker.md) and the paper's coherence threshold (Sec. II-D)
+GRID_V1 = {
     "coherence_threshold_m": [0.15, 0.2, 0.25],
     "merged_legs_min_width_m": [0.12, 0.15, 0.2],
     "leg_centre_offset_m": [0.03, 0.05, 0.07],
+}
+#: the default grid: the coherence threshold at the paper's 0.2 m, and the weight of one-leg
+#: measurements instead (one-leg frames carry most of the error: docs/legs_tracker.md; chosen
+#: after a look at the whole bag's error breakdown, which is itself a look at the data)
+BAG_GRID = {
+    "merged_legs_min_width_m": [0.12, 0.15, 0.2],
+    "leg_centre_offset_m": [0.03, 0.05, 0.07],
+    "one_leg_meas_std_factor": [2.0, 4.0, 8.0],
 }
 QUICK_GRID = {
     "coherence_threshold_m": [0.2, 0.25],
