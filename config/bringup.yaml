@@ -41,6 +41,7 @@ sample_rate_hz: 20.0           # RunTrace samples per sim second
 # clearance from the scenario geometry (base rectangle, arm segment, person disk)
 person_radius_m: 0.22          # half the shoulder width of the walker
 arm_radius_m: 0.05             # the arm as a capsule from arm_link0 to ee_link (plan view)
+scenario_map: true             # no config/maps/<scenario>.yaml: publish the scenario's own walls and boxes
 contact_m: 0.0                 # clearance at or below this counts as a contact
 # a node that dies: the base is watched this long (sim time), then the run is aborted
 death_watch_s: 3.0

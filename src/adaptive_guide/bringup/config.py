@@ -38,6 +38,9 @@ class BringupParams:
     sample_rate_hz: float = param(20.0, lo=1.0, hi=1000.0)
     person_radius_m: float = param(0.22, lo=0.0, hi=1.0)
     arm_radius_m: float = param(0.05, lo=0.0, hi=0.5)
+    # a scenario without config/maps/<name>.yaml: publish its own static map (walls, boxes;
+    # written into the run folder); false: the planner's lasers-only window around the start
+    scenario_map: bool = True
     contact_m: float = param(0.0, lo=-1.0, hi=1.0)
     death_watch_s: float = param(3.0, lo=0.0, hi=60.0)
     stopped_speed_mps: float = param(0.02, lo=0.0, lo_open=True)

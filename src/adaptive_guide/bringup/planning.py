@@ -20,6 +20,7 @@ import yaml
 from adaptive_guide.bringup.config import PLANNER_REFERENCE, BringupParams
 from adaptive_guide.emulator.scenario import Scenario
 from adaptive_guide.guidance.human_guidance import load_targets_file
+from adaptive_guide.navigation.map_io import map_from_scenario, save_map
 from adaptive_guide.robot_description import PACKAGE_ROOT
 
 CONFIG_DIR = PACKAGE_ROOT / "config"
@@ -88,7 +89,11 @@ def plan_nodes(
     hg = node_yaml("human_guidance")
     if cfg.uses_planner_node:
         map_yaml = MAPS_DIR / f"{scenario.name}.yaml"
-        if map_yaml.exists():  # a scenario without a map file: the planner's costmap only
+        if not map_yaml.exists() and cfg.scenario_map:
+            # no surveyed map of this world: its own walls and boxes (as the in-process lane's
+            # PlannerTargets uses), so the goal may lie beyond the lasers-only window
+            map_yaml = save_map(map_from_scenario(scenario), run_dir / "map.yaml")
+        if map_yaml.exists():  # else: the planner's lasers-only costmap window
             mp = {**node_yaml("map_publisher"), "map_file": str(map_yaml)}
             specs.append(NodeSpec("map_publisher", mp))
         specs.append(NodeSpec("obstacle_avoidance", node_yaml("obstacle_avoidance")))
