@@ -353,3 +353,9 @@ def test_impatience_presses_through_a_1_m_door(impatience_s):
     speeds = []
     run(SocialCrowd([free], [], prm), 12.0, on_step=lambda t: speeds.append(np.hypot(*free.vel)))
     assert max(speeds) < 1.1 * 1.01  # measured 1.101 (no impatience while setting off)
+
+
+def test_a_pedestrian_with_speed_0_stands_without_nan():
+    ped = SocialPedestrian([(0.0, 0.0), (10.0, 0.0)], 0.0)
+    run(SocialCrowd([ped], []), 1.0, _robot(0.0))
+    assert ped.pos.tolist() == [0.0, 0.0] and np.all(np.isfinite(ped.vel))

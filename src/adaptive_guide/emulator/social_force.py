@@ -494,10 +494,12 @@ class SocialPedestrian:
             corners = {1: hull.poly[int(np.argmax(ang))], -1: hull.poly[int(np.argmin(ang))]}
             meet = {k: intercept(c - p, hull.velocity, self.speed) for k, c in corners.items()}
             if self._side == 0:
+                v0 = max(self.speed, 1e-6)
                 cost = {
-                    k: t + math.dist(corners[k] + hull.velocity * t, target) / self.speed
+                    k: t + math.dist(corners[k] + hull.velocity * t, target) / v0
+                    if math.isfinite(t) else math.inf
                     for k, t in meet.items()
-                }
+                }  # fmt: skip
                 self._side = 1 if cost[1] <= cost[-1] else -1
             t = meet[self._side]
             aim = corners[self._side] + (hull.velocity * t if math.isfinite(t) else 0.0)
