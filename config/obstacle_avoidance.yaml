@@ -29,7 +29,7 @@ scan_timeout_s: 0.5
 people_patience_s: 3.0           # a person standing still this long: a static obstacle
 yield_clearance_m: 0.1           # hold ("hold: yielding to person <id>") when the band's people
 yield_resume_margin_m: 0.1       # clearance < 0.1 m within yield_horizon_s; go on above 0.2 m
-yield_horizon_s: 4.0
+yield_horizon_s: 3.0
 footprint:                       # the guided system (footprint.py): base + arm + person
   base_length_m: 0.978           # robot_description
   base_width_m: 0.615
@@ -71,7 +71,8 @@ local_planner:                   # teb.py (TEB parameter names)
   min_obstacle_dist_m: 0.25      # base circles to static obstacles (the guidance cuts the
                                  # band's corners: it chases a target D1 = 1 m ahead)
   dynamic_obstacle_dist_m: 0.3   # base circles / person to moving obstacles
-  dynamic_obstacle_range_m: 5.0
+  dynamic_obstacle_range_m: 8.0    # people this close are predicted (5 m: a group head-on in
+                                 # a 4 m hall came too close for a sidestep in time)
   max_dynamic_obstacles: 4
   include_dynamic_obstacles: true
   penalty_epsilon: 0.05

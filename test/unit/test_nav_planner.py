@@ -250,17 +250,20 @@ def test_a_pedestrian_standing_in_a_corridor_becomes_an_obstacle_planned_around(
     p = NavigationPlanner(NavigationParams(people_patience_s=3.0))
     p.set_map(_corridor_map(2.4))
     assert p.set_goal(0.0, 7.0, 0.0, 0.0)[0] == ACTIVE
-    stand = (3.0, 0.4)  # no room to sidestep a predicted person: yield, then plan around
+    stand = (3.0, 0.4)  # no room to sidestep him while he is predicted: wait, then go around
 
     def ped(t):  # walks in from x = 5 at 0.8 m/s and stops at x = 3 (t = 2.5 s)
         return [(max(5.0 - 0.8 * t, stand[0]), stand[1])]
 
     log = _drive(p, ped, 30.0)
     texts = [r.text for _, _, r in log]
-    assert any(s.startswith("hold: yielding to person") for s in texts), texts
     assert log[-1][2].status == SUCCEEDED, (texts[-5:], log[-1][1])
     (q,) = p.people(log[-1][0])
-    assert q.static  # measured: yielding from 0.3 s, static at 6.2 s, the goal at 20.0 s
+    # measured: the band waited short of him (x 1.2 m) until he was static at 6.2 s, then the
+    # path went around him; the goal at 18.5 s
+    assert q.static
+    gap = min(math.hypot(r[0] - ped(t)[0][0], r[1] - stand[1]) for t, r, _ in log)
+    assert gap >= 0.34 + 0.22 + 0.15, gap  # base half width + body + a margin
     # the robot passed him: its path went below him, the base never touched his legs
     xs = np.array([r[0] for _, r, _ in log])
     ys = np.array([r[1] for _, r, _ in log])
