@@ -62,10 +62,11 @@ class TrackerOutput:
     person_xy: np.ndarray | None  # Sigma_H in the base frame [m]; None = publish no pose
     legs_xy: list[np.ndarray] = field(default_factory=list)  # the guided person's legs [m]
     n_legs_seen: int = 0  # 0, 1 or 2 coherent leg clusters of the guided person this scan
-    clusters: list[LegCluster] = field(default_factory=list)  # all leg-like clusters
+    # all leg-like clusters of the searched region (furniture points dropped), base frame
+    clusters: list[LegCluster] = field(default_factory=list)
     n_points: int = 0  # points inside the passthrough region
     track_id: int = 0  # 1, 2, ... one per lock (a re-acquisition is a new track); 0 = none
-    n_static: int = 0  # clusters rejected as furniture this scan
+    n_static: int = 0  # points of the searched region dropped as furniture this scan
 
 
 class OnceLogger:
@@ -281,16 +282,16 @@ class LegsTracker:
             self.last_stamp_s = stamp_s
         self._sensor = np.asarray(sensor_xy, dtype=float)
         self._update_handle_velocity(dt)
-        clusters, use, n_points, n_static = self._candidates(stamp_s, pts, source)
+        clusters, n_points, n_static = self._candidates(stamp_s, pts, source)
+        # the clusters' centroids in the track frame (odom; the base frame without odometry)
         C = self.odom.apply(np.array([c.centroid for c in clusters]).reshape(-1, 2))
         if not covers_target:
             out = self._blind(stamp_s, dt)
         elif self.legs is None:
-            out = self._acquire(stamp_s, dt, C[use])
+            out = self._acquire(stamp_s, dt, C)
         else:
-            out = self._track(stamp_s, dt, [c for c, u in zip(clusters, use, strict=True) if u],
-                              C[use])  # fmt: skip
-        out.clusters = [c for c, u in zip(clusters, use, strict=True) if u]
+            out = self._track(stamp_s, dt, clusters, C)
+        out.clusters = clusters
         out.n_points = n_points
         out.n_static = n_static
         out.track_id = self.track_id if out.person_xy is not None else 0
@@ -298,12 +299,13 @@ class LegsTracker:
 
     def _candidates(
         self, stamp_s: float, pts: np.ndarray, source: str
-    ) -> tuple[list[LegCluster], np.ndarray, int, int]:
-        """(leg-like clusters of the region, mask of those that may be the person, points
-        searched, points dropped as furniture). The paper's pipeline (Sec. II-D): passthrough,
-        DBSCAN, leg-like clusters. With odometry, every point within the ranges around the base
-        (360 deg: furniture is learnt before it comes near the person) enters the static map
-        (rejection.py), and the region's static points are dropped before DBSCAN."""
+    ) -> tuple[list[LegCluster], int, int]:
+        """(leg-like clusters of the region, points searched, points dropped as furniture).
+
+        The paper's pipeline (Sec. II-D): passthrough, DBSCAN, leg-like clusters. With
+        odometry, every point within the ranges around the base (360 deg: furniture is learnt
+        before it comes near the person) enters the static map (rejection.py), and the
+        region's static points are dropped before DBSCAN."""
         p = self.p
         region = self._region(pts)
         n_static = 0
@@ -316,8 +318,7 @@ class LegsTracker:
             )
             n_static = int((region & static).sum())
             region &= ~static
-        clusters = self._leg_clusters(pts[region])
-        return clusters, np.ones(len(clusters), dtype=bool), int(region.sum()), n_static
+        return self._leg_clusters(pts[region]), int(region.sum()), n_static
 
     def _leg_clusters(self, pts: np.ndarray) -> list[LegCluster]:
         """DBSCAN and the leg-like clusters (paper Sec. II-D) of points (N, 2) in the base frame."""
