@@ -46,11 +46,12 @@ static_window_s: 2.0
 static_cell_m: 0.08
 static_base_motion_m: 0.6
 static_memory_s: 30.0
-# gait: travelled > 0.4 m in odom over 2 s with the inter-leg vector within 0.06 m: no walker
+# gait: travelled > 0.8 m in odom over 2 s (0.4 m/s: walking, not dragged round a turn) with
+# the inter-leg vector within 0.06 m over >= 20 two-leg scans: no walker
 gait_window_s: 2.0
-gait_min_travel_m: 0.4
+gait_min_travel_m: 0.8
 gait_min_leg_motion_m: 0.06
-gait_min_samples: 10
+gait_min_samples: 20
 lost_timeout_s: 1.0
 coast_gate_growth_mps: 1.0
 coast_velocity_decay: 0.5

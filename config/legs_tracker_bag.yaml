@@ -49,6 +49,6 @@ static_cell_m: 0.08
 static_base_motion_m: 0.6
 static_memory_s: 30.0
 gait_window_s: 2.0
-gait_min_travel_m: 0.4
+gait_min_travel_m: 0.8
 gait_min_leg_motion_m: 0.06
-gait_min_samples: 10
+gait_min_samples: 20

@@ -81,9 +81,9 @@ class LegsTrackerParams:
     #     gait_window_s (it should be walking) while its inter-leg vector moved less than
     #     gait_min_leg_motion_m (over at least gait_min_samples two-leg scans) is let go ---
     gait_window_s: float = param(2.0, lo=0.1, hi=30.0)
-    gait_min_travel_m: float = param(0.4, lo=0.0, lo_open=True, hi=10.0)
+    gait_min_travel_m: float = param(0.8, lo=0.0, lo_open=True, hi=10.0)
     gait_min_leg_motion_m: float = param(0.06, lo=0.0, hi=1.0)
-    gait_min_samples: int = param(10, lo=1, hi=10000)
+    gait_min_samples: int = param(20, lo=1, hi=10000)
     # --- lost state: nothing coherent for this long -> "lost", no pose ---
     lost_timeout_s: float = param(1.0, lo=0.0, lo_open=True, hi=60.0)
     # while coasting, the person-level gate grows by this speed times the time unseen [m/s],
