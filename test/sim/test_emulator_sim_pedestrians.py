@@ -63,7 +63,7 @@ def crossing(cid: int, behaviour: str) -> tuple[dict[str, float], float, set]:
 def test_social_pedestrian_crossing_keeps_off_base_arm_and_person(bullet):
     _, cid = bullet
     worst, y_max, seen = crossing(cid, "social")
-    # measured: base 0.92 m, arm 1.51 m, person 2.29 m between the body disc and each part (it
+    # measured: base 1.06 m, arm 1.67 m, person 2.42 m between the body disc and each part (it
     # passes behind the guided person)
     assert worst["base"] > 0.1 and worst["arm"] > 0.1 and worst["person"] > 0.1, worst
     assert y_max > 2.5  # it crossed to the far side

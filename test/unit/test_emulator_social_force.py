@@ -241,8 +241,8 @@ def test_keep_apart_removes_only_the_approach():
 @pytest.mark.parametrize(("width_m", "min_gap_m"), [(2.4, 0.0), (3.0, 0.1)])
 def test_overtaking_the_guided_system_from_behind_never_touches_it(width_m, min_gap_m):
     """Robot and guided person walk at 0.5 m/s along a corridor's centre, the pedestrian comes
-    from behind at 1.3 m/s: in 3 m it passes (measured 0.17 m from base and person); in 2.4 m
-    there is no room beside them for the paper's wall and robot forces, and it follows behind
+    from behind at 1.3 m/s: in 3 m it passes (measured 0.10 m from the person); in 2.4 m
+    there is no room beside the person for the wall's border force, and it follows behind
     the person (the elliptical potential alone would let it walk into the person's disc,
     -0.15 m; the impenetrable bodies keep 0.02 m)."""
     h = 0.5 * width_m + 0.05
@@ -305,7 +305,7 @@ def test_crossing_a_driving_robot_passes_behind_or_ahead_without_contact(angle_d
     start, end = (5 - 4 * math.cos(a), -4 * math.sin(a)), (5 + 4 * math.cos(a), 4 * math.sin(a))
     ped = SocialPedestrian([start, end], 0.8, start_delay_s=8.0)
     robot_gap, _ = _worst_gap([ped], [], 0.5, 30.0)
-    assert robot_gap > 0.2  # measured 0.35-0.52 m
+    assert robot_gap > 0.2  # measured 0.35-0.39 m
     assert ped.done and ped.pos == pytest.approx(end, abs=REACH_M)
 
 
@@ -313,7 +313,7 @@ def test_a_group_of_three_head_on_in_a_4_m_hall():
     peds = [SocialPedestrian([(14.0, y), (-6.0, y)], 1.1) for y in (-0.6, 0.0, 0.6)]
     hall = [(5.0, 2.05, 0.0, 40.0, 0.1, 2.0), (5.0, -2.05, 0.0, 40.0, 0.1, 2.0)]
     robot_gap, ped_gap = _worst_gap(peds, hall, 0.5, 30.0)
-    assert robot_gap > 0.1  # measured 0.24 m
+    assert robot_gap > 0.1  # measured 0.23 m
     assert ped_gap >= 0.0  # measured 0.02 m: side by side, never overlapping
     assert all(p.done for p in peds)
 

@@ -281,41 +281,48 @@ def robot_hull(robot: Robot, inflate_m: float, anticipation_s: float) -> np.ndar
 
 
 # ==================================================================== the forces
-def pedestrian_repulsion(
-    pos: np.ndarray, e: np.ndarray, others: np.ndarray, self_index: np.ndarray,
-    prm: SocialForceParams,
-) -> np.ndarray:  # fmt: skip
-    """sum_b w(e_a, -f_ab) f_ab (N, 2) [m/s^2] on pedestrians at ``pos`` (N, 2) heading
-    ``e`` (N, 2, unit) from the pedestrians ``others`` (K, >= 4: x, y, vx, vy, ...); others[
-    self_index[a]] is a itself (-1: not among them). f_ab = -grad V(b), V(b) = V0 exp(-b /
-    sigma), b the semi-minor axis of the ellipse through r_a with foci r_b and r_b + v_b dt_s
-    (Helbing & Molnár 1995), plus the pass-on-the-right share to a's right when b is in view."""
-    if len(others) == 0 or len(pos) == 0:
-        return np.zeros_like(pos)
-    r = pos[:, None, :] - others[None, :, 0:2]  # r_ab (N, K, 2)
-    vb = others[:, 2:4]
-    sb = np.hypot(vb[:, 0], vb[:, 1])  # |v_b|
-    eb = vb / np.maximum(sb, 1e-12)[:, None]
-    step = (sb * prm.step_time_s)[None, :, None]  # v_b dt_s [m]
-    y = r - step * eb[None, :, :]  # r_ab - v_b dt_s e_b
+def elliptical_repulsion(
+    r: np.ndarray, vb: np.ndarray, e: np.ndarray, weight: np.ndarray, prm: SocialForceParams
+) -> np.ndarray:
+    """sum_b w(e_a, -f_ab) f_ab (N, 2) [m/s^2] for the pairs r_ab = r_a - r_b (N, K, 2) with
+    b's velocities ``vb`` (broadcast to (N, K, 2)), a's directions ``e`` (N, 2, unit) and a
+    pair weight (N, K; 0 drops a pair). f_ab = -grad V(b), V(b) = V0 exp(-b / sigma), b the
+    semi-minor axis of the ellipse through r_a with foci r_b and r_b + v_b dt_s (Helbing &
+    Molnár 1995), plus the pass-on-the-right share to a's right when b is in view."""
+    vb = np.broadcast_to(vb, r.shape)
+    step = np.hypot(vb[..., 0], vb[..., 1]) * prm.step_time_s  # v_b dt_s [m]
+    y = r - vb * prm.step_time_s  # r_ab - v_b dt_s e_b
     nr = np.maximum(np.hypot(r[..., 0], r[..., 1]), 1e-9)
     ny = np.maximum(np.hypot(y[..., 0], y[..., 1]), 1e-9)
     # 2 b = sqrt((|r| + |y|)^2 - (v_b dt_s)^2)
-    b = 0.5 * np.sqrt(np.maximum((nr + ny) ** 2 - step[..., 0] ** 2, 1e-12))
+    b = 0.5 * np.sqrt(np.maximum((nr + ny) ** 2 - step**2, 1e-12))
     grad_b = ((nr + ny) / (4.0 * b))[..., None] * (r / nr[..., None] + y / ny[..., None])
     f = (prm.pedestrian_strength_m2ps2 / prm.pedestrian_range_m
          * np.exp(-b / prm.pedestrian_range_m))[..., None] * grad_b  # fmt: skip
     # field of view: b in view when the direction to b is within phi of e_a
     cos_phi = math.cos(math.radians(0.5 * prm.field_of_view_deg))
     in_view = -(r[..., 0] * e[:, None, 0] + r[..., 1] * e[:, None, 1]) / nr >= cos_phi
-    w = np.where(in_view, 1.0, prm.outside_view_weight)
-    mask = np.ones(r.shape[:2])
-    rows = np.nonzero(self_index >= 0)[0]
-    mask[rows, self_index[rows]] = 0.0
-    f = f * (w * mask)[..., None]
+    w = np.where(in_view, 1.0, prm.outside_view_weight) * weight
+    f = f * w[..., None]
     right = np.stack((e[:, 1], -e[:, 0]), axis=-1)  # a's right-hand side
     side = prm.pass_right_weight * np.hypot(f[..., 0], f[..., 1]) * in_view
     return f.sum(axis=1) + side.sum(axis=1)[:, None] * right
+
+
+def pedestrian_repulsion(
+    pos: np.ndarray, e: np.ndarray, others: np.ndarray, self_index: np.ndarray,
+    prm: SocialForceParams,
+) -> np.ndarray:  # fmt: skip
+    """The elliptical repulsion (N, 2) [m/s^2] on pedestrians at ``pos`` (N, 2) heading ``e``
+    from the pedestrians ``others`` (K, >= 4: x, y, vx, vy, ...); others[self_index[a]] is a
+    itself (-1: not among them)."""
+    if len(others) == 0 or len(pos) == 0:
+        return np.zeros_like(pos)
+    r = pos[:, None, :] - others[None, :, 0:2]  # r_ab (N, K, 2)
+    weight = np.ones(r.shape[:2])
+    rows = np.nonzero(self_index >= 0)[0]
+    weight[rows, self_index[rows]] = 0.0
+    return elliptical_repulsion(r, others[None, :, 2:4], e, weight, prm)
 
 
 class Obstacles(NamedTuple):
@@ -327,12 +334,14 @@ class Obstacles(NamedTuple):
     n: np.ndarray
     d: np.ndarray
     share: np.ndarray
+    n_static: int  # the first n_static are walls and boxes, the rest the robot
 
 
 def obstacles_near(pos: np.ndarray, rects: np.ndarray, robot: Robot | None) -> Obstacles:
     """:class:`Obstacles` of the points ``pos`` (N, 2): the rectangles (M, 6), and the robot's
     base and arm unless ``robot`` is None (one rect_nearest for all rectangles)."""
     share = [1.0] * len(rects)
+    n_static = len(rects)
     if robot is not None:
         base = [robot.x, robot.y, math.cos(robot.yaw), math.sin(robot.yaw),
                 robot.half_length_m, robot.half_width_m]  # fmt: skip
@@ -348,16 +357,31 @@ def obstacles_near(pos: np.ndarray, rects: np.ndarray, robot: Robot | None) -> O
         n = np.concatenate((n, na[:, None, :]), axis=1)
         d = np.concatenate((d, (da - robot.arm_radius_m)[:, None]), axis=1)
         share.append(0.5)
-    return Obstacles(n, d, np.array(share))
+    return Obstacles(n, d, np.array(share), n_static)
 
 
 def obstacle_repulsion(obstacles: Obstacles, prm: SocialForceParams) -> np.ndarray:
     """sum_B -grad U(d_aB) (N, 2) [m/s^2], U(d) = U0 exp(-d / R), d the distance from r_a to
-    the nearest point of each wall and box, of the robot's base rectangle and of the arm's
-    capsule (Helbing & Molnár 1995's border term)."""
+    the nearest point of each wall and box (Helbing & Molnár 1995's border term)."""
     k = prm.obstacle_strength_m2ps2 / prm.obstacle_range_m
-    mag = k * np.exp(-np.maximum(obstacles.d, -1.0) / prm.obstacle_range_m)
-    return np.sum(mag[..., None] * obstacles.n, axis=1)
+    n, d = obstacles.n[:, : obstacles.n_static], obstacles.d[:, : obstacles.n_static]
+    mag = k * np.exp(-np.maximum(d, -1.0) / prm.obstacle_range_m)
+    return np.sum(mag[..., None] * n, axis=1)
+
+
+def robot_repulsion(
+    obstacles: Obstacles, e: np.ndarray, robot: Robot | None, prm: SocialForceParams
+) -> np.ndarray:
+    """The robot repels like a pedestrian walking at its velocity (N, 2) [m/s^2]: the
+    elliptical potential V(b) from the nearest point of the base rectangle and of the arm's
+    capsule (which moves with it), with the field-of-view weight. A border's U (walls) would
+    close every gap under about 1.1 m between the robot and a wall (5.5 m/s^2 from each side
+    at 0.45 m, against a driving term of about 2 m/s^2)."""
+    if robot is None:
+        return np.zeros_like(e)
+    n, d = obstacles.n[:, obstacles.n_static :], obstacles.d[:, obstacles.n_static :]
+    r = n * np.maximum(d, 1e-3)[..., None]  # from the nearest point to r_a
+    return elliptical_repulsion(r, np.array([robot.vx, robot.vy]), e, np.ones(d.shape), prm)
 
 
 def keep_apart(
@@ -472,18 +496,20 @@ class SocialPedestrian:
             self._advance()
         return self.wp[self.k], self.speed
 
-    def direction(self, target: np.ndarray, hull: RobotHull | None) -> np.ndarray:
+    def direction(self, target: np.ndarray, hulls: Sequence[RobotHull]) -> np.ndarray:
         """e_a: toward the target, or, when the straight line crosses the robot's hull, toward
         the corner of the hull on the quicker side: the corner moves with the robot, so each
         side is timed as walking at v0 to meet its corner (intercept) and on to the target
         (the polygonal shortest way in time: behind a robot that drives across, ahead of it
-        only when clearly faster). The side is kept while the hull blocks."""
+        only when clearly faster). The side is kept while the hull blocks. ``hulls``: the
+        hull with the detour margin, then tighter ones: the first that the pedestrian is not
+        inside counts (pushed inside the margin it still goes round, never cuts in)."""
         p = self.pos
         to_t = target - p
+        outside = [h for h in hulls if len(h.poly) >= 3 and not inside_convex(p, h.poly, h.edges)]
+        hull = outside[0] if outside else None
         if (
             hull is None
-            or len(hull.poly) < 3
-            or inside_convex(p, hull.poly, hull.edges)
             or inside_convex(target, hull.poly, hull.edges)
             or not segment_crosses_convex(p, target, hull.poly, hull.edges)
         ):
@@ -571,21 +597,22 @@ class SocialCrowd:
             bodies.append(np.array(robot.person, dtype=float))
         bodies_a = np.array(bodies).reshape(-1, 5)
         moving, targets, speeds = [], [], []
-        hulls: dict[float, RobotHull] = {}
+        hulls: dict[tuple[float, float], RobotHull] = {}
         for i, ped in enumerate(self.peds):
             want = ped.desired(t_s, dt_s, prm)
             if want is None:
                 ped.vel[:] = 0.0  # stands (start delay, a pause, the end)
                 ped.v_bar = None
                 continue
-            hull = None
-            if robot is not None:  # one hull per body radius and step
-                r = ped.body_radius_m + prm.detour_margin_m
-                if r not in hulls:
-                    poly = robot_hull(robot, r, prm.anticipation_s)
-                    velocity = np.array([robot.vx, robot.vy])
-                    hulls[r] = RobotHull(poly, polygon_edges(poly), velocity)
-                hull = hulls[r]
+            hull: list[RobotHull] = []
+            if robot is not None:  # per body radius and step: with the margin, and tight
+                for r, ahead_s in ((ped.body_radius_m + prm.detour_margin_m, prm.anticipation_s),
+                                   (ped.body_radius_m + CONTACT_MARGIN_M, 0.0)):  # fmt: skip
+                    if (r, ahead_s) not in hulls:
+                        poly = robot_hull(robot, r, ahead_s)
+                        velocity = np.array([robot.vx, robot.vy])
+                        hulls[r, ahead_s] = RobotHull(poly, polygon_edges(poly), velocity)
+                    hull.append(hulls[r, ahead_s])
             moving.append(i)
             e = ped.direction(want[0], hull)
             targets.append(e)
@@ -605,7 +632,7 @@ class SocialCrowd:
         acc = (v_des[:, None] * e - vel) / prm.relaxation_time_s  # driving term
         acc += pedestrian_repulsion(pos, e, bodies, own, prm)
         near = obstacles_near(pos, self.rects, robot)
-        acc += obstacle_repulsion(near, prm)
+        acc += obstacle_repulsion(near, prm) + robot_repulsion(near, e, robot, prm)
         vel = vel + acc * dt_s
         radius = np.array([p.body_radius_m for p in peds])
         vel = keep_apart(pos, vel, radius, bodies, own, near, dt_s)
