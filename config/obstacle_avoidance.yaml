@@ -29,7 +29,7 @@ scan_timeout_s: 0.5
 people_patience_s: 3.0           # a person standing still this long: a static obstacle
 yield_clearance_m: 0.1           # hold ("hold: yielding to person <id>") when the band's people
 yield_resume_margin_m: 0.1       # clearance < 0.1 m within yield_horizon_s; go on above 0.2 m
-yield_horizon_s: 3.0
+yield_horizon_s: 4.0
 footprint:                       # the guided system (footprint.py): base + arm + person
   base_length_m: 0.978           # robot_description
   base_width_m: 0.615
@@ -71,8 +71,7 @@ local_planner:                   # teb.py (TEB parameter names)
   min_obstacle_dist_m: 0.25      # base circles to static obstacles (the guidance cuts the
                                  # band's corners: it chases a target D1 = 1 m ahead)
   dynamic_obstacle_dist_m: 0.3   # base circles / person to moving obstacles
-  dynamic_obstacle_range_m: 8.0    # people this close are predicted (5 m: a group head-on in
-                                 # a 4 m hall came too close for a sidestep in time)
+  dynamic_obstacle_range_m: 5.0
   max_dynamic_obstacles: 4
   include_dynamic_obstacles: true
   penalty_epsilon: 0.05
@@ -96,7 +95,7 @@ people:                          # people.py: legs -> people -> constant-velocit
   leg_max_width_m: 0.45          # wider clusters are structure (stay costmap obstacles)
   merged_legs_min_width_m: 0.15  # a cluster this wide holds both legs
   leg_centre_offset_m: 0.04      # the laser sees a leg's near half
-  person_radius_m: 0.45          # two legs this close are one person
+  person_radius_m: 0.6           # two legs this close are one person (legs tracker's 0.6)
   body_radius_m: 0.25            # the predicted person's disc
   gate_m: 0.5                    # leg to a person's predicted position
   confirm_hits: 3

@@ -100,7 +100,9 @@ class PeopleParams:
     # the laser sees a leg's near half: its centroid is moved this far away from the sensor
     # (as legs/clustering.py's leg_centre_offset_m)
     leg_centre_offset_m: float = param(0.04, lo=0.0, hi=0.2)
-    person_radius_m: float = param(0.45, lo=0.0, lo_open=True, hi=2.0)  # two legs: one person
+    # two legs this close are one person (the legs tracker's max_leg_separation_m: in the
+    # emulator's gait at 1 m/s the legs are up to ~0.45 m apart, 0.45 split one walker in two)
+    person_radius_m: float = param(0.6, lo=0.0, lo_open=True, hi=2.0)
     body_radius_m: float = param(0.25, lo=0.0, hi=2.0)  # the predicted person's disc [m]
     gate_m: float = param(0.5, lo=0.0, lo_open=True, hi=5.0)  # leg to predicted person [m]
     confirm_hits: int = param(3, lo=1, hi=100)

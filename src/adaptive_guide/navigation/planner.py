@@ -102,7 +102,7 @@ class NavigationParams:
     # predicted discs) is below this within yield_horizon_s; go on above it + the margin
     yield_clearance_m: float = param(0.1, lo=-1.0, hi=2.0)
     yield_resume_margin_m: float = param(0.1, lo=0.0, hi=2.0)
-    yield_horizon_s: float = param(3.0, lo=0.0, hi=60.0)
+    yield_horizon_s: float = param(4.0, lo=0.0, hi=60.0)
     footprint: FootprintParams = field(default_factory=FootprintParams)
     costmap: CostmapParams = field(default_factory=CostmapParams)
     global_planner: GlobalPlannerParams = field(default_factory=GlobalPlannerParams)

@@ -64,7 +64,7 @@ class TebParams:
     # so cuts the band's corners by ~0.1 m
     min_obstacle_dist_m: float = param(0.25, lo=0.0, hi=5.0)
     dynamic_obstacle_dist_m: float = param(0.30, lo=0.0, hi=5.0)
-    dynamic_obstacle_range_m: float = param(8.0, lo=0.0, hi=50.0)
+    dynamic_obstacle_range_m: float = param(5.0, lo=0.0, hi=50.0)
     max_dynamic_obstacles: int = param(4, lo=0, hi=50)
     include_dynamic_obstacles: bool = True
     penalty_epsilon: float = param(0.05, lo=0.0, hi=1.0)
