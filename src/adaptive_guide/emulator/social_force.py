@@ -5,7 +5,7 @@ Each social pedestrian a (a point at its body centre r_a with velocity v_a) acce
 
     dv_a/dt = (v0_a e_a - v_a) / tau                          driving term (toward the target)
             + sum_b w(e_a, -f_ab) f_ab,  f_ab = -grad V(b_ab)   other pedestrians (elliptical)
-            + sum_B -grad U(|r_a - r_B^a|)                     walls, boxes, the robot
+            + sum_B -grad U(|r_a - r_B^a|)                     walls and boxes
 
 with V(b) = V0 exp(-b / sigma), 2 b = sqrt((|r_ab| + |r_ab - v_b dt_s e_b|)^2 - (v_b dt_s)^2)
 (the ellipse of b's next step, dt_s = 2 s), the field-of-view weight w = 1 when b is within the
@@ -14,15 +14,18 @@ nearest point r_B^a of each obstacle, and the speed capped at v_max = 1.3 v0 (th
 parameter values are the defaults of :class:`SocialForceParams`). Attraction terms and the
 fluctuation term are left out: the pedestrians are deterministic.
 
-The robot is two obstacles (its base rectangle and the arm's capsule from arm_link0 to ee_link)
-and the guided person one more pedestrian. Two additions the paper leaves to the choice of the
-route e_a ("the shortest way ... a polygon"): (1) when the straight line to the next waypoint
-crosses the robot (base, arm and guided person, inflated by the pedestrian's body and
-``detour_margin_m`` and swept ``anticipation_s`` along the robot's velocity), e_a points at the
-nearer corner of that convex hull, the polygonal shortest way around it; (2) the pedestrian
-repulsion of someone in view gets a sideways part to the right (``pass_right_weight``), the
-pass-on-the-right convention that also breaks the exact symmetry of a head-on encounter (which
-the point model would otherwise turn into a deadlock).
+The guided person is one more pedestrian b; the robot repels like a pedestrian walking at its
+velocity, V(b) from the nearest point of its base rectangle and of the arm's capsule (arm_link0
+to ee_link): a wall's U from robot and wall together would close every gap under about 1.1 m
+(robot_repulsion). Additions, each named beside its code: (1) the route (the paper leaves e_a
+to "the shortest way ... a polygon"): when the straight line to the next waypoint crosses the
+robot (base, arm and guided person, inflated by the pedestrian's body and ``detour_margin_m``
+and swept ``anticipation_s`` along the robot's velocity), e_a points at the corner of that
+convex hull on the side that is quicker in time (SocialPedestrian.direction); (2) the
+pedestrian repulsion of someone in view gets a sideways part to the right
+(``pass_right_weight``), the pass-on-the-right convention that also breaks the exact symmetry
+of a head-on encounter (which the point model turns into a deadlock); (3) impenetrable bodies
+(keep_apart); (4) impatience (Helbing, Farkas & Vicsek 2000; SocialPedestrian.impatient_speed).
 
 Integration: semi-implicit Euler at ``step_s`` (100 Hz), deterministic.
 """
