@@ -30,6 +30,7 @@ people_patience_s: 3.0           # a person standing still this long: a static o
 yield_clearance_m: 0.1           # hold ("hold: yielding to person <id>") when the band's people
 yield_resume_margin_m: 0.1       # clearance < 0.1 m within yield_horizon_s; go on above 0.2 m
 yield_horizon_s: 4.0
+yield_after_s: 0.3               # ... violated this long (the band gets a few cycles to sidestep)
 footprint:                       # the guided system (footprint.py): base + arm + person
   base_length_m: 0.978           # robot_description
   base_width_m: 0.615

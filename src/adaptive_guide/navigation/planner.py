@@ -103,6 +103,8 @@ class NavigationParams:
     yield_clearance_m: float = param(0.1, lo=-1.0, hi=2.0)
     yield_resume_margin_m: float = param(0.1, lo=0.0, hi=2.0)
     yield_horizon_s: float = param(4.0, lo=0.0, hi=60.0)
+    # ... when the band has violated it this long (the band gets a few cycles to sidestep) [s]
+    yield_after_s: float = param(0.3, lo=0.0, hi=10.0)
     footprint: FootprintParams = field(default_factory=FootprintParams)
     costmap: CostmapParams = field(default_factory=CostmapParams)
     global_planner: GlobalPlannerParams = field(default_factory=GlobalPlannerParams)
@@ -179,6 +181,7 @@ class NavigationPlanner:
         self.guard_decision = GuardDecision(False, math.inf, None, None, "")
         self.yielding_to: int | None = None  # the person the planner yields to (holding)
         self._last_path: np.ndarray | None = None  # the last valid path before it was blocked
+        self._violated_since: float | None = None  # the band violates the people clearance
         self.costmap: Costmap | None = None
         self.scans: list[Scan] = []
         self.goal: np.ndarray | None = None
@@ -229,6 +232,7 @@ class NavigationPlanner:
         self.last_valid_plan_s = now_s
         self.guard.reset()
         self.yielding_to = None
+        self._violated_since = None
         self._last_path = None
         if frame_error:
             return self._abort(f"goal rejected: {frame_error}")
@@ -692,6 +696,13 @@ class NavigationPlanner:
             if int(ids[i]) in ahead
         ]
         now = bad[0] if bad else None
+        if now is None:
+            self._violated_since = None
+        elif self.yielding_to is None:  # a new violation: hold once it persisted
+            if self._violated_since is None:
+                self._violated_since = self._now
+            if self._now - self._violated_since < p.yield_after_s:
+                now = None
         if now != self.yielding_to:
             log.info("yielding to person %s" if now is not None else "yield over (%s)", now)
         self.yielding_to = now
