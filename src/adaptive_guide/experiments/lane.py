@@ -408,16 +408,26 @@ class ScanFeed:
         self.last_front = None  # the latest front scan, merged into the next rear scan
         self.n_scans = 0
 
-    def feed(self, scans: list, steps: LaneSteps, source: TargetSource, now_s: float) -> None:
+    def feed(
+        self, scans: list, steps: LaneSteps, source: TargetSource, now_s: float, emu=None
+    ) -> None:
         """The scans cast during the last tick; Σ_H to adaptive_pulling's step and to the
-        target source (obstacle_avoidance's /human_pose), received at ``now_s`` [s]."""
+        target source (obstacle_avoidance's /human_pose), received at ``now_s`` [s]. With
+        ``emu``, the tracker gets what the node reads from tf per scan: the base in odom and
+        the handle (ee_link) in base_link (the scans were cast within this tick)."""
+        base_in_odom, handle_xy = _moving_frames(self.tracker, emu)
         for s in scans:
             self.n_scans += 1
             if self.merge_scans and s.frame_id != rd.REAR_LASER:
                 self.last_front = s
                 continue
             res = _track_scan(
-                self.tracker, s, self.sensors, self.last_front if self.merge_scans else None
+                self.tracker,
+                s,
+                self.sensors,
+                self.last_front if self.merge_scans else None,
+                base_in_odom,
+                handle_xy,
             )
             if res.person_xy is not None:
                 xy = (float(res.person_xy[0]), float(res.person_xy[1]))
@@ -434,7 +444,21 @@ def _sensor_poses(emu) -> dict[str, Pose2D]:
     }
 
 
-def _track_scan(tracker, scan, sensors: dict, front) -> object:
+def _moving_frames(tracker, emu) -> tuple[Pose2D | None, np.ndarray | None]:
+    """(base_link in odom, the handle in base_link) as nodes/legs_tracker looks them up in tf
+    (none without emu, or when the tracker's odom_frame / handle_frame are off)."""
+    if emu is None:
+        return None, None
+    base = Pose2D(*emu.base_pose())
+    odom = base if tracker.p.odom_frame else None
+    handle = None
+    if tracker.p.handle_frame:
+        ex, ey, _ = emu.ee_position_odom()
+        handle = np.array(base.inverse().transform_point(ex, ey))
+    return odom, handle
+
+
+def _track_scan(tracker, scan, sensors: dict, front, base_in_odom=None, handle_xy=None) -> object:
     """The legs tracker on one scan (as nodes/legs_tracker) or, with ``front``, on the rear scan
     merged with the latest front scan (both moved into base_link; stamp = the rear scan's)."""
     if front is None:
@@ -447,6 +471,8 @@ def _track_scan(tracker, scan, sensors: dict, front) -> object:
             scan.range_max,
             sensors[scan.frame_id],
             source=scan.frame_id,
+            base_in_odom=base_in_odom,
+            handle_xy=handle_xy,
         )
     from adaptive_guide.legs import ranges_to_points
 
@@ -459,7 +485,9 @@ def _track_scan(tracker, scan, sensors: dict, front) -> object:
         origins.append((pose.x, pose.y))
     cloud = np.vstack(pts) if pts else np.zeros((0, 2))
     # the rear scanner's origin: the side that sees the person behind the base
-    return tracker.process_points(scan.stamp_s, cloud, np.asarray(origins[0]))
+    return tracker.process_points(
+        scan.stamp_s, cloud, np.asarray(origins[0]), base_in_odom=base_in_odom, handle_xy=handle_xy
+    )
 
 
 class Recorder:
@@ -570,7 +598,7 @@ def _run(run: LaneRun) -> TrialResult:
         for s in new_scans:  # obstacle_avoidance's scan subscribers
             src.on_scan(emu.time, s)
         if not ground_truth:
-            feed.feed(new_scans, st, src, emu.time)
+            feed.feed(new_scans, st, src, emu.time, emu)
         verdict = _verdict(judge, emu.time, emu, src)
         if verdict is not None:
             outcome = verdict
