@@ -5,6 +5,8 @@
 - :mod:`footprint` the guided system's footprint: base, arm and the person behind the handle;
 - :mod:`global_planner` Dijkstra on the costmap (scipy.sparse.csgraph);
 - :mod:`teb` a timed elastic band local planner for the omnidirectional base;
-- :mod:`obstacles` moving-obstacle tracks from laser points (constant-velocity prediction);
+- :mod:`people` people from laser points (legs paired, a constant-velocity Kalman filter each),
+  predicted over the horizon with a growing uncertainty; static after a patience time;
+- :mod:`ttc_guard` the time-to-collision guard on the predicted people (the last line: a hold);
 - :mod:`planner` the move_base-like state machine whose output is X_B_targets (Algorithm 1 input).
 """
