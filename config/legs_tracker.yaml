@@ -38,6 +38,8 @@ handle_frame: ee_link
 handle_x_m: -0.80
 handle_y_m: 0.0
 handle_reach_m: 0.9
+exclude_chassis_box: true     # the reach disc: outside the chassis box (+ margin), not a range circle
+chassis_margin_m: 0.03
 # the track is kept in odom (tf odom <- base_link at the scan's stamp): a turn does not sweep it
 odom_frame: odom
 # furniture: in the same 0.08 m odom cell (+- 1 cell) for 1.5 s while the base moved > 0.3 m;

@@ -43,6 +43,8 @@ handle_frame: ""
 handle_x_m: 1.1
 handle_y_m: 0.0
 handle_reach_m: 0.0
+exclude_chassis_box: false     # the reach disc: outside the chassis box (+ margin), not a range circle
+chassis_margin_m: 0.03
 odom_frame: ""
 static_window_s: 2.0
 static_cell_m: 0.08

@@ -284,3 +284,26 @@ def test_coherence_gate_is_the_parameter():
     narrow = dataclasses.replace(P, coherence_threshold_m=0.15)
     out, _, _ = jump_after_lock(0.19, narrow)
     assert out.n_legs_seen == 0 and out.status == Status.COASTING
+
+
+def test_a_person_pressed_against_the_rear_is_searched_outside_the_chassis_box():
+    """After a turn the person can stand 0.55-0.65 m behind the base centre: inside the
+    passthrough's 0.65 m minimum range, but within reach of the handle and outside the chassis
+    (the 2.4 m corridor stall of issue 11: the tracker lost her there and the base held)."""
+    from dataclasses import replace
+
+    from adaptive_guide import robot_description as rd
+
+    cfg = load_yaml(LegsTrackerParams, PACKAGE_ROOT / "config" / "legs_tracker.yaml")
+    assert cfg.exclude_chassis_box and cfg.roi_min_range_m > 0.6
+    rear = 0.5 * rd.BASE_LENGTH_M
+    pts = np.array([
+        [-(rear + 0.06), 0.05],  # a leg 6 cm behind the rear edge (0.55 m from the centre)
+        [-(rear + 0.01), 0.0],  # within the 3 cm margin: the chassis
+        [-0.3, 0.0],  # inside the base
+        [-1.3, 0.0],  # the usual place, in the passthrough window
+    ])  # fmt: skip
+    box = LegsTracker(cfg)._region(pts)
+    circle = LegsTracker(replace(cfg, exclude_chassis_box=False))._region(pts)
+    assert box.tolist() == [True, False, False, True]
+    assert circle.tolist() == [False, False, False, True]  # the old rule: not searched

@@ -66,6 +66,11 @@ class LegsTrackerParams:
     # leg pair in it is locked after acquire_scans scans, and a locked person in it is never
     # let go; 0 = no handle disc (the real bag: the person walks ahead, nobody holds a handle)
     handle_reach_m: float = param(0.9, lo=0.0, hi=5.0)
+    # inside that disc, points are searched outside the chassis rectangle (robot_description's
+    # base box grown by chassis_margin_m) rather than beyond roi_min_range_m: a person pressed
+    # against the base's rear (0.55-0.65 m from its centre, after a turn) stays visible
+    exclude_chassis_box: bool = param(False)
+    chassis_margin_m: float = param(0.03, lo=0.0, hi=0.5)
     # --- ego-motion: the track is kept in odom_frame (tf odom <- base at the scan's stamp), so
     #     a turning base does not sweep the prediction; "" = no odometry (the base frame) ---
     odom_frame: str = "odom"

@@ -34,6 +34,7 @@ from enum import StrEnum
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
+from adaptive_guide import robot_description as rd
 from adaptive_guide.geometry import TWO_PI, Pose2D
 from adaptive_guide.legs.clustering import LegCluster, leg_clusters
 from adaptive_guide.legs.config import LegsTrackerParams
@@ -345,7 +346,13 @@ class LegsTracker:
         )
         if p.handle_reach_m > 0.0 and len(pts):
             near = np.hypot(*(pts - self.handle).T) <= p.handle_reach_m
-            keep |= near & (np.hypot(pts[:, 0], pts[:, 1]) >= p.roi_min_range_m)
+            if p.exclude_chassis_box:
+                hx = 0.5 * rd.BASE_LENGTH_M + p.chassis_margin_m
+                hy = 0.5 * rd.BASE_WIDTH_M + p.chassis_margin_m
+                outside = (np.abs(pts[:, 0]) > hx) | (np.abs(pts[:, 1]) > hy)
+            else:
+                outside = np.hypot(pts[:, 0], pts[:, 1]) >= p.roi_min_range_m
+            keep |= near & outside
         return keep
 
     def _update_handle_velocity(self, dt: float) -> None:
