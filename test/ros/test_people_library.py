@@ -8,9 +8,10 @@ subjects is scripts/people_sweep (docs/obstacle_avoidance.md), not a test.
 `make test-people` runs these (marker people_library); `make test` leaves them out while issue 11
 is open: through the real-time graph they do not pass in every run yet (measured 2026-12-15:
 6 of 8 in one run, 7 of 8 in another; failures seen: the 2.4 m corridor with a social pedestrian
-stalls after the base sidestepped by turning ~90 deg and the tracker lost the person behind it;
-the doorway with a social pedestrian ends with the base touching the jambs; the 4 m hall with
-an oblivious pedestrian had 2 avoidable contacts once)."""
+stalled after the base sidestepped by turning ~90 deg and the tracker lost the person behind it
+(the tracker part is fixed: exclude_chassis_box); the doorway with a social pedestrian ends with
+the base touching the jambs; the 4 m hall with an oblivious pedestrian had 2-3 avoidable
+contacts in 2 of 4 runs: the sidestep is too small)."""
 
 from __future__ import annotations
 
