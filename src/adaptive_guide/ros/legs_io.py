@@ -111,6 +111,94 @@ def lookup_planar(tf_buffer, parent: str, child: str, stamp, max_age_s: float):
     return (pose, "") if pose is not None else (None, "transform not finite")
 
 
+class LegsFrames:
+    """nodes/legs_tracker's frame questions over a tf2 buffer: each laser's fixed mount in the
+    base frame (looked up once, then cached), and per scan the base in odom and the handle in
+    the base frame at the scan's stamp (None: the core holds the last one). ``warn_once(key,
+    text)`` is the tracker's one-line-per-problem log."""
+
+    #: odom's tf comes every 10 ms: a latest transform more than this before the scan means
+    #: odometry is gone (an odom freeze), not late [s]
+    ODOM_MAX_AGE_S = 0.2
+    #: the handle's tf comes with ee_pose (100 Hz); older than this it is not used [s]
+    HANDLE_MAX_AGE_S = 0.5
+
+    def __init__(self, tf_buffer, base_frame: str, odom_frame: str, handle_frame: str,
+                 tf_timeout_s: float, warn_once, info=None):  # fmt: skip
+        from adaptive_guide.geometry import Pose2D
+
+        self.tf = tf_buffer
+        self.base_frame = base_frame.lstrip("/")
+        self.odom_frame = odom_frame.lstrip("/")
+        self.handle_frame = handle_frame.lstrip("/")
+        self.tf_timeout_s = tf_timeout_s
+        self.warn_once = warn_once
+        self.info = info or (lambda _text: None)
+        self.sensor_poses: dict = {self.base_frame: Pose2D()}
+
+    def sensor_pose(self, frame: str, topic: str):
+        """The laser ``frame``'s planar pose in the base frame (the laser is assumed level: roll
+        and pitch dropped); None (and one log line) without a frame_id or a finite tf."""
+        pose = self.sensor_poses.get(frame)
+        if pose is not None:
+            return pose
+        if not frame:
+            self.warn_once(f"noframe:{topic}", f"{topic}: scan without frame_id; skipped")
+            return None
+        import rospy
+        import tf2_ros
+
+        from adaptive_guide.ros.geometry_msgs_io import pose2d_of_transform
+
+        try:
+            tf = self.tf.lookup_transform(
+                self.base_frame, frame, rospy.Time(0), rospy.Duration(self.tf_timeout_s)
+            )
+        except (tf2_ros.LookupException, tf2_ros.ConnectivityException,
+                tf2_ros.ExtrapolationException, tf2_ros.TimeoutException) as e:  # fmt: skip
+            self.warn_once(
+                f"tf:{frame}",
+                f"{topic}: no transform {self.base_frame} <- {frame} ({e}); scans skipped",
+            )
+            return None
+        pose = pose2d_of_transform(tf)
+        if pose is None:
+            self.warn_once(
+                f"badtf:{frame}",
+                f"{topic}: transform {self.base_frame} <- {frame} is not finite; scans skipped",
+            )
+            return None
+        self.sensor_poses[frame] = pose
+        self.info(f"legs_tracker: {frame} at ({pose.x:.3f}, {pose.y:.3f}) m, "
+                  f"yaw {pose.yaw:.3f} rad in {self.base_frame}")  # fmt: skip
+        return pose
+
+    def moving(self, stamp) -> tuple:
+        """(the base in odom, the handle (x, y) in the base frame) at ``stamp``; each None
+        when not configured ("" frame) or when tf has none (e.g. during an odom freeze)."""
+        odom = handle = None
+        if self.odom_frame:
+            odom, err = lookup_planar(
+                self.tf, self.odom_frame, self.base_frame, stamp, self.ODOM_MAX_AGE_S
+            )
+            if odom is None:
+                self.warn_once(
+                    "tf:odom", f"no {self.odom_frame} <- {self.base_frame} ({err}); base held"
+                )
+        if self.handle_frame:
+            pose, err = lookup_planar(
+                self.tf, self.base_frame, self.handle_frame, stamp, self.HANDLE_MAX_AGE_S
+            )
+            if pose is None:
+                self.warn_once(
+                    "tf:handle",
+                    f"no {self.base_frame} <- {self.handle_frame} ({err}); last handle place held",
+                )
+            else:
+                handle = np.array([pose.x, pose.y])
+        return odom, handle
+
+
 # ---------------------------------------------------------------------------- the real bag
 BAG_DIR = Path(__file__).resolve().parents[4] / "shared" / "data" / "legs"
 BAG_PATH = BAG_DIR / "person_following_outdoor_1_first240s.bag"
