@@ -59,14 +59,12 @@ def check_waits(wait_s: Sequence[float] | None, n_waypoints: int) -> tuple[float
     return waits
 
 
-class Pedestrian:
-    """Walks the polyline ``waypoints`` at ``speed_mps`` after ``start_delay_s``.
-
-    At the end it stops, or turns back along the path if ``loop`` (a back-and-forth walk).
-    ``wait_s`` (one per waypoint [s]): it stands that long at a waypoint each time it arrives
-    there (the start waypoint: when a loop comes back to it; the start itself waits
-    ``start_delay_s``). Oblivious: its position is a function of the time alone.
-    """
+class PedestrianBase:
+    """What every pedestrian of a scenario has (pedestrians[i] of the YAML): its waypoints
+    (at least 2), desired speed [m/s], loop, start delay [s], legs (radius, separation [m],
+    walk ratio, height scale for the gait), pauses ``wait_s`` (one per waypoint [s]), body
+    radius [m] and name. :class:`Pedestrian` (oblivious) and the social force's
+    ``SocialPedestrian`` share this constructor and differ in how they walk."""
 
     def __init__(
         self,
@@ -85,12 +83,6 @@ class Pedestrian:
     ):
         if len(waypoints) < 2:
             raise ValueError("a pedestrian needs at least 2 waypoints")
-        self.wp = [(float(x), float(y)) for x, y in waypoints]
-        seg = [math.dist(a, b) for a, b in zip(self.wp, self.wp[1:], strict=False)]
-        self.cum = [0.0]
-        for d in seg:
-            self.cum.append(self.cum[-1] + d)
-        self.length = self.cum[-1]
         self.speed = speed_mps
         self.loop = loop
         self.delay = start_delay_s
@@ -98,11 +90,35 @@ class Pedestrian:
         self.sep = leg_separation_m
         self.wr = walk_ratio_m_per_spm
         self.hs = height_scale
-        self.t = 0.0
         self.body_radius_m = body_radius_m
         self.name = name
-        self.waits = check_waits(wait_s, len(self.wp))
-        self._pauses = _PauseSchedule(self.cum, self.waits, loop) if any(self.waits) else None
+        self.waits = check_waits(wait_s, len(waypoints))
+        self._init_path(waypoints)
+
+    def _init_path(self, waypoints: list[tuple[float, float]]) -> None:
+        """The subclass's own state of its path and motion."""
+        raise NotImplementedError
+
+
+class Pedestrian(PedestrianBase):
+    """Walks the polyline ``waypoints`` at ``speed_mps`` after ``start_delay_s``.
+
+    At the end it stops, or turns back along the path if ``loop`` (a back-and-forth walk).
+    ``wait_s`` (one per waypoint [s]): it stands that long at a waypoint each time it arrives
+    there (the start waypoint: when a loop comes back to it; the start itself waits
+    ``start_delay_s``). Oblivious: its position is a function of the time alone.
+    """
+
+    def _init_path(self, waypoints: list[tuple[float, float]]) -> None:
+        """The polyline's arc length (its position is a function of the time alone)."""
+        self.wp = [(float(x), float(y)) for x, y in waypoints]
+        seg = [math.dist(a, b) for a, b in zip(self.wp, self.wp[1:], strict=False)]
+        self.cum = [0.0]
+        for d in seg:
+            self.cum.append(self.cum[-1] + d)
+        self.length = self.cum[-1]
+        self.t = 0.0
+        self._pauses = _PauseSchedule(self.cum, self.waits, self.loop) if any(self.waits) else None
 
     def _at(self, s: float) -> tuple[float, float, float]:
         s = min(max(s, 0.0), self.length)

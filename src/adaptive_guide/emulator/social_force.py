@@ -41,10 +41,9 @@ import numpy as np
 
 from adaptive_guide.emulator.gait import leg_offsets, step_frequency_hz, step_length_m
 from adaptive_guide.emulator.pedestrian import (
-    BODY_RADIUS_M,
     XY,
+    PedestrianBase,
     PedestrianState,
-    check_waits,
     legs_at,
 )
 from adaptive_guide.params import param
@@ -417,7 +416,7 @@ def keep_apart(
 
 
 # ==================================================================== pedestrians
-class SocialPedestrian:
+class SocialPedestrian(PedestrianBase):
     """A social pedestrian: walks its waypoints (back and forth if ``loop``, pausing
     ``wait_s[i]`` [s] at waypoint i) at the desired speed ``speed_mps`` = v0 after
     ``start_delay_s``, moved by :class:`SocialCrowd`. The same constructor and reading methods
@@ -425,29 +424,10 @@ class SocialPedestrian:
     integrated, so ``state`` / ``legs`` give the current one (their time argument is the
     current sim time, kept for the common interface)."""
 
-    def __init__(
-        self,
-        waypoints: list[tuple[float, float]],
-        speed_mps: float,
-        loop: bool = False,
-        start_delay_s: float = 0.0,
-        leg_radius_m: float = 0.055,
-        leg_separation_m: float = 0.2,
-        walk_ratio_m_per_spm: float = 0.0062,
-        height_scale: float = 0.7,
-        *,
-        wait_s: Sequence[float] | None = None,
-        body_radius_m: float = BODY_RADIUS_M,
-        name: str = "pedestrian",
-    ):
-        if len(waypoints) < 2:
-            raise ValueError("a pedestrian needs at least 2 waypoints")
+    def _init_path(self, waypoints: list[tuple[float, float]]) -> None:
+        """Its integrated state: at the first waypoint, facing the second, standing."""
         self.wp = np.array(waypoints, dtype=float)
-        self.speed, self.loop, self.delay = float(speed_mps), loop, start_delay_s
-        self.leg_radius_m, self.sep = leg_radius_m, leg_separation_m
-        self.wr, self.hs = walk_ratio_m_per_spm, height_scale
-        self.body_radius_m, self.name = body_radius_m, name
-        self.waits = check_waits(wait_s, len(self.wp))
+        self.speed = float(self.speed)
         self.pos = self.wp[0].copy()
         self.vel = np.zeros(2)
         d = self.wp[1] - self.wp[0]
