@@ -151,18 +151,16 @@ def run_ros(spec: RunSpec, scenario_yaml: Path, out_dir: Path, timeout_s: float)
 def run_in_process(spec: RunSpec, scenario_yaml: Path, timeout_s: float) -> dict:
     """One run in-process (the obstacle_avoidance node's core through PlannerTargets)."""
     from adaptive_guide.emulator import load_scenario
-    from adaptive_guide.evaluation.judge import load_goal_region
-    from adaptive_guide.experiments.lane import run_trial
-    from adaptive_guide.experiments.poc import PlannerTargets
-    from adaptive_guide.geometry import Pose2D
+    from adaptive_guide.experiments.poc import planner_trial
 
-    scn = load_scenario(scenario_yaml)
-    goal = Pose2D(scn.goal.x_m, scn.goal.y_m, scn.goal.yaw_rad)
-    src = PlannerTargets(scn, goal)
-    res = run_trial(
-        str(scenario_yaml), spec.subject, "adaptive", spec.seed, targets=src,
-        timeout_s=timeout_s, scenario_obj=scn, goal_region=load_goal_region("bringup"),
-    )  # fmt: skip
+    res, src = planner_trial(
+        str(scenario_yaml),
+        load_scenario(scenario_yaml),
+        spec.subject,
+        "adaptive",
+        spec.seed,
+        timeout_s,
+    )
     rep = dict(res.report)
     rep["planner_text"] = src.text
     return rep

@@ -220,22 +220,41 @@ def poc_scenario(params: ExperimentParams):
     return scn
 
 
-def _run_poc_trial(subject: int, params: ExperimentParams) -> tuple[dict, dict, object]:
-    import os
-
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
+def planner_trial(
+    scenario_name: str,
+    scn,
+    subject: int,
+    condition: str,
+    seed: int,
+    timeout_s: float,
+    params: ExperimentParams | None = None,
+):
+    """One in-process trial of scenario ``scn`` (its name ``scenario_name`` in the report)
+    with the obstacle_avoidance node's core (:class:`PlannerTargets`) driving the guidance to
+    the scenario's goal. Returns (lane.TrialResult, the PlannerTargets)."""
     from adaptive_guide.evaluation.judge import load_goal_region
-    from adaptive_guide.evaluation.trace import trace_to_arrays
     from adaptive_guide.experiments.lane import run_trial
 
-    pc = params.poc
-    scn = poc_scenario(params)
     goal = Pose2D(scn.goal.x_m, scn.goal.y_m, scn.goal.yaw_rad)
     src = PlannerTargets(scn, goal)
     # the ROS lane's goal region; with the planner its SUCCEEDED is the base's arrival
     res = run_trial(
-        pc.scenario, subject, pc.condition, pc.seed + subject, targets=src, params=params,
-        timeout_s=pc.timeout_s, scenario_obj=scn, goal_region=load_goal_region("bringup"),
+        scenario_name, subject, condition, seed, targets=src, params=params,
+        timeout_s=timeout_s, scenario_obj=scn, goal_region=load_goal_region("bringup"),
+    )  # fmt: skip
+    return res, src
+
+
+def _run_poc_trial(subject: int, params: ExperimentParams) -> tuple[dict, dict, object]:
+    import os
+
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    from adaptive_guide.evaluation.trace import trace_to_arrays
+
+    pc = params.poc
+    res, src = planner_trial(
+        pc.scenario, poc_scenario(params), subject, pc.condition, pc.seed + subject,
+        pc.timeout_s, params,
     )  # fmt: skip
     res.report["planner_status"] = src.status
     res.report["planner_text"] = src.text
