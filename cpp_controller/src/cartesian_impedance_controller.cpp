@@ -336,12 +336,27 @@ void CartesianImpedanceController::shapeImpedance() {
     axes_.update(pending_axis_);
     axis_pending_ = false;
   }
+  // The shaped matrices are filtered toward U diag(k_target) U^T, as franka_ros filters its
+  // stiffness matrix: U follows a_x of each new set-point, which turns by tens of degrees from
+  // one 50 Hz set-point to the next when the equilibrium's lateral correction jitters, and an
+  // unfiltered K then swings k_x onto the lateral offset (100 N force steps at 40 Hz that
+  // excited the arm until the wrist folded into its limit). A convex combination of positive
+  // semi-definite matrices stays positive semi-definite, and with U fixed the filtered K has
+  // exactly the eigenvalues k_t_d_ (the filter is linear).
   const Eigen::Matrix3d& U = axes_.basis();
-  Eigen::Matrix3d block;
-  shapeStiffness(U, k_t_d_, block);  // eq. 4 left, Sigma_k of eq. 9
-  K_.topLeftCorner<3, 3>() = block;
-  shapeStiffness(U, dampingFromStiffness(k_t_d_, damping_ratio_), block);  // eq. 4 right
-  D_.topLeftCorner<3, 3>() = block;
+  shapeStiffness(U, k_t_target_, K_t_target_);  // eq. 4 left, Sigma_k of eq. 9
+  shapeStiffness(U, dampingFromStiffness(k_t_target_, damping_ratio_), D_t_target_);  // right
+  if (!have_impedance_) {
+    K_t_d_ = K_t_target_;
+    D_t_d_ = D_t_target_;
+    have_impedance_ = true;
+  } else {
+    const double a = filter_gain_;
+    K_t_d_ = a * K_t_target_ + (1.0 - a) * K_t_d_;
+    D_t_d_ = a * D_t_target_ + (1.0 - a) * D_t_d_;
+  }
+  K_.topLeftCorner<3, 3>() = K_t_d_;
+  D_.topLeftCorner<3, 3>() = D_t_d_;
   // Rotational stiffness is set directly in the root frame's axes.
   K_.bottomRightCorner<3, 3>() = k_r_d_.asDiagonal();
   D_.bottomRightCorner<3, 3>() = dampingFromStiffness(k_r_d_, damping_ratio_).asDiagonal();

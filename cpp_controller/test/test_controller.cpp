@@ -272,6 +272,31 @@ TEST(Tuning, ExternalMotionDirectionOverridesRootFrameDifference) {
   EXPECT_LT((c.motionAxes().col(0) - Eigen::Vector3d(0, 1, 0)).norm(), 1e-9);  // eq. 6 again
 }
 
+// A new motion direction turns the ellipsoid through the same first-order filter as the
+// stiffness (franka_ros filters its stiffness matrix): a 90 deg turn of a_x moves K by
+// filter_gain of the way per cycle, never in one step, and K converges to U diag(k) U^T.
+TEST(Tuning, EllipsoidTurnIsFiltered) {
+  Ctrl c(urdf(), "arm_link0", "ee_link");
+  c.configure(0.01, 0.0, 1.0, std::numeric_limits<double>::infinity());
+  const Vec7 q = defaultPosture();
+  c.setStiffness(Eigen::Vector3d(1000.0, 50.0, 500.0), Eigen::Vector3d(20, 20, 20));
+  c.setMotionDirection(Eigen::Vector3d(0.01, 0.0, 0.0));
+  c.update(q, Vec7::Zero(), 1e-3);  // the first shaping is at once
+  EXPECT_NEAR(c.cartesianStiffness()(0, 0), 1000.0, 1e-9);
+  EXPECT_NEAR(c.cartesianStiffness()(1, 1), 50.0, 1e-9);
+  c.setMotionDirection(Eigen::Vector3d(0.0, 0.01, 0.0));  // a_x turns 90 deg
+  c.update(q, Vec7::Zero(), 1e-3);
+  EXPECT_LT((c.motionAxes().col(0) - Eigen::Vector3d::UnitY()).norm(), 1e-12);
+  EXPECT_NEAR(c.cartesianStiffness()(0, 0), 1000.0 - 0.01 * 950.0, 1e-9);
+  EXPECT_NEAR(c.cartesianStiffness()(1, 1), 50.0 + 0.01 * 950.0, 1e-9);
+  EXPECT_NEAR(c.cartesianDamping()(0, 0),
+              2.0 * std::sqrt(1000.0) - 0.01 * 2.0 * (std::sqrt(1000.0) - std::sqrt(50.0)), 1e-9);
+  for (int i = 0; i < 2000; ++i) c.update(q, Vec7::Zero(), 1e-3);
+  EXPECT_NEAR(c.cartesianStiffness()(0, 0), 50.0, 1e-5);  // 950 * 0.99^2000
+  EXPECT_NEAR(c.cartesianStiffness()(1, 1), 1000.0, 1e-5);
+  EXPECT_NEAR(c.cartesianStiffness()(0, 1), 0.0, 1e-5);
+}
+
 TEST(Tuning, StiffnessClampedAndFiltered) {
   Ctrl c(urdf(), "arm_link0", "ee_link");
   c.configure(0.1, 0.0, 1.0, std::numeric_limits<double>::infinity());

@@ -216,6 +216,10 @@ class CartesianImpedanceController {
   // impedance
   MotionAxes axes_;
   Matrix6d K_, D_;
+  // translational blocks: target U diag(k_target) U^T and its filtered (desired) value
+  Eigen::Matrix3d K_t_target_ = Eigen::Matrix3d::Zero(), K_t_d_ = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d D_t_target_ = Eigen::Matrix3d::Zero(), D_t_d_ = Eigen::Matrix3d::Zero();
+  bool have_impedance_ = false;  // first shaping sets K, D at once (no ramp from zero)
 
   // state of the last cycle
   Eigen::Vector3d position_;
