@@ -26,6 +26,7 @@ from typing import Any
 from adaptive_guide.bringup.config import BringupParams
 from adaptive_guide.bringup.run_folder import RunFolder
 from adaptive_guide.emulator.scenario import Scenario
+from adaptive_guide.evaluation.fault_response import fault_response, response_summary
 from adaptive_guide.evaluation.judge import REACHED
 from adaptive_guide.evaluation.report import compute_report, finite_or_none
 from adaptive_guide.evaluation.safety_log import safety_stops
@@ -193,6 +194,9 @@ def run_report(
     )
     # the trace ends at the outcome, so every still spell in it is before the goal was reached
     report["stalls"] = find_stalls(trace.t_s, trace.base, fault_intervals(report["events"]))
+    # how the base answered each fault: stopped within 0.5 s, resumed within 3 s (issue 12)
+    report["events"] = fault_response(report["events"], trace.t_s, trace.base)
+    report["fault_response"] = response_summary(report["events"])
     if fault is not None:
         report["fault"] = fault
     return finite_or_none(report)
@@ -280,6 +284,14 @@ def format_summary(report: dict, folder: RunFolder) -> str:
         )
         lines.append(f"  fault events   {len(events)}{': ' + kinds if kinds else ''}")
         lines.append(f"  stalls         {stalls.get('count', 0)} {stalls.get('intervals', [])}")
+        fr = report.get("fault_response") or {}
+        if fr.get("faults"):
+            lines.append(
+                f"  fault answer   stopped within {f_opt(fr['max_stopped_after_s'])} s "
+                f"(late: {fr['late_stops'] or 'none'}), resumed within "
+                f"{f_opt(fr['max_resumed_after_s'])} s (late: {fr['late_resumes'] or 'none'}), "
+                f"max deceleration {f_opt(fr['max_decel_mps2'])} m/s^2"
+            )
     if report.get("node_death"):
         d = report["node_death"]
         lines.append(
@@ -291,3 +303,8 @@ def format_summary(report: dict, folder: RunFolder) -> str:
     lines.append(f"  files          {files} logs/ in {folder.root}")
     lines.append(str(folder.root))
     return "\n".join(lines)
+
+
+def f_opt(x: float | None, digits: int = 2) -> str:
+    """A number for the summary, "n/a" for None."""
+    return "n/a" if x is None else f"{x:.{digits}f}"
