@@ -8,6 +8,7 @@ base:                          # SUMMIT-XL STEEL class omnidirectional base
   max_linear_speed_mps: 1.0    # data sheet 1.5 m/s (3 m/s^2 class); limited for guidance
   max_angular_speed_radps: 1.5 # data sheet class ~ 1.5-3 rad/s
   max_linear_accel_mps2: 1.0
+  max_linear_decel_mps2: 2.0   # braking (commanded speed below the actual); data sheet class 3
   max_angular_accel_radps2: 2.0
   timeout_decel_mps2: 1.5      # soft stop after a command timeout
   timeout_angular_decel_radps2: 3.0

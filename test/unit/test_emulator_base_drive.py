@@ -33,6 +33,18 @@ def test_ramps_at_the_acceleration_limit_and_holds_the_command():
     assert d.x == pytest.approx(0.5 * 1.25 - 0.5 * 0.5**2 / p.max_linear_accel_mps2, abs=0.01)
 
 
+def test_brakes_at_the_deceleration_limit_speeds_up_at_the_acceleration_limit():
+    p = BaseParams()
+    assert p.max_linear_decel_mps2 > p.max_linear_accel_mps2
+    d = BaseDrive(p)
+    t = run(d, 0.0, 1.0, (0.5, 0.0, 0.0))
+    assert d.vx == pytest.approx(0.5)
+    t = run(d, t, 0.1, (0.0, 0.0, 0.0))  # a commanded stop: braking
+    assert d.vx == pytest.approx(0.5 - p.max_linear_decel_mps2 * 0.1, abs=2e-3)
+    t = run(d, t, 0.1, (0.5, 0.0, 0.0))  # speeding up again: the acceleration limit
+    assert d.vx == pytest.approx(0.3 + p.max_linear_accel_mps2 * 0.1, abs=2e-3)
+
+
 def test_over_limit_is_clamped_and_nan_dropped_with_a_message():
     p = BaseParams()
     d = BaseDrive(p)

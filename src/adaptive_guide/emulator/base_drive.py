@@ -71,6 +71,8 @@ class BaseDrive:
         else:
             tx, ty, tw = self._cmd
             a_lin, a_ang = self.p.max_linear_accel_mps2, self.p.max_angular_accel_radps2
+            if math.hypot(tx, ty) < math.hypot(self.vx, self.vy):  # braking
+                a_lin = max(a_lin, self.p.max_linear_decel_mps2)
         # the linear acceleration limit acts on the velocity vector (direction preserved)
         dx, dy = tx - self.vx, ty - self.vy
         dv = math.hypot(dx, dy)

@@ -20,6 +20,9 @@ class BaseParams:
     max_angular_speed_radps: float = param(1.5, lo=0.0, hi=5.0, lo_open=True)
     max_linear_accel_mps2: float = param(1.0, lo=0.0, hi=10.0, lo_open=True)
     max_angular_accel_radps2: float = param(2.0, lo=0.0, hi=20.0, lo_open=True)
+    # braking (the commanded speed below the actual): drivers brake harder than they speed up;
+    # 2 m/s^2 leaves room for base_admittance's bounded safety stop (1.5 m/s^2)
+    max_linear_decel_mps2: float = param(2.0, lo=0.0, hi=10.0, lo_open=True)
     # deceleration used after a command timeout (a driver's "soft stop")
     timeout_decel_mps2: float = param(1.5, lo=0.0, hi=10.0, lo_open=True)
     timeout_angular_decel_radps2: float = param(3.0, lo=0.0, hi=30.0, lo_open=True)
