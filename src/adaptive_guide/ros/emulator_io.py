@@ -123,6 +123,8 @@ def human_pose_msg(t_s: float, pose: tuple) -> PoseStamped:
 
 #: ground truth of every scenario pedestrian (tests and metrics only, like human_pose)
 PEDESTRIANS_TOPIC = "/ground_truth/pedestrians"
+#: the true base (nav_msgs/Odometry, as /odom but never held by an odom_freeze): metrics only
+ODOM_TRUTH_TOPIC = "/ground_truth/odom"
 
 
 def pedestrians_msg(t_s: float, states: list[PedestrianState]) -> PoseArray:

@@ -1,9 +1,10 @@
 """The bringup's ROS client: watches a run, fills the RunTrace, sends the goal, judges the end.
 
 Runs inside the bringup process (scripts/bringup) as the node ``/bringup_monitor`` with sim time.
-Samples are taken on /odom messages (sim-time stamps), decimated to ``sample_rate_hz``, so the
-trace does not depend on how fast the graph runs. Ground truth for the metrics: /odom (perfect
-odometry in the emulator, odom = map), /ground_truth/human_pose, the handle from
+Samples are taken on /ground_truth/odom messages (sim-time stamps; the emulator's /odom, which
+is perfect odometry there, odom = map, but never held by an odom_freeze: the trace sees the base
+stop during one), decimated to ``sample_rate_hz``, so the trace does not depend on how fast the
+graph runs. Ground truth for the metrics: that odometry, /ground_truth/human_pose, the handle from
 /cartesian_impedance_controller/ee_pose and ee_wrench, the pedestrians from
 /ground_truth/pedestrians (body centres, scenario order; their velocities by finite differences,
 :class:`~adaptive_guide.evaluation.contacts.PedestrianVelocity`); clearance from the scenario
@@ -48,6 +49,7 @@ from adaptive_guide.ros.geometry_msgs_io import pose2d_of_pose, quaternion_msg
 CTRL = "/cartesian_impedance_controller"
 STATUS_TOPIC = "/obstacle_avoidance/status"
 PEDESTRIANS_TOPIC = "/ground_truth/pedestrians"  # geometry_msgs/PoseArray (contract 3)
+ODOM_TRUTH_TOPIC = "/ground_truth/odom"  # nav_msgs/Odometry, /odom never held (emulator_io)
 # actionlib_msgs/GoalStatus codes
 REJECTED = 5  # actionlib_msgs/GoalStatus (the planner's own codes are navigation.planner's)
 FRESH_S = 0.5  # an input older than this (sim time) is missing in a sample
@@ -131,7 +133,7 @@ class RunMonitor:
         if relay_ground_truth:
             self._pub_human = rospy.Publisher("/human_pose", PoseStamped, queue_size=5)
         sub = rospy.Subscriber
-        sub("/odom", Odometry, self._on_odom, queue_size=50)
+        sub(ODOM_TRUTH_TOPIC, Odometry, self._on_odom, queue_size=50)
         sub("/ground_truth/human_pose", PoseStamped, self._on_truth, queue_size=10)
         sub(PEDESTRIANS_TOPIC, PoseArray, self._on_pedestrians, queue_size=10)
         sub("/human_guidance/human_desired_pose", PoseStamped, self._pose_cb("hdes"), queue_size=5)
