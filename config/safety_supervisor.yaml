@@ -4,21 +4,25 @@
 rate_hz: 50.0
 diagnostics_period_s: 1.0  # /diagnostics this often, and at once when a check's level changes
 slow_alpha_limit: 0.3      # alpha_B bound while a slow check is active (0.15 m/s at F = 80 N)
-ramp_down_per_s: 20.0      # the limit falls at most 1.0 per 0.05 s; at 0 base_admittance brakes
-                           # at its stop_deceleration (1.5 m/s^2): a stop from 0.275 m/s ends below
-                           # 0.05 m/s in 0.2 s, from 0.5 m/s in 0.33 s
+ramp_down_per_s: 50.0      # the limit falls 1.0 in one 0.02 s cycle: base_admittance bounds the
+                           # deceleration itself (stop_deceleration 1.5 m/s^2): a stop from 0.4 m/s
+                           # ends below 0.05 m/s in 0.23 s, from 0.5 m/s in 0.3 s
 ramp_up_per_s: 0.5         # and rises over 2 s after a release: the walk resumes without a jerk
 # a topic never seen, or silent longer than timeout_s: its policy; released after off_s of arrivals.
 # The emulator's own streams (scans 25 Hz, odom 50 Hz, ee_wrench 100 Hz) are published in step
-# with the sim clock: 0.2 s (5 scans) makes a dropout a stop within 0.2 s + the stop's 0.2 s (the
-# 0.5 s budget of issue 12). The nodes' outputs (and /human_pose from the tracker) run on sim-time
-# timers that lag behind the clock on a loaded machine: 0.5 s, and targets (10 Hz, a planning
-# cycle can take a few hundred ms) 1.0 s, or a busy node would read as a dead one.
+# with the sim clock: 0.12 s (3 scans, 6 odom messages) makes a dropout a stop within 0.12 s + the
+# graph's ~0.08 s + the stop's 0.23-0.3 s (the 0.5 s budget of issue 12). The nodes' outputs (and
+# /human_pose from the tracker) run on sim-time timers that lag behind the clock on a loaded
+# machine: 0.5 s, and targets (10 Hz, a planning cycle can take a few hundred ms) 1.0 s, or a busy
+# node would read as a dead one.
+# Silence is judged against the newest message of any source, and against the clock after
+# clock_timeout_s: a supervisor whose callbacks lag the clock sees every stream late at once.
+clock_timeout_s: 0.5
 # A message the supervisor cannot use (NaN odom, pose, wrench) counts as silence.
 sources:
-  - {name: scan_front, topic: /scan_front, timeout_s: 0.2, policy: stop, off_s: 0.3}
-  - {name: scan_rear, topic: /scan_rear, timeout_s: 0.2, policy: stop, off_s: 0.3}
-  - {name: odom, topic: /odom, timeout_s: 0.2, policy: stop, off_s: 0.3}
+  - {name: scan_front, topic: /scan_front, timeout_s: 0.12, policy: stop, off_s: 0.3}
+  - {name: scan_rear, topic: /scan_rear, timeout_s: 0.12, policy: stop, off_s: 0.3}
+  - {name: odom, topic: /odom, timeout_s: 0.12, policy: stop, off_s: 0.3}
   - {name: human_pose, topic: /human_pose, timeout_s: 0.5, policy: stop, off_s: 0.3}
   - {name: ee_wrench, topic: /cartesian_impedance_controller/ee_wrench, timeout_s: 0.2, policy: stop, off_s: 0.3}
   - {name: targets, topic: /obstacle_avoidance/targets, timeout_s: 1.0, policy: stop, off_s: 0.3}

@@ -51,14 +51,15 @@ def first(vs, pred, from_s: float) -> float:
     return next(k for k in range(k0, len(vs)) if pred(vs[k])) * TS - from_s
 
 
-@pytest.mark.parametrize("alpha_b, v_walk, stop_s", [(0.55, 0.275, 0.18), (1.0, 0.5, 0.31)])
+@pytest.mark.parametrize("alpha_b, v_walk, stop_s", [(0.55, 0.275, 0.15), (1.0, 0.5, 0.30)])
 def test_a_stop_brings_the_base_below_5_cm_s_with_bounded_deceleration(alpha_b, v_walk, stop_s):
     vs = simulate(alpha_b, e_stop_s=6.0, release_s=100.0, end_s=10.0)
     k0 = round(6.0 / TS)
     assert vs[k0 - 1] == pytest.approx(v_walk, rel=1e-3)  # walking at α_B F / D
     # below 0.05 m/s within 0.5 s from the study's walking speed (α_B ~ 0.55) and from the
-    # chain's top speed (α_B = 1): the limit's 0.05 s ramp, then base_admittance's brake at
-    # 1.5 m/s^2 (without the brake eq. 10's tail under the 1 m/s^2 bound took 0.49 / 0.67 s)
+    # chain's top speed (α_B = 1): the limit falls in one 0.02 s cycle, then base_admittance's
+    # brake at 1.5 m/s^2 (without the brake eq. 10's tail under the 1 m/s^2 bound took 0.49 /
+    # 0.67 s)
     assert first(vs, lambda v: v < 0.05, 6.0) == pytest.approx(stop_s, abs=0.015)
     decel = [(vs[k - 1] - vs[k]) / TS for k in range(k0, len(vs))]
     assert max(decel) <= BA.stop_deceleration[0] + 1e-9  # never harder than the brake's bound

@@ -109,9 +109,10 @@ def test_e_stop_stops_at_once_and_only_false_releases_it():
     w.sup.on_e_stop(w.t, True)
     w.run(DT)
     assert w.out.state == "estop" and w.out.level == Level.ESTOP
-    # the limit falls at ramp_down_per_s (20 /s: 1 -> 0 in 0.05 s, base_admittance brakes at 0)
-    assert w.out.alpha_limit == pytest.approx(1.0 - P.ramp_down_per_s * DT)
-    assert w.until(lambda o: o.alpha_limit == 0.0) == pytest.approx(ramp_steps_s(1.0) - DT)
+    # the limit falls at ramp_down_per_s (50 /s: 1 -> 0 in one cycle; base_admittance's brake
+    # bounds the deceleration)
+    assert P.ramp_down_per_s * DT >= 1.0
+    assert w.out.alpha_limit == 0.0
     w.run(60.0)  # no timeout releases it
     assert w.out.state == "estop" and w.out.alpha_limit == 0.0
     assert [c.message for c in w.out.checks if c.name == "e_stop"] == ["e_stop engaged"]
@@ -125,13 +126,28 @@ def test_a_silent_source_stops_after_its_timeout_and_releases_after_off_s():
     w = walking()
     w.silent = {"/scan_front"}
     t_stop = w.until(lambda o: o.level == Level.STOP)
-    assert t_stop == pytest.approx(timeout_of("scan_front"), abs=2 * DT + 1e-9)  # 0.2 s
+    assert t_stop == pytest.approx(timeout_of("scan_front"), abs=2 * DT + 1e-9)  # 0.12 s
     assert w.out.state == "stop: scan_front silent"
     st = {c.name: c for c in w.out.checks}
     assert st["scan_front"].level == Level.STOP and st["scan_rear"].level == Level.OK
     assert w.until(lambda o: o.alpha_limit == 0.0) <= ramp_steps_s(1.0) + DT
     w.silent = set()
     assert w.until(lambda o: o.state == "ok") == pytest.approx(0.3, abs=2 * DT + 1e-9)  # off_s
+
+
+def test_a_supervisor_lagging_the_clock_is_not_a_dropout_until_the_clock_timeout():
+    """Every stream late at once (the supervisor's callbacks behind the clock on a loaded
+    machine): no stop within clock_timeout_s; then, with nothing at all arriving, a stop."""
+    w = walking()
+    t_last = w.t
+    w.silent = {s.topic for s in P.sources}
+    t_stop = w.until(lambda o: o.level == Level.STOP)
+    assert t_stop == pytest.approx(P.clock_timeout_s, abs=2 * DT + 1e-9)
+    assert t_stop > max(timeout_of("scan_front"), timeout_of("odom")) + 0.2
+    assert w.t - t_last > P.clock_timeout_s - 1e-9
+    # the streams come back (their queued messages): ok again after off_s
+    w.silent = set()
+    assert w.until(lambda o: o.state == "ok", max_s=3.0) < 0.5
 
 
 @pytest.mark.parametrize("topic", ["/base/virtual_torques", "/cmd_vel", "/human_pose"])

@@ -71,6 +71,11 @@ class SafetySupervisorParams:
     hand_force_release_n: float = param(100.0, lo=0.0, hi=1000.0)
     # the values the content checks use are fresh for this long (silence: the sources' checks)
     input_timeout_s: float = param(0.5, lo=0.0, hi=60.0, lo_open=True)
+    # a source is silent when its last message is timeout_s older than the newest message of any
+    # source (the streams that still come), or this much older than the clock [s] (all silent,
+    # or a timeout longer than this): a supervisor whose callbacks lag the clock on a loaded
+    # machine sees every stream late at once, which is not a dropout
+    clock_timeout_s: float = param(0.5, lo=0.0, hi=60.0, lo_open=True)
     base_frame: str = param("base_link")
     odom_frame: str = param("odom")
     arm_frame: str = param("arm_link0")

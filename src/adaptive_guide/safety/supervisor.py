@@ -181,11 +181,17 @@ class SafetySupervisor:
         return _Check(name, cp.policy, cp.on_s, cp.off_s, cond)
 
     def _source_check(self, s: SourceParams) -> _Check:
+        clock_timeout_s = max(s.timeout_s, self.p.clock_timeout_s)
+
         def silent(now_s: float, _active: bool) -> str | None:
             t = self.seen.get(s.topic)
             if t is None:
                 return f"no {s.name} yet"
-            if now_s - t > s.timeout_s or t - now_s > s.timeout_s:
+            # against the newest arrival of the sources (never ahead of the clock), and the clock
+            newest = min(max(self.seen.get(x.topic, -math.inf) for x in self.p.sources), now_s)
+            if newest - t > s.timeout_s or now_s - t > clock_timeout_s:
+                return f"{s.name} silent"
+            if t - now_s > s.timeout_s:  # the clock went back (a restart)
                 return f"{s.name} silent"
             return None
 
