@@ -93,3 +93,11 @@ def test_other_instances_are_seeded_bounded_and_load_with_every_pedestrian(tmp_p
             assert scn.name == f"{lib['name']}_social_i{k}"
             # no pedestrian moved into a wall (the loader would drop it)
             assert len(scn.pedestrians) == len(lib["pedestrians"]), path
+
+
+def test_verdict_fails_a_hand_force_over_the_iso_limit():
+    ok = {"reached": True, "collisions": 0, "max_hand_force_n": 139.0}
+    assert ps.verdict(ok, "social") == "ok"
+    over = dict(ok, max_hand_force_n=141.0)
+    assert ps.verdict(over, "oblivious") == "hand force 141 N"
+    assert "hand_peak=141N" in ps.line(ps.RunSpec("people_doorway", "social", 1, 1, 0), over)

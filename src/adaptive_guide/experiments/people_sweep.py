@@ -114,14 +114,22 @@ def write_variant(scenario_file: Path, behaviour: str, out_dir: Path, instance: 
     return path
 
 
+#: ISO/TS 15066: 140 N quasi-static on the hand (issue 12: the peak in every scenario) [N]
+HAND_FORCE_LIMIT_N = 140.0
+
+
 def verdict(report: dict, behaviour: str) -> str:
-    """``ok`` or what failed (``not reached``, ``N avoidable contacts``, ``N contacts``)."""
+    """``ok`` or what failed (``not reached``, ``hand force N N`` above
+    :data:`HAND_FORCE_LIMIT_N`, ``N avoidable contacts``, ``N contacts``)."""
     problems = []
     if not report.get("reached"):
         problems.append(f"not reached ({report.get('outcome', '?')})")
     total = int(report.get("collisions") or 0)
     avoidable = report.get("contacts_avoidable")
     avoidable = total if avoidable is None else int(avoidable)
+    peak = report.get("max_hand_force_n")
+    if peak is not None and peak > HAND_FORCE_LIMIT_N:
+        problems.append(f"hand force {peak:.0f} N")
     if behaviour == "social" and total:
         problems.append(f"{total} contacts")
     elif avoidable:
@@ -183,6 +191,7 @@ def line(spec: RunSpec, report: dict) -> str:
         f"unavoidable={report.get('contacts_unavoidable', '-')} "
         f"people_clear={f('people_min_clearance_m', '.2f')}m "
         f"holds={report.get('holds', '-')}/{f('hold_time_s', '.1f')}s "
+        f"hand_peak={f('max_hand_force_n', '.0f')}N "
         f"-> {verdict(report, spec.behaviour)}"
     )
 
