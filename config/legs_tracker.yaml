@@ -23,6 +23,8 @@ leg_max_points: 80
 leg_centre_offset_m: 0.05
 merged_legs_min_width_m: 0.15
 max_leg_separation_m: 0.6
+# a pair of clusters this wide is preferred to a merged pair or a hidden leg
+pair_min_width_m: 0.05
 # coherent tracking (paper: 0.2 m)
 coherence_threshold_m: 0.2
 # the person holding the handle: 1.4 m behind the base centre (0.6 m behind the handle)
@@ -60,5 +62,7 @@ coast_velocity_decay: 0.5
 # constant-velocity filter on Sigma_H
 filter_accel_std_mps2: 2.0
 filter_meas_std_m: 0.05
+# one leg seen: the last offset's weight falls to 0 at this age (a quarter gait cycle)
+one_leg_offset_age_s: 0.25
 one_leg_meas_std_factor: 2.0
 max_speed_mps: 3.0

@@ -101,11 +101,14 @@ def test_clutter_beside_the_path_is_never_the_person(off_m):
 
 def test_clutter_the_old_tracker_switches_to_furniture():
     """The bug of issue 12 (68 tracking/coasting switches, locked 2.26 m from the person):
-    without odometry and the static map, the same walk ends on furniture and lost."""
+    without odometry and the static map, the same walk switches onto furniture and is lost.
+    (With the stale-offset one-leg rule it stayed on furniture for 106 scans, up to 2.15 m
+    off; the one-leg Sigma_H of _one_leg_centre halves the drift: 22 scans, 0.43 m, still
+    one switch and 68 scans lost: the static map is what keeps it off furniture.)"""
     on, switches, st, e = on_furniture(OLD, 0.4, use_odom=False)
-    assert switches >= 1 and on > 50
+    assert switches >= 1 and on > 10
     assert st.count(Status.LOST) > 20
-    assert e.max() > 1.0
+    assert e.max() > 0.3
 
 
 # ---------------------------------------------------------------- the rules on their own

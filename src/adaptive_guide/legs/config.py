@@ -44,6 +44,10 @@ class LegsTrackerParams:
     merged_legs_min_width_m: float = param(0.15, lo=0.0, hi=2.0)
     # two leg clusters at most this far apart can be one person's legs
     max_leg_separation_m: float = param(0.6, lo=0.0, lo_open=True, hi=2.0)
+    # when no leg is coherent on its own, a pair of clusters both at least this wide (a leg seen
+    # over at least ~40 % of its ~0.12 m diameter) is preferred to one-cluster explanations (a
+    # merged pair, a hidden leg); thinner fragments (3-point clutter) compete by distance only
+    pair_min_width_m: float = param(0.05, lo=0.0, hi=1.0)
     # --- coherent tracking (paper Sec. II-D: 0.2 m) ---
     coherence_threshold_m: float = param(0.2, lo=0.0, lo_open=True, hi=2.0)
     # --- lock onto the guided person: nearest this place, within this radius ---
@@ -98,6 +102,11 @@ class LegsTrackerParams:
     # --- constant-velocity Kalman filter on Sigma_H ---
     filter_accel_std_mps2: float = param(2.0, lo=0.0, lo_open=True, hi=100.0)
     filter_meas_std_m: float = param(0.05, lo=0.0, lo_open=True, hi=1.0)
+    # with one leg seen, the last inter-leg offset places the hidden leg while it is fresh, its
+    # weight falling linearly to 0 at this age [s] (a quarter of a ~1 s gait cycle: a walker's
+    # offset then passes through zero); after that Sigma_H is the prediction moved onto the
+    # disc of half the leg separation around the visible leg; 0 = that disc only
+    one_leg_offset_age_s: float = param(0.25, lo=0.0, hi=10.0)
     # when only one leg is seen, the measurement is trusted this many times less
     one_leg_meas_std_factor: float = param(2.0, lo=1.0, hi=100.0)
     max_speed_mps: float = param(3.0, lo=0.0, lo_open=True, hi=20.0)

@@ -258,13 +258,21 @@ GRID_V1 = {
     "merged_legs_min_width_m": [0.12, 0.15, 0.2],
     "leg_centre_offset_m": [0.03, 0.05, 0.07],
 }
-#: the default grid: the coherence threshold at the paper's 0.2 m, and the weight of one-leg
-#: measurements instead (one-leg frames carry most of the error: docs/legs_tracker.md; chosen
-#: after a look at the whole bag's error breakdown, which is itself a look at the data)
-BAG_GRID = {
+#: the grid before the one-leg model of _one_leg_centre (``--grid v2``): the coherence threshold
+#: at the paper's 0.2 m, and the weight of one-leg measurements instead (one-leg frames carried
+#: most of the error: docs/legs_tracker.md; chosen after a look at the whole bag's error
+#: breakdown, which is itself a look at the data)
+GRID_V2 = {
     "merged_legs_min_width_m": [0.12, 0.15, 0.2],
     "leg_centre_offset_m": [0.03, 0.05, 0.07],
     "one_leg_meas_std_factor": [2.0, 4.0, 8.0],
+}
+#: the default grid: as v2, the one-leg weight one step lower (1, 2, 4: a one-leg Sigma_H is now
+#: the prediction constrained by the visible leg, not a stale offset, and 8 only ignores it)
+BAG_GRID = {
+    "merged_legs_min_width_m": [0.12, 0.15, 0.2],
+    "leg_centre_offset_m": [0.03, 0.05, 0.07],
+    "one_leg_meas_std_factor": [1.0, 2.0, 4.0],
 }
 QUICK_GRID = {
     "coherence_threshold_m": [0.2, 0.25],

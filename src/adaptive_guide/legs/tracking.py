@@ -9,7 +9,12 @@ Beyond the paper:
 - lock: only the person nearest the expected place (behind/beside the handle) is tracked; a
   candidate is confirmed over ``acquire_scans`` coherent scans; other people and wall "ghost
   legs" elsewhere are never associated;
-- one leg hidden: Sigma_H from the visible leg plus the last inter-leg offset;
+- one leg hidden: Sigma_H from the visible leg plus the last inter-leg offset while that is
+  fresh (``one_leg_offset_age_s``), then the predicted Sigma_H moved onto the disc of half the
+  leg separation around the visible leg (the centre is the legs' midpoint, so it lies within
+  half their separation of either leg; a walker's offset flips every step);
+- an unambiguous pair of clusters at least ``pair_min_width_m`` wide is preferred to
+  one-cluster explanations (a merged pair, a hidden leg) when no leg is coherent on its own;
 - a constant-velocity Kalman filter smooths Sigma_H (filter.py);
 - "lost" after ``lost_timeout_s`` with nothing coherent: no pose, one log line, a status;
   never final: the region around the handle is searched and a person there is locked again;
@@ -118,6 +123,8 @@ class LegsTracker:
         self.status = Status.SEARCHING
         self.legs: np.ndarray | None = None  # (2, 2) the two legs' positions [m]
         self.offset = np.zeros(2)  # legs[1] - legs[0], last seen with both legs [m]
+        self.offset_stamp_s = -math.inf  # when it was seen [s]
+        self._stamp_s = 0.0  # the current scan's stamp [s]
         self.last_stamp_s: float | None = None
         self.last_seen_s = -math.inf
         self._sensor = np.zeros(2)  # the current scan's sensor origin in the base frame [m]
@@ -282,6 +289,7 @@ class LegsTracker:
         else:
             self.last_stamp_s = stamp_s
         self._sensor = np.asarray(sensor_xy, dtype=float)
+        self._stamp_s = stamp_s
         self._update_handle_velocity(dt)
         clusters, n_points, n_static = self._candidates(stamp_s, pts, source)
         # the clusters' centroids in the track frame (odom; the base frame without odometry)
@@ -415,6 +423,7 @@ class LegsTracker:
         # lock (Sigma_H = mean of the legs' centroids, Sec. II-D)
         self.legs = legs.copy()
         self.offset = legs[1] - legs[0]
+        self.offset_stamp_s = stamp_s
         self.kf.reset(centre, self._handle_vel if self.odom_known else None)
         self.last_seen_s = stamp_s
         self._candidate, self._candidate_count = None, 0
@@ -482,9 +491,30 @@ class LegsTracker:
         self._set_status(Status.TRACKING)
         return self._output(stamp_s, Status.TRACKING, person, legs, n_seen)
 
-    def _hidden_leg(self, visible: np.ndarray, slot: int) -> np.ndarray:
-        """The leg hidden behind ``visible`` (in leg slot ``slot``): the last inter-leg offset."""
-        return visible + (self.offset if slot == 0 else -self.offset)
+    def _one_leg_centre(
+        self, visible: np.ndarray, other: np.ndarray, centre: np.ndarray
+    ) -> np.ndarray:
+        """Sigma_H [m] when only the leg ``visible`` is seen; ``other``: where the last inter-leg
+        offset puts the hidden leg; ``centre``: the predicted Sigma_H.
+
+        Sigma_H is the legs' midpoint, so it lies within half their separation of either leg.
+        A fresh offset still tells where the hidden leg is; a walking person's offset (along the
+        heading) passes through zero a quarter of a gait cycle after its extreme (~0.25 s of a
+        ~1 s stride), so after ``one_leg_offset_age_s`` it tells nothing. Then, where on that
+        disc is what one leg cannot tell (the other may be behind it, beside it, or in front,
+        swinging): the point of the disc of radius |offset| / 2 around the visible leg nearest
+        the prediction is the smallest correction the visible leg demands (the estimate
+        projected onto its constraint set). In between, the two are blended linearly with the
+        offset's age. A standing person with a hidden leg keeps the last offset either way (the
+        prediction is then on the circle)."""
+        radius = 0.5 * float(np.hypot(*self.offset))
+        v = centre - visible
+        dist = float(np.hypot(*v))
+        nearest = centre.copy() if dist <= radius or dist < 1e-12 else visible + v * (radius / dist)
+        tau = self.p.one_leg_offset_age_s
+        age = self._stamp_s - self.offset_stamp_s
+        w = min(max(1.0 - age / tau, 0.0), 1.0) if tau > 0.0 else 0.0
+        return w * 0.5 * (visible + other) + (1.0 - w) * nearest
 
     def _associate(
         self,
@@ -515,17 +545,29 @@ class LegsTracker:
         if len(matched) == 2:
             legs = np.vstack((C[matched[0]], C[matched[1]]))
             if np.hypot(*(legs[1] - legs[0])) <= p.max_leg_separation_m:
-                self.offset = legs[1] - legs[0]
+                self.offset, self.offset_stamp_s = legs[1] - legs[0], self._stamp_s
                 return legs, 2
         # 2. a swinging leg moves up to twice as fast as the body and may leave its gate:
         #    person-level hypotheses (a pair of clusters, or one cluster: both legs merged or one
-        #    hidden), the one whose Sigma_H is nearest the predicted Sigma_H, within the gate;
+        #    hidden) whose Sigma_H is within the gate of the predicted Sigma_H, ranked below;
         #    with one coherent leg only the hypotheses that contain it
         gate = p.coherence_threshold_m
         if not matched:
             gate += p.coast_gate_growth_mps * coasting_s
         must = set(matched.values())
-        best: tuple[float, np.ndarray, int] | None = None
+        # ranked by (rank, distance of the hypothesis' Sigma_H to the predicted one): rank 0 = two
+        # clusters both at least pair_min_width_m wide (two solid legs: their midpoint is the best
+        # Sigma_H there is), rank 1 = the rest (a thin fragment in a pair, a merged pair, a hidden
+        # leg). By distance alone a one-cluster hypothesis, which can sit anywhere within half a
+        # stride of its leg, wins against the pair the person really shows, and the prediction
+        # then drifts with it (on the real bag: a second, 18-point leg cluster 0.25 m away left
+        # unused for 7 scans). Only an unambiguous pair is preferred: each of its clusters has no
+        # solid cluster within max_leg_separation_m but the other (a passer-by's legs next to
+        # ours: by distance, as before)
+        solid = W >= p.pair_min_width_m
+        close = np.hypot(C[:, None, 0] - C[None, :, 0], C[:, None, 1] - C[None, :, 1])
+        near = ((close <= p.max_leg_separation_m) & solid[None, :]).sum(1) - solid
+        best: tuple[tuple[int, float], np.ndarray, int] | None = None
         for i in range(n):
             for j in range(i, n):
                 if must and not ({i, j} & must):
@@ -536,21 +578,29 @@ class LegsTracker:
                     # slot order: slot 0 takes the cluster nearer its prediction
                     a, b = (j, i) if cost[i, 0] + cost[j, 1] > cost[j, 0] + cost[i, 1] else (i, j)
                     legs, seen = np.vstack((C[a], C[b])), 2
+                    rank = 0 if solid[i] and solid[j] and near[i] + near[j] == 2 else 1
                 elif W[i] >= p.merged_legs_min_width_m:
-                    legs, seen = np.vstack((C[i], C[i])), 2  # both legs in one cluster
+                    legs, seen, rank = np.vstack((C[i], C[i])), 2, 1  # both legs in one cluster
                 else:
+                    # gated (and ranked) as the paper's leg-level coherence: the visible leg with
+                    # the last inter-leg offset, i.e. the leg near the predicted place of its slot;
+                    # Sigma_H is then estimated from the visible leg alone (_one_leg_centre)
                     slot = 0 if cost[i, 0] <= cost[i, 1] else 1
+                    other = C[i] + (self.offset if slot == 0 else -self.offset)
+                    d = float(np.hypot(*(0.5 * (C[i] + other) - centre)))
+                    z = self._one_leg_centre(C[i], other, centre)
                     legs = np.empty((2, 2))
-                    legs[slot], legs[1 - slot] = C[i], self._hidden_leg(C[i], slot)
-                    seen = 1
-                d = float(np.hypot(*(legs.mean(0) - centre)))
-                if d <= gate and (best is None or d < best[0]):
-                    best = (d, legs, seen)
+                    legs[slot], legs[1 - slot] = C[i], 2.0 * z - C[i]  # their midpoint is z
+                    seen, rank = 1, 1
+                if seen == 2:
+                    d = float(np.hypot(*(legs.mean(0) - centre)))
+                if d <= gate and (best is None or (rank, d) < best[0]):
+                    best = ((rank, d), legs, seen)
         if best is None:
             return None, 0
         _, legs, seen = best
         if seen == 2 and np.hypot(*(legs[1] - legs[0])) > 1e-9:
-            self.offset = legs[1] - legs[0]
+            self.offset, self.offset_stamp_s = legs[1] - legs[0], self._stamp_s
         return legs, seen
 
     def _lose(self, stamp_s: float, why: str) -> TrackerOutput:
