@@ -56,3 +56,28 @@ def test_a_base_that_never_moves_again_is_a_late_resume():
     (e,) = fault_response([{"kind": "odom_freeze", "t_s": 2.0, "end_s": 3.0}], t, base)
     assert e["resumed_after_s"] is None
     assert response_summary([e])["late_resumes"] == ["odom_freeze"]
+
+
+def test_the_in_process_lane_reports_events_answers_and_stalls_on_the_walks_clock():
+    """experiments.lane._fault_keys: emulator records (sim clock) shifted to the trace's clock
+    (0 at the walk's start, t0 = 10 s here); a 40 s still spell without a fault is a stall."""
+    from adaptive_guide.emulator.events import EventRecord
+    from adaptive_guide.evaluation.trace import RunTrace
+    from adaptive_guide.experiments.lane import _fault_keys
+
+    t, base = _trace(fault_s=2.0, end_s=5.0)
+    trace = RunTrace(t_s=list(t), base=[tuple(b) for b in base])
+    for k in range(1, 2001):  # then 40 s still at the end
+        trace.t_s.append(10.0 + 0.02 * k)
+        trace.base.append(tuple(base[-1]))
+    recs = [
+        EventRecord(0, "e_stop", "start", 12.0, 1.0),
+        EventRecord(0, "e_stop", "end", 15.0, 1.1),
+    ]
+    rep: dict = {}
+    _fault_keys(rep, recs, trace, t0=10.0)
+    (e,) = rep["events"]
+    assert (e["t_s"], e["end_s"]) == (pytest.approx(2.0), pytest.approx(5.0))
+    assert e["stopped_after_s"] == pytest.approx(0.3, abs=0.025)
+    assert rep["fault_response"]["late_stops"] == []
+    assert rep["stalls"]["count"] == 1 and rep["stalls"]["intervals"][0][0] > 9.0

@@ -101,3 +101,9 @@ def test_verdict_fails_a_hand_force_over_the_iso_limit():
     over = dict(ok, max_hand_force_n=141.0)
     assert ps.verdict(over, "oblivious") == "hand force 141 N"
     assert "hand_peak=141N" in ps.line(ps.RunSpec("people_doorway", "social", 1, 1, 0), over)
+
+
+def test_verdict_fails_a_stall():
+    rep = {"reached": True, "collisions": 0, "stalls": {"count": 2}}
+    assert ps.verdict(rep, "social") == "2 stalls"
+    assert "stalls=2" in ps.line(ps.RunSpec("people_doorway", "social", 1, 1, 0), rep)

@@ -50,6 +50,8 @@ from threadpoolctl import threadpool_limits
 from adaptive_guide import robot_description as rd
 from adaptive_guide.evaluation.clearance import ClearanceModel
 from adaptive_guide.evaluation.contacts import ContactLog
+from adaptive_guide.evaluation.fault_events import FaultEventLog
+from adaptive_guide.evaluation.fault_response import fault_response, response_summary
 from adaptive_guide.evaluation.holds import StatusTexts
 from adaptive_guide.evaluation.judge import (
     ABORTED,
@@ -60,6 +62,7 @@ from adaptive_guide.evaluation.judge import (
     load_goal_region,
 )
 from adaptive_guide.evaluation.report import compute_report
+from adaptive_guide.evaluation.stalls import fault_intervals, find_stalls
 from adaptive_guide.evaluation.trace import RunTrace
 from adaptive_guide.experiments.config import (
     ExperimentParams,
@@ -671,7 +674,22 @@ def _result(run: LaneRun, rec: Recorder, outcome: str, k: int, t0: float, n_scan
         "scans": n_scans,
     }
     report["wall_time_s"] = extras["wall_time_s"]
+    _fault_keys(report, run.emu.event_records, rec.trace, t0)
     return TrialResult(report=report, trace=rec.trace, extras=extras)
+
+
+def _fault_keys(report: dict, records, trace, t0: float) -> None:
+    """report.json's ``events`` (with the base's answer), ``fault_response`` and ``stalls``, as
+    the ROS lane's reporting adds them; the trace's clock starts at ``t0`` [s] (the walk)."""
+    log = FaultEventLog()
+    for r in records:
+        d = r.as_dict()
+        d["t_s"] = d["t_s"] - t0
+        log.add(d)
+    events = fault_response(log.events(), trace.t_s, trace.base)
+    report["events"] = events
+    report["fault_response"] = response_summary(events)
+    report["stalls"] = find_stalls(trace.t_s, trace.base, fault_intervals(events))
 
 
 def default_targets(params: ExperimentParams | None = None, short: bool = False) -> list[Pose2D]:

@@ -120,7 +120,8 @@ HAND_FORCE_LIMIT_N = 140.0
 
 def verdict(report: dict, behaviour: str) -> str:
     """``ok`` or what failed (``not reached``, ``hand force N N`` above
-    :data:`HAND_FORCE_LIMIT_N`, ``N avoidable contacts``, ``N contacts``)."""
+    :data:`HAND_FORCE_LIMIT_N`, ``N stalls`` (issue 12), ``N avoidable contacts``, ``N
+    contacts``)."""
     problems = []
     if not report.get("reached"):
         problems.append(f"not reached ({report.get('outcome', '?')})")
@@ -130,6 +131,9 @@ def verdict(report: dict, behaviour: str) -> str:
     peak = report.get("max_hand_force_n")
     if peak is not None and peak > HAND_FORCE_LIMIT_N:
         problems.append(f"hand force {peak:.0f} N")
+    stalls = (report.get("stalls") or {}).get("count") or 0
+    if stalls:
+        problems.append(f"{stalls} stalls")
     if behaviour == "social" and total:
         problems.append(f"{total} contacts")
     elif avoidable:
@@ -192,6 +196,7 @@ def line(spec: RunSpec, report: dict) -> str:
         f"people_clear={f('people_min_clearance_m', '.2f')}m "
         f"holds={report.get('holds', '-')}/{f('hold_time_s', '.1f')}s "
         f"hand_peak={f('max_hand_force_n', '.0f')}N "
+        f"stalls={(report.get('stalls') or {}).get('count', '-')} "
         f"-> {verdict(report, spec.behaviour)}"
     )
 
