@@ -582,18 +582,13 @@ class LegsTracker:
                 elif W[i] >= p.merged_legs_min_width_m:
                     legs, seen, rank = np.vstack((C[i], C[i])), 2, 1  # both legs in one cluster
                 else:
-                    # gated (and ranked), while the offset is fresh, as the paper's leg-level
-                    # coherence: the visible leg with the last inter-leg offset, i.e. the leg near
-                    # the predicted place of its slot; once the offset is stale (a walker's has
-                    # flipped), by the Sigma_H it is estimated with (_one_leg_centre): the
-                    # distance the person must have moved for this to be one of their legs
+                    # gated (and ranked) as the paper's leg-level coherence: the visible leg with
+                    # the last inter-leg offset, i.e. the leg near the predicted place of its slot;
+                    # Sigma_H is then estimated from the visible leg alone (_one_leg_centre)
                     slot = 0 if cost[i, 0] <= cost[i, 1] else 1
                     other = C[i] + (self.offset if slot == 0 else -self.offset)
+                    d = float(np.hypot(*(0.5 * (C[i] + other) - centre)))
                     z = self._one_leg_centre(C[i], other, centre)
-                    if self._stamp_s - self.offset_stamp_s < p.one_leg_offset_age_s:
-                        d = float(np.hypot(*(0.5 * (C[i] + other) - centre)))
-                    else:
-                        d = float(np.hypot(*(z - centre)))
                     legs = np.empty((2, 2))
                     legs[slot], legs[1 - slot] = C[i], 2.0 * z - C[i]  # their midpoint is z
                     seen, rank = 1, 1
