@@ -1,7 +1,8 @@
-# adaptive_guide: ROS 1 package root. The only compiled part is the ROS-free C++ Cartesian
-# impedance controller (cpp_controller/). Built two ways:
-#  - by scikit-build-core through `pip install -e .`: the Python module adaptive_guide.impedance;
-#  - by plain CMake (make test): the library, its gtest suite (ctest) and the C++ benchmark.
+# adaptive_guide: ROS 1 package root. The compiled parts are ROS-free C++ in cpp_controller/: the
+# Cartesian impedance controller and the global planner's grid A*. Built two ways:
+#  - by scikit-build-core through `pip install -e .`: the Python modules adaptive_guide.impedance
+#    and adaptive_guide.grid_astar;
+#  - by plain CMake (make test): the libraries, their gtest suites (ctest) and the C++ benchmark.
 cmake_minimum_required(VERSION 3.16)
 project(adaptive_guide VERSION 0.1.0 LANGUAGES CXX)
 

@@ -22,6 +22,11 @@ target_link_libraries(adaptive_guide_controller
   PUBLIC Eigen3::Eigen ${orocos_kdl_LIBRARIES} ${kdl_parser_LIBRARIES} ${urdfdom_LIBRARIES})
 target_compile_options(adaptive_guide_controller PRIVATE ${ADAPTIVE_GUIDE_WARNINGS})
 
+# ROS-free grid A* of the global planner (no third-party dependency).
+add_library(adaptive_guide_planning STATIC src/grid_astar.cpp)
+target_include_directories(adaptive_guide_planning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_options(adaptive_guide_planning PRIVATE ${ADAPTIVE_GUIDE_WARNINGS})
+
 if(SKBUILD)
   find_package(Python COMPONENTS Interpreter Development.Module REQUIRED)
   execute_process(COMMAND "${Python_EXECUTABLE}" -m pybind11 --cmakedir
@@ -31,6 +36,10 @@ if(SKBUILD)
   target_link_libraries(impedance PRIVATE adaptive_guide_controller)
   target_compile_options(impedance PRIVATE ${ADAPTIVE_GUIDE_WARNINGS})
   install(TARGETS impedance LIBRARY DESTINATION adaptive_guide)
+  pybind11_add_module(grid_astar python/grid_astar_binding.cpp)
+  target_link_libraries(grid_astar PRIVATE adaptive_guide_planning)
+  target_compile_options(grid_astar PRIVATE ${ADAPTIVE_GUIDE_WARNINGS})
+  install(TARGETS grid_astar LIBRARY DESTINATION adaptive_guide)
 endif()
 
 if(ADAPTIVE_GUIDE_TESTS)
@@ -43,6 +52,12 @@ if(ADAPTIVE_GUIDE_TESTS)
   target_compile_options(test_controller PRIVATE ${ADAPTIVE_GUIDE_WARNINGS})
   include(GoogleTest)
   gtest_discover_tests(test_controller)  # one ctest test per gtest case
+
+  add_executable(test_grid_astar test/test_grid_astar.cpp)
+  target_link_libraries(test_grid_astar PRIVATE adaptive_guide_planning GTest::gtest
+                        GTest::gtest_main)
+  target_compile_options(test_grid_astar PRIVATE ${ADAPTIVE_GUIDE_WARNINGS})
+  gtest_discover_tests(test_grid_astar)
 
   add_executable(bench_update bench/bench_update.cpp)
   target_link_libraries(bench_update PRIVATE adaptive_guide_controller)

@@ -132,3 +132,111 @@ def test_non_finite_end_points_are_ignored(bad):
     cm = _empty()
     cm.update_scan((1.0, 1.0), np.array([[bad, 1.0], [2.0, 1.0]]), np.array([True, True]), 0.0)
     assert cm.marks.sum() == 1
+
+
+# ---------------------------------------------------------------- incremental update (issue 13)
+def _random_world(rng, n=400, res=0.05):
+    """A static map with boxes and unknown patches, and the costmaps fed alike."""
+    data = np.zeros((n, n), dtype=np.int8)
+    for _ in range(40):
+        r, c = rng.integers(0, n, 2)
+        data[r : r + rng.integers(1, 12), c : c + rng.integers(1, 12)] = 100
+    for _ in range(8):
+        r, c = rng.integers(0, n, 2)
+        data[r : r + rng.integers(5, 60), c : c + rng.integers(5, 60)] = -1
+    return OccupancyMap(data, res, 0.0, 0.0)
+
+
+def _random_scan(rng, size_m):
+    """A sensor somewhere and rays to random discs (moving obstacles) or into the void."""
+    sensor = rng.uniform(0.5, size_m - 0.5, 2)
+    n = int(rng.integers(20, 200))
+    ang = rng.uniform(-math.pi, math.pi, n)
+    rng_m = rng.uniform(0.1, 3.0, n)
+    hit = rng.random(n) < 0.7
+    ends = sensor + np.column_stack([np.cos(ang), np.sin(ang)]) * rng_m[:, None]
+    if rng.random() < 0.3:  # a cluster of hits: a pedestrian
+        c = sensor + rng.uniform(-2.0, 2.0, 2)
+        ends[: n // 3] = c + rng.normal(0.0, 0.1, (n // 3, 2))
+        hit[: n // 3] = True
+    return sensor, ends, hit
+
+
+def _assert_same(inc: Costmap, ref: Costmap):
+    np.testing.assert_array_equal(inc.cost, ref.cost)
+    np.testing.assert_array_equal(inc.distance_m, ref.distance_m)  # inf where inf
+    ti, tr = inc.obstacle_tree, ref.obstacle_tree
+    assert (ti is None) == (tr is None)
+    if ti is not None:
+        np.testing.assert_array_equal(ti.data, tr.data)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_incremental_update_equals_a_full_reinflation_bit_for_bit(seed):
+    rng = np.random.default_rng(seed)
+    m = _random_world(rng)
+    p = CostmapParams(
+        obstacle_persistence_s=float(rng.choice([0.0, 0.35])),
+        inflation_radius_m=float(rng.choice([0.5, 1.0, 2.5])),
+    )
+    inc = Costmap.from_map(p, 0.34, m)
+    ref = Costmap.from_map(p, 0.34, m)
+    size = m.width * m.resolution_m
+    windowed = 0
+    for k in range(40):
+        now = 0.1 * k
+        for cm in (inc, ref):
+            cm.expire(now)
+        for _ in range(int(rng.integers(1, 3))):  # a scan pair, or one scan
+            sensor, ends, hit = _random_scan(rng, size)
+            mark = rng.random(len(hit)) < 0.9
+            for cm in (inc, ref):
+                cm.update_scan(tuple(sensor), ends, hit, now, mark)
+        inc.update()
+        ref.update(full=True)
+        windowed += 0 < inc.last_update_cells < inc.cost.size
+        _assert_same(inc, ref)
+    assert windowed > 10  # the comparison covered real windows, not only full updates
+
+
+def test_incremental_update_without_a_map_and_for_a_moving_pedestrian():
+    p = CostmapParams(size_x_m=12.0, size_y_m=12.0)
+    inc = Costmap.window(p, 0.34, 0.0, 0.0, "odom")
+    ref = Costmap.window(p, 0.34, 0.0, 0.0, "odom")
+    sensor = np.array([-5.0, 0.0])
+    for k in range(30):  # a pedestrian crossing in front of the laser
+        target = (0.0, -3.0 + 0.2 * k)
+        for cm in (inc, ref):
+            _scan_at(cm, sensor, [target], max_range=8.0, stamp=0.1 * k)
+        inc.update()
+        ref.update(full=True)
+        if k >= 2:  # (the first scans observe the whole fan: their unknown cells change)
+            # only the window around the old and the new place is rewritten
+            assert inc.last_update_cells < 0.5 * inc.cost.size
+        _assert_same(inc, ref)
+
+
+def test_an_update_without_changes_rewrites_nothing():
+    cm = _empty(size=6.0)
+    sensor = np.array([0.5, 3.0])
+    _scan_at(cm, sensor, [(3.0, 3.0)])
+    cm.update()
+    assert 0 < cm.last_update_cells < cm.cost.size
+    v = cm.version
+    cm.update()
+    assert cm.version == v and cm.last_update_cells == 0
+    _scan_at(cm, sensor, [(3.0, 3.0)], stamp=0.1)  # the same obstacle again
+    cm.update()
+    assert cm.last_update_cells == 0
+
+
+def test_the_distance_field_is_exact_up_to_its_range_and_inf_beyond():
+    cm = _empty(size=8.0)
+    data = np.zeros((160, 160), dtype=np.int8)
+    data[:, 0] = 100  # a wall at x = 0.025
+    cm.set_static(OccupancyMap(data, 0.05, 0.0, 0.0))
+    d = cm.distance_m[80]
+    x = (np.arange(160) + 0.5) * 0.05 - 0.025
+    near = x <= cm.distance_range_m
+    np.testing.assert_allclose(d[near], x[near], atol=1e-12)
+    assert np.all(np.isinf(d[~near])) and cm.distance_range_m >= 2.0

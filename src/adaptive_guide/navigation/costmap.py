@@ -13,6 +13,16 @@ col = x index, cell (0, 0)'s lower-left corner at (origin_x_m, origin_y_m); no r
 - Inflation: cost 253 within the inscribed radius of an obstacle cell centre, then
   ``252 exp(-cost_scaling_factor (d - r_inscribed))`` up to ``inflation_radius_m`` (costmap_2d's
   InflationLayer formula), from an exact Euclidean distance transform.
+
+Incremental (costmap_2d's update bounds): a scan or an expiry records the bounding box of the
+cells whose obstacle state really changed (and of cells that stopped being unknown); the next
+:meth:`Costmap.update` re-runs the distance transform only on that box grown by twice the
+distance range and rewrites distances and costs only on the box grown by the range. That is
+exact, bit for bit the full re-inflation (``update(full=True)``; tested on random scan
+sequences): a cell farther than the range from every changed cell keeps every obstacle within
+the range, and the distance field holds distances up to :attr:`Costmap.distance_range_m`
+only (inf beyond), which is what the inflation and the TEB's clearance read. A new static
+layer recomputes everything.
 """
 
 from __future__ import annotations
@@ -35,6 +45,11 @@ MAX_NON_OBSTACLE = 252
 INSCRIBED = 253
 LETHAL = 254
 UNKNOWN = 255
+
+#: the distance field is exact up to at least this [m] (inf beyond): the TEB's clearance reads
+#: it up to its circles' radius + min_obstacle_dist_m + penalty_epsilon (0.4 + 0.25 + 0.05 m);
+#: with a margin for tuning. Larger values grow the window of an incremental update.
+DISTANCE_FIELD_MIN_RANGE_M = 2.0
 
 
 @dataclass(frozen=True)
@@ -79,11 +94,21 @@ class Costmap:
         self.marks = np.zeros(shape, dtype=bool)  # obstacle layer
         self.mark_time = np.zeros(shape, dtype=np.float64)
         self.observed = np.zeros(shape, dtype=bool)  # cleared by a ray at least once
-        self._dirty = True
+        #: distances [m] are exact up to this, inf beyond (see the module doc)
+        self.distance_range_m = max(
+            params.inflation_radius_m, self.inscribed_radius_m, DISTANCE_FIELD_MIN_RANGE_M
+        )
+        self._dirty = True  # the next update recomputes everything
+        self._lethal_box: list[int] | None = None  # [r0, r1, c0, c1): obstacle state changed
+        self._unknown_box: list[int] | None = None  # cells that stopped being unknown
         self._cost = np.zeros(shape, dtype=np.uint8)
         self._dist = np.zeros(shape, dtype=np.float64)
+        self._lethal = np.zeros(shape, dtype=bool)
+        self._marks_at_update = np.zeros(shape, dtype=bool)  # the marks the grid was made of
         self._tree: cKDTree | None = None
+        self._tree_stale = True
         self.version = 0  # bumped whenever the master grid changes
+        self.last_update_cells = 0  # cells the last update rewrote (0: nothing to do)
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -99,6 +124,7 @@ class Costmap:
             m.frame_id,
         )
         cm.set_static(m)
+        cm.update()  # inflate now (on the map's arrival), not on the first goal
         return cm
 
     @classmethod
@@ -171,6 +197,7 @@ class Costmap:
         length = np.maximum(length, 0.0)
         step = 0.5 * res
         m = int(math.ceil(length.max() / step)) + 1 if length.size else 0
+        touched: list[np.ndarray] = []  # flat indices of cleared and marked cells
         if m > 0:
             t = np.arange(m) * step
             u = d / rng[:, None]
@@ -182,6 +209,9 @@ class Costmap:
             inb = (cx >= 0) & (cx < self.width) & (cy >= 0) & (cy < self.height)
             cx, cy = cx[inb], cy[inb]
             if cx.size:
+                flat = cy * self.width + cx
+                touched.append(flat)
+                self._note_observed(flat)
                 self.marks[cy, cx] = False
                 self.observed[cy, cx] = True
         # marking: hits within obstacle range
@@ -190,10 +220,21 @@ class Costmap:
             cr = self.world_to_cell(ends[sel])
             inb = self.in_bounds(cr)
             cr = cr[inb]
+            flat = cr[:, 1] * self.width + cr[:, 0]
+            touched.append(flat)
+            self._note_observed(flat)
             self.marks[cr[:, 1], cr[:, 0]] = True
             self.mark_time[cr[:, 1], cr[:, 0]] = stamp_s
             self.observed[cr[:, 1], cr[:, 0]] = True
-        self._dirty = True
+        if touched:
+            cells = np.concatenate(touched)
+            # the obstacle state changed where a cell's mark differs from the one the grid was
+            # made of (a static obstacle stays lethal whatever its mark)
+            changed = cells[
+                (self.marks.flat[cells] != self._marks_at_update.flat[cells])
+                & (self.static.flat[cells] != LETHAL)
+            ]
+            self._lethal_box = _grow_box(self._lethal_box, changed, self.width)
 
     def expire(self, now_s: float) -> None:
         """Drop marks older than obstacle_persistence_s (0 disables)."""
@@ -202,31 +243,88 @@ class Costmap:
         old = self.marks & (self.mark_time < now_s - self.p.obstacle_persistence_s)
         if old.any():
             self.marks[old] = False
-            self._dirty = True
+            old &= self.static != LETHAL
+            self._lethal_box = _grow_box(self._lethal_box, np.flatnonzero(old), self.width)
+
+    def _note_observed(self, flat: np.ndarray) -> None:
+        """Cells ``flat`` are observed now: those that were unknown change their cost."""
+        new = flat[~self.observed.flat[flat] & (self.static.flat[flat] == UNKNOWN)]
+        self._unknown_box = _grow_box(self._unknown_box, new, self.width)
 
     # ------------------------------------------------------------------ master grid
-    def update(self) -> None:
-        """Recompute the master grid, the distance field and the obstacle KD-tree if dirty."""
-        if not self._dirty:
-            return
-        lethal = (self.static == LETHAL) | self.marks
-        unknown = (self.static == UNKNOWN) & ~self.observed & ~lethal
-        if lethal.any():
-            dist = ndimage.distance_transform_edt(~lethal) * self.resolution_m
+    def update(self, full: bool = False) -> None:
+        """Bring the master grid, the distance field and the obstacle KD-tree up to date: only
+        the windows the scans changed since the last update (see the module doc), or all of it
+        after a new static layer or with ``full`` (the reference the incremental update equals
+        bit for bit)."""
+        if full or self._dirty:
+            self._update_all()
+        elif self._lethal_box is not None or self._unknown_box is not None:
+            self._update_windows()
         else:
-            dist = np.full(lethal.shape, np.inf)
-        self._dist = dist
-        self._cost = inflate(
-            dist, self.inscribed_radius_m, self.p.inflation_radius_m, self.p.cost_scaling_factor
-        )
-        # unknown space keeps 255 unless the inflation makes it inscribed or lethal
-        self._cost[unknown & (self._cost < INSCRIBED)] = UNKNOWN
-        rows, cols = np.nonzero(lethal)
-        pts = self.cell_to_world(np.column_stack([cols, rows])) if rows.size else np.zeros((0, 2))
-        self._tree = cKDTree(pts) if rows.size else None
-        self._lethal = lethal
+            self.last_update_cells = 0
+            return
+        self._lethal_box = self._unknown_box = None
         self._dirty = False
         self.version += 1
+
+    def _update_all(self) -> None:
+        lethal = (self.static == LETHAL) | self.marks
+        self._lethal = lethal
+        self._dist = self._distance(lethal)
+        cost = inflate(
+            self._dist, self.inscribed_radius_m, self.p.inflation_radius_m,
+            self.p.cost_scaling_factor,
+        )  # fmt: skip
+        # unknown space keeps 255 unless the inflation makes it inscribed or lethal
+        unknown = (self.static == UNKNOWN) & ~self.observed & ~lethal
+        cost[unknown & (cost < INSCRIBED)] = UNKNOWN
+        self._cost = cost
+        self._marks_at_update = self.marks.copy()
+        self._tree_stale = True
+        self.last_update_cells = cost.size
+
+    def _update_windows(self) -> None:
+        h, w = self.height, self.width
+        m = int(math.ceil(self.distance_range_m / self.resolution_m)) + 1  # range [cells]
+        win = None  # [r0, r1, c0, c1): distances and costs rewritten
+        if self._lethal_box is not None:
+            r0, r1, c0, c1 = self._lethal_box
+            lb = np.s_[r0:r1, c0:c1]
+            self._lethal[lb] = (self.static[lb] == LETHAL) | self.marks[lb]
+            self._marks_at_update[lb] = self.marks[lb]  # every changed mark is inside lb
+            # the transform sees every obstacle within the range of the window (2 m around)
+            e0, e1 = max(r0 - 2 * m, 0), min(r1 + 2 * m, h)
+            f0, f1 = max(c0 - 2 * m, 0), min(c1 + 2 * m, w)
+            win = [max(r0 - m, 0), min(r1 + m, h), max(c0 - m, 0), min(c1 + m, w)]
+            d = self._distance(self._lethal[e0:e1, f0:f1])
+            self._dist[win[0] : win[1], win[2] : win[3]] = d[
+                win[0] - e0 : win[1] - e0, win[2] - f0 : win[3] - f0
+            ]
+            self._tree_stale = True
+        if self._unknown_box is not None:
+            win = self._unknown_box if win is None else _union(win, self._unknown_box)
+        r0, r1, c0, c1 = win
+        ws = np.s_[r0:r1, c0:c1]
+        cost = inflate(
+            self._dist[ws], self.inscribed_radius_m, self.p.inflation_radius_m,
+            self.p.cost_scaling_factor,
+        )  # fmt: skip
+        unknown = (self.static[ws] == UNKNOWN) & ~self.observed[ws] & ~self._lethal[ws]
+        cost[unknown & (cost < INSCRIBED)] = UNKNOWN
+        # a new array (1 byte per cell): a caller holding the old grid keeps its snapshot
+        self._cost = self._cost.copy()
+        self._cost[ws] = cost
+        self.last_update_cells = cost.size
+
+    def _distance(self, lethal: np.ndarray) -> np.ndarray:
+        """Exact Euclidean distance [m] from each cell centre to the nearest cell of
+        ``lethal``, inf beyond distance_range_m (and everywhere without an obstacle)."""
+        if not lethal.any():
+            return np.full(lethal.shape, np.inf)
+        dist = ndimage.distance_transform_edt(~lethal) * self.resolution_m
+        dist[dist > self.distance_range_m] = np.inf
+        return dist
 
     @property
     def cost(self) -> np.ndarray:
@@ -236,14 +334,21 @@ class Costmap:
 
     @property
     def distance_m(self) -> np.ndarray:
-        """Distance [m] from each cell centre to the nearest lethal cell centre (inf if none)."""
+        """Distance [m] from each cell centre to the nearest lethal cell centre, exact up to
+        :attr:`distance_range_m`, inf beyond (and where there is none). Updated in place."""
         self.update()
         return self._dist
 
     @property
     def obstacle_tree(self) -> cKDTree | None:
-        """KD-tree of lethal cell centres [m] (None when there are none)."""
+        """KD-tree of lethal cell centres [m] (None when there are none); rebuilt when it is
+        asked for after the obstacles changed."""
         self.update()
+        if self._tree_stale:
+            rows, cols = np.nonzero(self._lethal)
+            pts = self.cell_to_world(np.column_stack([cols, rows]))
+            self._tree = cKDTree(pts) if rows.size else None
+            self._tree_stale = False
         return self._tree
 
     def distance_at(self, xy: np.ndarray) -> np.ndarray:
@@ -270,6 +375,19 @@ class Costmap:
         out[c == LETHAL] = 100
         out[c == UNKNOWN] = -1
         return out.astype(np.int8)
+
+
+def _grow_box(box: list[int] | None, flat: np.ndarray, width: int) -> list[int] | None:
+    """The bounding box [r0, r1, c0, c1) of ``box`` and the cells ``flat`` (row-major)."""
+    if not len(flat):
+        return box
+    rows, cols = np.divmod(flat, width)
+    new = [int(rows.min()), int(rows.max()) + 1, int(cols.min()), int(cols.max()) + 1]
+    return new if box is None else _union(box, new)
+
+
+def _union(a: list[int], b: list[int]) -> list[int]:
+    return [min(a[0], b[0]), max(a[1], b[1]), min(a[2], b[2]), max(a[3], b[3])]
 
 
 def inflate(dist_m: np.ndarray, inscribed_m: float, radius_m: float, scaling: float) -> np.ndarray:

@@ -5,13 +5,16 @@ The grid is a graph whose nodes are cells; an edge joins 8-neighbours and weighs
     w(u, v) = step(u, v) [m] * (c(u) + c(v)) / 2,  c = neutral_cost + cost_factor * cost / 252,
 
 with step = resolution or resolution * sqrt(2); cells at or above the inscribed cost (253) are
-not traversable, unknown cells (255) cost ``unknown_cost`` (or are blocked). The search is
-scipy.sparse.csgraph.dijkstra (compiled) from the start cell: exact. The neighbour index table
-is built once per grid size (8 CSR entries per cell, already in order); per plan the edge
-weights come from array slices (no gathers, no masks) into a reused buffer; edges touching
-blocked cells weigh inf and are never relaxed.
-(An A* run through scipy -- Dijkstra on heuristic-reduced weights with a doubling ``limit`` --
-was measured slower on inflated costmaps and dropped; see docs/obstacle_avoidance.md.)
+not traversable, unknown cells (255) cost ``unknown_cost`` (or are blocked).
+
+:class:`GridPlanner` searches it with the compiled A* of ``adaptive_guide.grid_astar``
+(cpp_controller/src/grid_astar.cpp): the same graph and bit-identical edge weights, the
+heuristic the octile distance times the smallest per-metre weight (``neutral_cost``), which is
+admissible and consistent, so its path is a shortest path (the cost equals the Dijkstra oracle's
+to rounding) and the search stops when the goal is reached instead of covering the whole map.
+:class:`DijkstraPlanner` is the previous planner (scipy.sparse.csgraph.dijkstra over every
+cell, the CSR structure cached per grid size) and :func:`oracle_cost` the reference Dijkstra on
+a graph built from scratch; both stay for the tests and the benchmark.
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ import numpy as np
 from scipy.sparse import coo_matrix, csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from adaptive_guide.grid_astar import GridAStar
 from adaptive_guide.navigation.costmap import INSCRIBED, MAX_NON_OBSTACLE, UNKNOWN
 from adaptive_guide.params import param
 
@@ -98,8 +102,76 @@ class _Structure:
         return csr_matrix((W.reshape(-1), self.indices, self.indptr), shape=(n, n))
 
 
+_ASTAR_REASONS = {
+    "start_off_map": "start is off the map",
+    "goal_off_map": "goal is off the map",
+    "start_blocked": "start is inside an obstacle (or its inscribed radius)",
+    "goal_blocked": "goal is inside an obstacle (or its inscribed radius)",
+    "unreachable": "goal unreachable: no collision-free path",
+    "invalid_resolution": "invalid resolution (not finite or <= 0)",
+    "invalid_params": "invalid planner weights (not finite or negative)",
+    "invalid_grid": "invalid costmap grid (empty or too large)",
+}
+
+
+def _cell(name: str, cell) -> tuple[int, int]:
+    """(col, row) as ints; NoPathError naming ``name`` when it is not two finite integers."""
+    try:
+        c, r = (float(v) for v in cell)
+    except (TypeError, ValueError):
+        raise NoPathError(f"{name} is not a (col, row) cell: {cell!r}") from None
+    if not (math.isfinite(c) and math.isfinite(r)) or c != int(c) or r != int(r):
+        raise NoPathError(f"{name} is not a finite integer cell: {cell!r}")
+    return int(c), int(r)
+
+
 class GridPlanner:
-    """Dijkstra on a costmap grid (see the module doc)."""
+    """Exact A* on a costmap grid, compiled (see the module doc). Its buffers are kept for the
+    next plan of the same grid size."""
+
+    def __init__(self, params: GlobalPlannerParams | None = None):
+        self.p = params or GlobalPlannerParams()
+        self._astar = GridAStar()
+        self.expanded = 0  # nodes the last plan took from the open list
+
+    def plan(
+        self, cost: np.ndarray, start: tuple[int, int], goal: tuple[int, int], resolution_m: float
+    ) -> GridPath:
+        """Cheapest path between cells ``start``, ``goal`` ((col, row)) on ``cost`` (uint8
+        costmap_2d values, (rows, cols)) with cells ``resolution_m`` [m] wide; NoPathError with
+        the reason if there is none (or an input is not valid)."""
+        cost = np.asarray(cost)
+        if cost.ndim != 2 or cost.size == 0:
+            raise NoPathError(f"invalid costmap grid of shape {cost.shape}")
+        if cost.dtype != np.uint8:
+            if not (
+                np.issubdtype(cost.dtype, np.integer) and cost.min() >= 0 and cost.max() <= 255
+            ):
+                raise NoPathError("invalid costmap grid: costs must be integers 0..255")
+            cost = cost.astype(np.uint8)
+        s, g = _cell("start", start), _cell("goal", goal)
+        try:
+            res = float(resolution_m)
+        except (TypeError, ValueError):
+            res = math.nan
+        h, w = cost.shape
+        # off-grid cells before the C++ call: its int arguments cannot take Python's big ints
+        for name, (c, r) in (("start", s), ("goal", g)):
+            if not (0 <= c < w and 0 <= r < h):
+                raise NoPathError(f"{name} is off the map")
+        p = self.p
+        status, cells, total, self.expanded = self._astar.plan(
+            cost, s[0], s[1], g[0], g[1], res,
+            p.neutral_cost, p.cost_factor, p.unknown_cost, p.allow_unknown,
+        )  # fmt: skip
+        if status != "ok":
+            raise NoPathError(_ASTAR_REASONS.get(status, status))
+        return GridPath(cells.astype(np.int64), float(total))
+
+
+class DijkstraPlanner:
+    """The previous planner: scipy's Dijkstra from the start over every cell, on the CSR
+    structure cached per grid size (the benchmark's second reference; see the module doc)."""
 
     def __init__(self, params: GlobalPlannerParams | None = None):
         self.p = params or GlobalPlannerParams()
@@ -139,7 +211,7 @@ class GridPlanner:
                 raise NoPathError("internal: broken predecessor chain")
         nodes = np.array(nodes[::-1])
         cells = np.column_stack([nodes % w, nodes // w])
-        return GridPath(cells, path_cost(cost, cells, resolution_m, self.p))
+        return GridPath(cells, float(dist[g]))
 
 
 def path_cost(
@@ -148,8 +220,7 @@ def path_cost(
     """The planner's edge-weight sum along a cell path (inf if it crosses a blocked cell)."""
     if len(cells) < 2:
         return 0.0
-    cw = cell_weights(cost, p).reshape(cost.shape)
-    c = cw[cells[:, 1], cells[:, 0]]
+    c = cell_weights(cost[cells[:, 1], cells[:, 0]], p)
     step = np.linalg.norm(np.diff(cells, axis=0), axis=1) * resolution_m
     return float(np.sum(step * 0.5 * (c[:-1] + c[1:])))
 
@@ -163,6 +234,18 @@ def oracle_cost(
 ) -> float:
     """Reference: exact Dijkstra cost on the same graph, built from scratch (COO -> CSR) and
     solved by scipy.sparse.csgraph.dijkstra without heuristic or limit (tests, benchmark)."""
+    return float(oracle_costs(cost, start, np.array([goal]), resolution_m, p)[0])
+
+
+def oracle_costs(
+    cost: np.ndarray,
+    start: tuple[int, int],
+    goals: np.ndarray,
+    resolution_m: float,
+    p: GlobalPlannerParams,
+) -> np.ndarray:
+    """:func:`oracle_cost` from one start to every cell of ``goals`` ((N, 2) (col, row)):
+    one Dijkstra run (inf where unreachable)."""
     h, w = cost.shape
     cw = cell_weights(cost, p).reshape(h, w)
     rows, cols, data = [], [], []
@@ -183,4 +266,5 @@ def oracle_cost(
         (np.concatenate(data), (np.concatenate(rows), np.concatenate(cols))), shape=(h * w, h * w)
     ).tocsr()
     d = dijkstra(g, indices=start[1] * w + start[0])
-    return float(d[goal[1] * w + goal[0]])
+    goals = np.asarray(goals, dtype=np.int64).reshape(-1, 2)
+    return d[goals[:, 1] * w + goals[:, 0]]
