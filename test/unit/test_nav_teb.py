@@ -245,3 +245,30 @@ def cr_overlap(fp, teb, x):
     """Depth [m] of a 0.25 m disc at (x, 0) inside the base circle centred nearest it at
     pose (x, 0, 0): the circles' radius plus 0.25 minus the centre distance."""
     return teb.cr + 0.25 - float(np.min(np.abs(teb.cx)))
+
+
+def test_path_progress_is_arc_length_and_negative_behind_the_start():
+    from adaptive_guide.navigation.teb import path_progress
+
+    poly = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0]])
+    s = path_progress(np.array([[1.0, 0.3], [2.2, 1.0], [-0.4, 0.1], [3.0, 3.0]]), poly)
+    np.testing.assert_allclose(s, [1.0, 3.0, -0.4, 4.0], atol=1e-12)
+
+
+def test_a_band_folded_behind_the_robot_is_started_over_from_the_path():
+    """The robot has moved 0.6 m on while the warm band stayed behind (held by the TTC guard):
+    the pruning keeps the fold (its nearest pose is the start), the backward check drops it."""
+    from adaptive_guide.navigation.teb import REINIT_BACKWARD_M
+
+    teb = _teb()[0]
+    path = np.column_stack([np.linspace(0.3, 3.0, 10), np.zeros(10), np.zeros(10)])
+    old = np.array([[0.0, 0.0, 0.0], [-0.45, 0.1, 0.0], [-0.4, 0.15, 0.0], [0.5, 0.0, 0.0],
+                    [1.5, 0.0, 0.0], [3.0, 0.0, 0.0]])  # fmt: skip
+    teb.band = Band(old, np.full(5, 0.3))
+    b = teb._warm(np.array([0.0, 0.0, 0.0]), path)
+    assert np.all(b.poses[1:, 0] > -REINIT_BACKWARD_M)  # started over along the path
+    # a band only slightly behind (within the tolerance) is kept as the warm start
+    old[1:3, 0] = -0.1
+    teb.band = Band(old, np.full(5, 0.3))
+    b = teb._warm(np.array([0.0, 0.0, 0.0]), path)
+    assert b.poses[1, 0] == pytest.approx(-0.1)

@@ -234,11 +234,44 @@ def _levenberg_marquardt(fun, jac, z0, lb, ub, max_iter: int):
     return z, cost, nfev
 
 
+def path_progress(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:
+    """Arc length [m] of each point's closest point on ``polyline`` (K x 2, K >= 1), measured
+    from its first vertex; a point behind the first vertex (before the first segment's start)
+    gets a negative value, its distance behind it along that segment."""
+    pts = np.asarray(points, float).reshape(-1, 2)
+    poly = np.asarray(polyline, float).reshape(-1, 2)
+    if len(poly) < 2:
+        return np.zeros(len(pts))
+    a, d = poly[:-1], np.diff(poly, axis=0)
+    seg_len = np.linalg.norm(d, axis=1)
+    s0 = np.concatenate([[0.0], np.cumsum(seg_len)])[:-1]
+    keep = seg_len > 1e-9
+    a, d, seg_len, s0 = a[keep], d[keep], seg_len[keep], s0[keep]
+    if len(a) == 0:
+        return np.zeros(len(pts))
+    rel = pts[:, None, :] - a[None, :, :]  # (N, K, 2)
+    t = np.einsum("nkj,kj->nk", rel, d) / (seg_len**2)[None, :]
+    lo = np.zeros_like(t)
+    lo[:, 0] = -np.inf  # before the first vertex: negative progress
+    t = np.clip(t, lo, 1.0)
+    closest = a[None, :, :] + t[..., None] * d[None, :, :]
+    dist = np.linalg.norm(pts[:, None, :] - closest, axis=2)
+    k = np.argmin(dist, axis=1)
+    n = np.arange(len(pts))
+    return s0[k] + t[n, k] * seg_len[k]
+
+
 #: the last band warm-starts the next cycle unless the local goal moved farther than this [m]
 #: (a new goal or a replanned path: TEB's "goal changed" re-initialisation) ...
 REINIT_GOAL_SHIFT_M = 0.5
 #: ... or the robot is farther than this from the band's start [m] (it did not follow it)
 REINIT_START_SHIFT_M = 1.0
+#: ... or, once pruned, a pose of the band lies this far behind the robot along the path [m]:
+#: a band folded back on itself (left behind while the robot was held, e.g. by the TTC guard,
+#: then kept by the pruning, whose nearest pose is then the start) would turn the base around
+#: toward it (in a 1.2 m doorway it turned the base 110 deg into the jambs); teb_local_planner
+#: drops candidate bands that detour backwards for the same reason
+REINIT_BACKWARD_M = 0.25
 #: forward-difference step of the blockwise Jacobian (in the variables' units: m, rad, s)
 FD_STEP = 1e-6
 #: bounds of every dT_i, as multiples of dt_ref_s (keeps the band's times positive)
@@ -454,6 +487,9 @@ class TebPlanner:
         poses[0] = start
         poses[-1] = goal
         if len(poses) < 3:
+            return self._init_band(start, path)
+        via = np.vstack([start[None, :2], path[:, :2]])
+        if float(np.min(path_progress(poses[1:, :2], via))) < -REINIT_BACKWARD_M:
             return self._init_band(start, path)
         return Band(poses, dts)
 
