@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 
 namespace adaptive_guide {
@@ -62,58 +63,41 @@ void GridAStar::resize(std::size_t n) {
   n_ = n;
   nodes_.assign(n, Node{kInf, -1, 0u});
   epoch_ = 0;
-  heap_.clear();
-  heap_.reserve(std::min<std::size_t>(n, 1u << 16));
 }
 
-// The open list is a 4-ary min-heap (GridAStar::worse: the smaller f on top; on equal f the one
-// nearer the goal, smaller h, which finishes straight runs through open space first instead of
-// widening a plateau of ties). 4-ary: half the depth of a binary heap, and a node's 4 children
-// (16 bytes each) share one or two cache lines: pops dominate the search on large grids.
-void GridAStar::push(const OpenEntry& e) {
-  heap_.push_back(e);
-  std::size_t i = heap_.size() - 1;
-  while (i > 0) {
-    const std::size_t parent = (i - 1) / 4;
-    if (!worse(heap_[parent], e)) break;
-    heap_[i] = heap_[parent];
-    i = parent;
-  }
-  heap_[i] = e;
+void GridAStar::OpenList::clear() {
+  for (auto& b : buckets_) b.clear();
+  last_ = 0;
+  size_ = 0;
 }
 
-GridAStar::OpenEntry GridAStar::pop() {
-  // Floyd's bottom-up pop: the hole at the top goes down along the smaller children to a leaf,
-  // then the last entry rises from there; the last entry mostly belongs near the bottom, so
-  // this saves the comparisons with it on the way down.
-  const OpenEntry top = heap_.front();
-  const OpenEntry last = heap_.back();
-  heap_.pop_back();
-  const std::size_t n = heap_.size();
-  if (n == 0) return top;
-  std::size_t i = 0;
-  while (true) {
-    const std::size_t first = 4 * i + 1;
-    if (first >= n) break;
-    std::size_t best = first;
-    if (first + 3 < n) {
-      best = worse(heap_[best], heap_[first + 1]) ? first + 1 : best;
-      best = worse(heap_[best], heap_[first + 2]) ? first + 2 : best;
-      best = worse(heap_[best], heap_[first + 3]) ? first + 3 : best;
-    } else {
-      for (std::size_t c = first + 1; c < n; ++c) best = worse(heap_[best], heap_[c]) ? c : best;
-    }
-    heap_[i] = heap_[best];
-    i = best;
+std::size_t GridAStar::OpenList::bucketOf(std::uint64_t key) const {
+  return key == last_ ? 0 : 64 - static_cast<std::size_t>(__builtin_clzll(key ^ last_));
+}
+
+void GridAStar::OpenList::push(double f, std::int32_t node) {
+  std::uint64_t key;
+  std::memcpy(&key, &f, sizeof key);  // f >= 0: its bits order as the value does
+  key = std::max(key, last_);
+  buckets_[bucketOf(key)].push_back({key, node});
+  ++size_;
+}
+
+std::int32_t GridAStar::OpenList::pop() {
+  if (buckets_[0].empty()) {
+    std::size_t i = 1;
+    while (buckets_[i].empty()) ++i;
+    std::vector<Entry>& b = buckets_[i];
+    std::uint64_t lowest = b.front().key;
+    for (const Entry& e : b) lowest = std::min(lowest, e.key);
+    last_ = lowest;
+    for (const Entry& e : b) buckets_[bucketOf(e.key)].push_back(e);  // into buckets < i
+    b.clear();
   }
-  while (i > 0) {
-    const std::size_t parent = (i - 1) / 4;
-    if (!worse(heap_[parent], last)) break;
-    heap_[i] = heap_[parent];
-    i = parent;
-  }
-  heap_[i] = last;
-  return top;
+  const std::int32_t node = buckets_[0].back().node;
+  buckets_[0].pop_back();
+  --size_;
+  return node;
 }
 
 GridPath GridAStar::plan(const std::uint8_t* cost, int width, int height, double resolution_m,
@@ -166,7 +150,10 @@ GridPath GridAStar::plan(const std::uint8_t* cost, int width, int height, double
   // admissible and consistent.
   double min_c = kInf;
   for (double w : cw) min_c = std::min(min_c, w);
-  const double h_scale = min_c * resolution_m;  // [weighted m per cell of octile distance]
+  // [weighted m per cell of octile distance]; 1e-9 below the bound, so that f cannot decrease
+  // along an edge even through rounding (the margin, 1e-9 of a step's weight, is far above
+  // the rounding of g): the radix heap's monotone keys. Still admissible: exact.
+  const double h_scale = min_c * resolution_m * (1.0 - 1e-9);
   const auto heuristic = [&](int c, int r) {
     const int dx = std::abs(c - goal_col);
     const int dy = std::abs(r - goal_row);
@@ -186,19 +173,18 @@ GridPath GridAStar::plan(const std::uint8_t* cost, int width, int height, double
   }
   const std::uint32_t open = epoch_;
   const std::uint32_t closed = epoch_ + 1;
-  heap_.clear();
+  open_.clear();
   Node* const nodes = nodes_.data();
   nodes[s] = Node{0.0, -1, open};
-  const double h0 = heuristic(start_col, start_row);
-  push({h0, s, static_cast<float>(h0)});
+  open_.push(heuristic(start_col, start_row), s);
 
   static constexpr int kDc[8] = {-1, 0, 1, -1, 1, -1, 0, 1};
   static constexpr int kDr[8] = {-1, -1, -1, 0, 0, 1, 1, 1};
   const double kStep[8] = {diagonal, straight, diagonal, straight,
                            straight, diagonal, straight, diagonal};
   bool found = false;
-  while (!heap_.empty()) {
-    const std::int32_t u = pop().node;
+  while (!open_.empty()) {
+    const std::int32_t u = open_.pop();
     Node& nu = nodes[u];
     if (nu.stamp == closed) continue;  // an older entry of a node already expanded
     nu.stamp = closed;
@@ -227,8 +213,7 @@ GridPath GridAStar::plan(const std::uint8_t* cost, int width, int height, double
       // locally inconsistent, which keeps the result exact
       if ((nv.stamp | 1u) == closed && gv >= nv.g) continue;
       nv = Node{gv, u, open};
-      const double hv = heuristic(vc, vr);
-      push({gv + hv, v, static_cast<float>(hv)});
+      open_.push(gv + heuristic(vc, vr), v);
     }
   }
   if (!found) {

@@ -5,6 +5,7 @@
 // cells and invalid inputs give their status.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -149,6 +150,30 @@ TEST(GridAStar, CostEqualsBruteForceOnRandomGrids) {
   }
   EXPECT_GE(found, 80);
   EXPECT_GE(unreachable, 1);
+}
+
+TEST(GridAStar, CostEqualsBruteForceOnLargerGrids) {
+  // long searches: the open list's buckets are spread many times, equal f values abound
+  std::mt19937 rng(29);
+  GridAStar astar;
+  for (int trial = 0; trial < 6; ++trial) {
+    GridAStarParams p;
+    const int w = 70 + 5 * trial, h = 50;
+    Grid g = randomGrid(rng, w, h, trial % 2 == 1);
+    if (trial == 0) std::fill(g.cost.begin(), g.cost.end(), 0);  // uniform: ties everywhere
+    int sc = 1, sr = 1 + trial, gc = w - 2, gr = h - 2 - trial;
+    g.cost[static_cast<std::size_t>(sr * w + sc)] = 0;
+    g.cost[static_cast<std::size_t>(gr * w + gc)] = 0;
+    const double ref = bruteForce(g, sc, sr, gc, gr, p);
+    const GridPath path = astar.plan(g.cost.data(), w, h, kRes, sc, sr, gc, gr, p);
+    if (!std::isfinite(ref)) {
+      EXPECT_EQ(path.status, PlanStatus::kUnreachable);
+      continue;
+    }
+    ASSERT_EQ(path.status, PlanStatus::kOk) << "trial " << trial;
+    EXPECT_NEAR(path.cost, ref, 1e-9 * ref) << "trial " << trial;
+    expectValidPath(g, path, sc, sr, gc, gr, p);
+  }
 }
 
 TEST(GridAStar, StopsEarlyOnAnOpenGrid) {

@@ -10,14 +10,16 @@
 //   c = inf (not traversable)                     for 253, 254, and 255 without allow_unknown,
 //
 // the very expression order of the Python graph, so every edge weight is bit-identical to it.
-// The heuristic is the octile distance [m] to the goal times the smallest finite c [1/m]: every
-// edge weighs at least its length times that, so it is admissible and consistent. A node whose
-// cost still drops after it was expanded (only possible through rounding) is expanded again,
-// so the result is an exact shortest path whatever the rounding.
+// The heuristic is the octile distance [m] to the goal times the smallest finite c [1/m] (times
+// 1 - 1e-9, see grid_astar.cpp): every edge weighs at least its length times that, so it is
+// admissible and consistent. A node whose cost still drops after it was expanded (only possible
+// through rounding) is expanded again, so the result is an exact shortest path whatever the
+// rounding.
 //
-// Buffers (cost-to-come, predecessor, a per-plan stamp, the heap's storage) are allocated on the
-// first plan of a grid size and reused by the next plans of that size: a plan allocates nothing
-// but the returned path (and the open list when it outgrows its largest size so far).
+// Buffers (one record per cell: cost-to-come, predecessor, a per-plan stamp; the open list's
+// buckets) are allocated on the first plan of a grid size and reused by the next plans of that
+// size: a plan allocates nothing but the returned path (and the open list's buckets when they
+// outgrow their largest sizes so far).
 #pragma once
 
 #include <array>
@@ -79,24 +81,38 @@ class GridAStar {
     std::int32_t pred;    ///< predecessor cell (flat index)
     std::uint32_t stamp;  ///< 2 * plan number: reached (open); + 1: expanded (closed)
   };
-  struct OpenEntry {
-    double f;           ///< cost-to-come + heuristic when pushed [weighted m]
-    std::int32_t node;  ///< flat cell index
-    float h;            ///< heuristic [weighted m], only to break ties of f (deeper first)
+  /// The open list: a radix heap (Ahuja, Mehlhorn, Orlin, Tarjan 1990) on the bits of f.
+  /// With a consistent heuristic the f taken out never decreases, which is all a radix heap
+  /// needs: 65 buckets by the highest bit in which a key differs from the last key taken
+  /// out; a push is an append, a pop takes the last entry of bucket 0 (so equal f go deepest
+  /// first) or first spreads the lowest non-empty bucket into lower ones. A non-negative
+  /// double's bits order as the double does. Bucket storage is kept across plans.
+  class OpenList {
+   public:
+    void clear();
+    bool empty() const { return size_ == 0; }
+    /// Insert ``node`` with ``f`` >= 0 [weighted m]; an f below the last one taken out (by
+    /// rounding only) is taken as that one.
+    void push(double f, std::int32_t node);
+    /// Remove and return a node of the smallest f.
+    std::int32_t pop();
+
+   private:
+    struct Entry {
+      std::uint64_t key;  ///< the bits of f
+      std::int32_t node;
+    };
+    std::size_t bucketOf(std::uint64_t key) const;
+    std::array<std::vector<Entry>, 65> buckets_;
+    std::uint64_t last_ = 0;
+    std::size_t size_ = 0;
   };
-  /// Heap order: a is below b (larger f; on equal f the larger h). Bitwise, not short-circuit:
-  /// the heap's comparisons are unpredictable, and a branch-free select is faster.
-  static bool worse(const OpenEntry& a, const OpenEntry& b) {
-    return (a.f > b.f) | ((a.f == b.f) & (a.h > b.h));
-  }
   void resize(std::size_t n);
-  void push(const OpenEntry& e);
-  OpenEntry pop();
 
   std::size_t n_ = 0;
   std::vector<Node> nodes_;
-  std::uint32_t epoch_ = 0;      ///< 2 * the current plan's number
-  std::vector<OpenEntry> heap_;  ///< 4-ary min-heap on (f, h); storage reused across plans
+  std::uint32_t epoch_ = 0;  ///< 2 * the current plan's number
+  OpenList open_;
 };
 
 }  // namespace adaptive_guide

@@ -240,11 +240,13 @@ class Costmap:
         """Drop marks older than obstacle_persistence_s (0 disables)."""
         if self.p.obstacle_persistence_s <= 0.0:
             return
-        old = self.marks & (self.mark_time < now_s - self.p.obstacle_persistence_s)
-        if old.any():
-            self.marks[old] = False
-            old &= self.static != LETHAL
-            self._lethal_box = _grow_box(self._lethal_box, np.flatnonzero(old), self.width)
+        # the marked cells first: a scan of the bool grid, not of every cell's time
+        marked = np.flatnonzero(self.marks)
+        old = marked[self.mark_time.flat[marked] < now_s - self.p.obstacle_persistence_s]
+        if old.size:
+            self.marks.flat[old] = False
+            old = old[self.static.flat[old] != LETHAL]
+            self._lethal_box = _grow_box(self._lethal_box, old, self.width)
 
     def _note_observed(self, flat: np.ndarray) -> None:
         """Cells ``flat`` are observed now: those that were unknown change their cost."""
