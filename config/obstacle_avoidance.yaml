@@ -27,6 +27,11 @@ human_filter_radius_m: 0.5       # laser points this close to /human_pose (Σ_H)
 human_pose_timeout_s: 0.5
 scan_timeout_s: 0.5
 people_patience_s: 3.0           # a person standing still this long: a static obstacle
+people_path_cost: 150            # moving people's predicted corridors in the global plan (0: off):
+people_path_horizon_s: 8.0       # the discs a person sweeps over 8 s, widened by the base's
+people_path_margin_m: 0.2        # inscribed radius + 0.2 m, cost >= 150 (never lethal), for
+people_path_range_m: 12.0        # people within 12 m: the global path steps aside early enough
+                                 # for the person 1.2 m behind to follow (4 s: too late, s05)
 yield_clearance_m: 0.1           # hold ("hold: yielding to person <id>") when the band's people
 yield_resume_margin_m: 0.1       # clearance < 0.1 m within yield_horizon_s; go on above 0.2 m
 yield_horizon_s: 4.0

@@ -328,3 +328,50 @@ def test_a_person_standing_in_the_way_is_waited_for_not_aborted():
     # the robot never came within 0.5 m of them (base centre to body centre, minus the base)
     xs = [r[0] for t, r, _ in log if t < 8.0]
     assert max(xs) < 3.0 - 0.5 - p.fp.half_length_m
+
+
+def _hall_map(width_m: float = 4.0, length_m: float = 14.0):
+    h = width_m / 2
+    walls = [(-2.0, -h, length_m, -h, 0.1), (-2.0, h, length_m, h, 0.1),
+             (-2.0, -h, -2.0, h, 0.1), (length_m, -h, length_m, h, 0.1)]  # fmt: skip
+    return map_from_geometry(walls, [])
+
+
+@pytest.mark.parametrize("cost", [150, 0])
+def test_the_global_path_steps_aside_of_a_head_on_pedestrians_corridor(cost):
+    """A 4 m hall, a pedestrian 8 m ahead walking at the robot at 1 m/s, 0.2 m off its line:
+    with the passing layer the global path leaves his predicted corridor well before he gets
+    there (from 2 m on, at least its half-width off his line); without it the path stays
+    straight. The costmap itself is not changed (the layer is on the plan's copy)."""
+    from adaptive_guide.navigation.people import PredictedPerson
+
+    p = NavigationPlanner(NavigationParams(people_path_cost=cost))
+    p.set_map(_hall_map())
+    assert p.set_goal(0.0, 12.0, 0.0, 0.0)[0] == ACTIVE
+    ped = PredictedPerson(id=1, x=8.0, y=0.2, vx=-1.0, vy=0.0, radius_m=0.3, stamp_s=0.0)
+    p.people = lambda now_s: [ped]
+    p._now = 0.0
+    before = p.costmap.cost.copy()
+    path = p._plan_global(np.array([0.0, 0.0, 0.0]))
+    assert np.array_equal(p.costmap.cost, before)
+    ahead = path[(path[:, 0] > 2.0) & (path[:, 0] < 8.0)]
+    if cost:  # to the right, away from his side, out of his corridor (to the grid's cell)
+        edge = p.fp.inscribed_radius_m + p.p.people_path_margin_m + ped.radius_m - ped.y
+        assert np.min(-ahead[:, 1]) >= edge - 0.05
+    else:
+        assert np.max(np.abs(path[:, 1])) < 0.1
+    assert path[-1, 0] == pytest.approx(12.0)
+
+
+def test_a_static_person_is_not_a_corridor():
+    from adaptive_guide.navigation.people import PredictedPerson
+
+    p = NavigationPlanner(NavigationParams())
+    p.set_map(_hall_map())
+    assert p.set_goal(0.0, 12.0, 0.0, 0.0)[0] == ACTIVE
+    ped = PredictedPerson(1, 8.0, 0.2, -1.0, 0.0, 0.3, 0.0, static=True)
+    p.people = lambda now_s: [ped]
+    p._now = 0.0
+    cost = p.costmap.cost.copy()
+    p._mark_people_paths(cost, np.array([0.0, 0.0, 0.0]))
+    assert np.array_equal(cost, p.costmap.cost)

@@ -98,6 +98,15 @@ class NavigationParams:
     scan_timeout_s: float = param(0.5, lo=0.0, hi=10.0)  # older scans are ignored
     # a person standing still this long becomes a static obstacle (marked, planned around) [s]
     people_patience_s: float = param(3.0, lo=0.0, hi=600.0)
+    # moving people's predicted corridors in the global plan (a "passing" layer, as
+    # social_navigation_layers): for each person within people_path_range_m, the discs they
+    # sweep over people_path_horizon_s, widened by the base's inscribed radius and
+    # people_path_margin_m, get at least people_path_cost (never lethal: a path may still cross
+    # them where there is no other way), so the global path steps aside early (0: off)
+    people_path_cost: int = param(150, lo=0, hi=252)
+    people_path_horizon_s: float = param(8.0, lo=0.0, hi=30.0)
+    people_path_margin_m: float = param(0.2, lo=0.0, hi=5.0)
+    people_path_range_m: float = param(12.0, lo=0.0, hi=100.0)
     # yield (hold) when the band's people clearance (base, arm, person to the inflated
     # predicted discs) is below this within yield_horizon_s; go on above it + the margin
     yield_clearance_m: float = param(0.1, lo=-1.0, hi=2.0)
@@ -390,6 +399,7 @@ class NavigationPlanner:
         """A verified global path (M, 3) from the robot to the goal, or :class:`NoPathError`."""
         cm = self.costmap
         cost = cm.cost.copy()
+        self._mark_people_paths(cost, robot)
         res = cm.resolution_m
         start = tuple(int(v) for v in cm.world_to_cell(robot[None, :2])[0])
         goal = tuple(int(v) for v in cm.world_to_cell(self.goal[None, :2])[0])
@@ -429,6 +439,41 @@ class NavigationPlanner:
                     cost[rw, cc] = np.maximum(cost[rw, cc], INSCRIBED)
             cost[start[1], start[0]] = min(int(cost[start[1], start[0]]), MAX_NON_OBSTACLE)
         raise NoPathError("no path keeps the whole guided system (base, arm, person) clear")
+
+    def _mark_people_paths(self, cost: np.ndarray, robot: np.ndarray) -> None:
+        """Raise ``cost`` (the global plan's copy of the costmap) to people_path_cost along each
+        moving person's predicted corridor (params: the "passing" layer). Static people are in
+        the costmap already; the costmap itself is not changed."""
+        p = self.p
+        if p.people_path_cost <= 0 or p.people_path_horizon_s <= 0.0:
+            return
+        cm = self.costmap
+        res = cm.resolution_m
+        widen = self.fp.inscribed_radius_m + p.people_path_margin_m
+        level = np.uint8(min(p.people_path_cost, MAX_NON_OBSTACLE))
+        step_s = max(0.5 * res / 1.5, 0.1)  # discs closer than their radius at walking speeds
+        for q in self.people(self._now):
+            if q.static or math.hypot(q.x - robot[0], q.y - robot[1]) > p.people_path_range_m:
+                continue
+            ahead = self._now - q.stamp_s
+            for t in np.arange(0.0, p.people_path_horizon_s + 1e-9, step_s):
+                x, y, r = q.at(ahead + t)
+                if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(r)):
+                    break
+                rad = r + widen
+                (c0, r0), (c1, r1) = cm.world_to_cell(
+                    np.array([[x - rad, y - rad], [x + rad, y + rad]])
+                )
+                c0, r0 = max(int(c0), 0), max(int(r0), 0)
+                c1, r1 = min(int(c1) + 1, cm.width), min(int(r1) + 1, cm.height)
+                if c0 >= c1 or r0 >= r1:
+                    continue
+                cc, rr = np.meshgrid(np.arange(c0, c1), np.arange(r0, r1))
+                centres = cm.cell_to_world(np.column_stack([cc.ravel(), rr.ravel()]))
+                inside = (np.hypot(centres[:, 0] - x, centres[:, 1] - y) <= rad).reshape(cc.shape)
+                sub = cost[r0:r1, c0:c1]
+                raise_ = inside & (sub < level)
+                sub[raise_] = level
 
     def _path_blocked(self, robot: np.ndarray) -> bool:
         if self.path is None:
