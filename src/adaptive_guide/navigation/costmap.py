@@ -370,13 +370,21 @@ class Costmap:
     def to_occupancy_values(self) -> np.ndarray:
         """int8 nav_msgs/OccupancyGrid values (costmap_2d's translation: 254 -> 100,
         253 -> 99, 1..252 -> 1..98, 255 -> -1)."""
-        c = self.cost.astype(np.int16)
-        out = np.rint(1.0 + 97.0 * (c - 1) / (MAX_NON_OBSTACLE - 1)).astype(np.int16)
-        out[c == 0] = 0
-        out[c == INSCRIBED] = 99
-        out[c == LETHAL] = 100
-        out[c == UNKNOWN] = -1
-        return out.astype(np.int8)
+        return _OCCUPANCY_OF_COST[self.cost]  # one table look-up per cell (4 M cells: ~10 ms)
+
+
+def _occupancy_table() -> np.ndarray:
+    """The OccupancyGrid value of each cost 0..255 (see Costmap.to_occupancy_values)."""
+    c = np.arange(256, dtype=np.int16)
+    out = np.rint(1.0 + 97.0 * (c - 1) / (MAX_NON_OBSTACLE - 1)).astype(np.int16)
+    out[c == 0] = 0
+    out[c == INSCRIBED] = 99
+    out[c == LETHAL] = 100
+    out[c == UNKNOWN] = -1
+    return out.astype(np.int8)
+
+
+_OCCUPANCY_OF_COST = _occupancy_table()
 
 
 def _grow_box(box: list[int] | None, flat: np.ndarray, width: int) -> list[int] | None:
