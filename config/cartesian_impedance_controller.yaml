@@ -11,4 +11,5 @@ min_rotational_stiffness_nm_per_rad: 0.0
 max_rotational_stiffness_nm_per_rad: 25.0     # wrist stability at 1 kHz: d dt / I_min < 2 (docs)
 min_axis_step_m: 1.0e-7                 # keep U below this equilibrium motion per cycle
 max_desired_speed_mps: 2.0              # bound of the equilibrium velocity X_dot_d (eq. 3)
+max_equilibrium_speed_mps: 1.0          # the filtered equilibrium moves at most this fast [m/s]
 max_force_n: 120.0                      # |F_c| translational bound [N]; ISO/TS 15066: 140 N on the hand

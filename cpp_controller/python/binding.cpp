@@ -168,6 +168,8 @@ PYBIND11_MODULE(impedance, m) {
            "Minimum horizontal motion of the equilibrium per update to re-orient U [m].")
       .def("set_max_desired_speed", &Ctrl::setMaxDesiredSpeed, py::arg("max_speed_mps"),
            "Bound of the desired velocity derived from the equilibrium's motion [m/s].")
+      .def("set_max_equilibrium_speed", &Ctrl::setMaxEquilibriumSpeed, py::arg("max_speed_mps"),
+           "Bound of the filtered equilibrium's own motion in the root frame [m/s].")
       .def(
           "update",
           // Eigen::Ref: a float64 numpy array is read in place (the 1 kHz path); lists and

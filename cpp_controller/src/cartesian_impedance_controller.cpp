@@ -243,6 +243,11 @@ void CartesianImpedanceController::setMinAxisStep(double min_step_m) {
   axes_.setMinStep(min_step_m);
 }
 
+void CartesianImpedanceController::setMaxEquilibriumSpeed(double max_speed_mps) {
+  requireRange("max_equilibrium_speed", max_speed_mps, 0.0, 100.0);
+  max_equilibrium_speed_ = max_speed_mps;
+}
+
 void CartesianImpedanceController::setMaxDesiredSpeed(double max_speed_mps) {
   requireRange("max_desired_speed", max_speed_mps, 0.0, 100.0);
   max_desired_speed_ = max_speed_mps;
@@ -317,11 +322,19 @@ void CartesianImpedanceController::computeCoriolis(const Vector7d& dq) {
   }
 }
 
-void CartesianImpedanceController::filterTargets() {
+void CartesianImpedanceController::filterTargets(double dt) {
   // First-order filter toward the targets, as franka_ros does for its set-points.
   const double a = filter_gain_;
   position_d_prev_ = position_d_;
   position_d_ = a * position_target_ + (1.0 - a) * position_d_;
+  // ... and the filtered equilibrium moves at most max_equilibrium_speed_ in the root frame
+  // (which the base carries): a set-point that jumps 0.3 m (the guidance's history search
+  // when the base's path curls) otherwise drives the handle at ~2 m/s into a saturated force
+  // and the arm folds (a 200 N spike at the hand)
+  const double max_step = max_equilibrium_speed_ * dt;
+  const Eigen::Vector3d step = position_d_ - position_d_prev_;
+  const double step_norm = step.norm();
+  if (step_norm > max_step) position_d_ = position_d_prev_ + step * (max_step / step_norm);
   orientation_d_ = orientation_d_.slerp(a, orientation_target_);
   k_t_d_ = a * k_t_target_ + (1.0 - a) * k_t_d_;
   k_r_d_ = a * k_r_target_ + (1.0 - a) * k_r_d_;
@@ -379,7 +392,7 @@ const CartesianImpedanceController::Vector7d& CartesianImpedanceController::upda
     q_ns_ = q;
     have_posture_ = true;
   }
-  filterTargets();
+  filterTargets(dt);
   shapeImpedance();
 
   // Pose error X_d - X: position, and orientation as the rotation vector of the shortest

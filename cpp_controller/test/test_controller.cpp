@@ -297,6 +297,24 @@ TEST(Tuning, EllipsoidTurnIsFiltered) {
   EXPECT_NEAR(c.cartesianStiffness()(0, 1), 0.0, 1e-5);
 }
 
+// A set-point that jumps is approached at max_equilibrium_speed at most (beyond the paper): the
+// filtered equilibrium moves 1 m/s * 1 ms per cycle until the filter's own step is smaller.
+TEST(Tuning, EquilibriumSpeedBounded) {
+  Ctrl c(urdf(), "arm_link0", "ee_link");
+  c.configure(0.01, 0.0, 1.0, std::numeric_limits<double>::infinity());
+  const Vec7 q = defaultPosture();
+  c.resetEquilibriumTo(q);
+  c.setMaxEquilibriumSpeed(1.0);
+  const Eigen::Vector3d p0 = c.equilibriumPosition();
+  c.setEquilibrium(p0 + Eigen::Vector3d(-0.3, 0.0, 0.0), Eigen::Quaterniond(c.eeOrientation()));
+  for (int i = 0; i < 100; ++i) c.update(q, Vec7::Zero(), 1e-3);
+  // unbounded, the filter would have gone 0.3 (1 - 0.99^100) = 0.19 m in 0.1 s
+  EXPECT_NEAR((c.equilibriumPosition() - p0).norm(), 0.1, 1e-9);
+  for (int i = 0; i < 2000; ++i) c.update(q, Vec7::Zero(), 1e-3);
+  EXPECT_NEAR((c.equilibriumPosition() - p0).norm(), 0.3, 1e-6);  // it gets there
+  EXPECT_THROW(c.setMaxEquilibriumSpeed(-1.0), std::invalid_argument);
+}
+
 TEST(Tuning, StiffnessClampedAndFiltered) {
   Ctrl c(urdf(), "arm_link0", "ee_link");
   c.configure(0.1, 0.0, 1.0, std::numeric_limits<double>::infinity());

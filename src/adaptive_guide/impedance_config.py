@@ -35,6 +35,9 @@ class ImpedanceControllerParams:
     min_axis_step_m: float = param(1e-7, lo=0.0, hi=0.01)
     # bound of X_dot_d, the equilibrium's own velocity used in eq. 3
     max_desired_speed_mps: float = param(2.0, lo=0.0, hi=10.0)
+    # bound of the filtered equilibrium's own motion in arm_link0 (the base carries it) [m/s]:
+    # a set-point that jumps is approached at this speed (beyond the paper; docs/experiments.md)
+    max_equilibrium_speed_mps: float = param(1.0, lo=0.0, hi=100.0, lo_open=True)
     # bound of the translational part of F_c (eq. 3), direction kept (issue 12): ISO/TS 15066
     # allows 140 N quasi-static on the hand; the person's pull can exceed the arm's force for a
     # moment (the handle's inertia), hence the margin (docs/experiments.md, "Force bound")
@@ -72,5 +75,6 @@ def make_controller(params: ImpedanceControllerParams | None = None, urdf_xml: s
     )
     c.set_min_axis_step(p.min_axis_step_m)
     c.set_max_desired_speed(p.max_desired_speed_mps)
+    c.set_max_equilibrium_speed(p.max_equilibrium_speed_mps)
     c.set_stiffness(p.translational_stiffness_n_per_m, p.rotational_stiffness_nm_per_rad)
     return c

@@ -124,6 +124,10 @@ class CartesianImpedanceController {
   /// Upper bound of the desired velocity derived from the equilibrium's motion [m/s]; a step in
   /// the equilibrium would otherwise turn into an impulse through D (X_dot_d of eq. 3).
   void setMaxDesiredSpeed(double max_speed_mps);
+  /// Bound of the filtered equilibrium's own motion in the root frame [m/s] (default: none):
+  /// a jumping set-point is approached at this speed at most. Throws std::invalid_argument
+  /// outside [0, 100] (as setMaxDesiredSpeed).
+  void setMaxEquilibriumSpeed(double max_speed_mps);
 
   /// One control cycle: joint positions [rad], velocities [rad/s], cycle time [s].
   /// Returns the 7 joint torques [Nm] of eq. 2 (tau_ext = J^T F_c + tau_st) plus Coriolis,
@@ -171,7 +175,7 @@ class CartesianImpedanceController {
  private:
   void computeKinematics(const Vector7d& q, const Vector7d& dq);
   void computeCoriolis(const Vector7d& dq);
-  void filterTargets();
+  void filterTargets(double dt);
   void shapeImpedance();
   void reject(Rejection why);
 
@@ -198,7 +202,8 @@ class CartesianImpedanceController {
   double max_torque_rate_ = 0.0;  // [Nm/s], +inf = off
   double k_t_min_ = 0.0, k_t_max_ = 5000.0;
   double k_r_min_ = 0.0, k_r_max_ = 300.0;
-  double max_desired_speed_ = 2.0;                              // [m/s]
+  double max_desired_speed_ = 2.0;                                          // [m/s]
+  double max_equilibrium_speed_ = std::numeric_limits<double>::infinity();  // [m/s]
   double max_force_ = std::numeric_limits<double>::infinity();  // [N], translational |F_c|
   double pinv_damping_ = 1e-3;  // lambda of the damped pseudo-inverse in the projector
 
