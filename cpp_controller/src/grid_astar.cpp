@@ -65,37 +65,32 @@ void GridAStar::resize(std::size_t n) {
   epoch_ = 0;
 }
 
-void GridAStar::OpenList::clear() {
-  for (auto& b : buckets_) b.clear();
-  last_ = 0;
+void GridAStar::OpenList::reset(double quantum, double span) {
+  quantum_ = quantum;
+  inv_quantum_ = 1.0 / quantum;
+  std::size_t need = static_cast<std::size_t>(std::ceil(span / quantum)) + 4;
+  std::size_t n = 1;
+  while (n < need) n <<= 1;
+  if (ring_.size() < n) ring_.resize(n);
+  for (auto& b : ring_) b.clear();
+  mask_ = ring_.size() - 1;  // ring_.size() is a power of two
+  cursor_ = -1;
   size_ = 0;
 }
 
-std::size_t GridAStar::OpenList::bucketOf(std::uint64_t key) const {
-  return key == last_ ? 0 : 64 - static_cast<std::size_t>(__builtin_clzll(key ^ last_));
-}
-
 void GridAStar::OpenList::push(double f, std::int32_t node) {
-  std::uint64_t key;
-  std::memcpy(&key, &f, sizeof key);  // f >= 0: its bits order as the value does
-  key = std::max(key, last_);
-  buckets_[bucketOf(key)].push_back({key, node});
+  auto idx = static_cast<std::int64_t>(f * inv_quantum_);
+  if (cursor_ < 0) cursor_ = idx;
+  idx = std::max(idx, cursor_);
+  ring_[static_cast<std::size_t>(idx) & mask_].push_back(node);
   ++size_;
 }
 
 std::int32_t GridAStar::OpenList::pop() {
-  if (buckets_[0].empty()) {
-    std::size_t i = 1;
-    while (buckets_[i].empty()) ++i;
-    std::vector<Entry>& b = buckets_[i];
-    std::uint64_t lowest = b.front().key;
-    for (const Entry& e : b) lowest = std::min(lowest, e.key);
-    last_ = lowest;
-    for (const Entry& e : b) buckets_[bucketOf(e.key)].push_back(e);  // into buckets < i
-    b.clear();
-  }
-  const std::int32_t node = buckets_[0].back().node;
-  buckets_[0].pop_back();
+  while (ring_[static_cast<std::size_t>(cursor_) & mask_].empty()) ++cursor_;
+  std::vector<std::int32_t>& b = ring_[static_cast<std::size_t>(cursor_) & mask_];
+  const std::int32_t node = b.back();
+  b.pop_back();
   --size_;
   return node;
 }
@@ -152,7 +147,7 @@ GridPath GridAStar::plan(const std::uint8_t* cost, int width, int height, double
   for (double w : cw) min_c = std::min(min_c, w);
   // [weighted m per cell of octile distance]; 1e-9 below the bound, so that f cannot decrease
   // along an edge even through rounding (the margin, 1e-9 of a step's weight, is far above
-  // the rounding of g): the radix heap's monotone keys. Still admissible: exact.
+  // the rounding of g): the open list's lower bound relies on it. Still admissible: exact.
   const double h_scale = min_c * resolution_m * (1.0 - 1e-9);
   const auto heuristic = [&](int c, int r) {
     const int dx = std::abs(c - goal_col);
@@ -173,7 +168,15 @@ GridPath GridAStar::plan(const std::uint8_t* cost, int width, int height, double
   }
   const std::uint32_t open = epoch_;
   const std::uint32_t closed = epoch_ + 1;
-  open_.clear();
+  // f of the open entries spreads at most one edge weight (plus the heuristic's change along
+  // it) above the lowest, plus a quantum from the bucket order
+  double max_c = 0.0;
+  for (double w : cw) max_c = std::isfinite(w) ? std::max(max_c, w) : max_c;
+  // buckets 1/256 of the lightest step wide (few entries out of order, so few reopened), but
+  // at most 65536 of them for extreme weight ratios (wider buckets stay exact: more reopening)
+  const double span = (max_c + min_c) * kSqrt2 * resolution_m;  // [weighted m]
+  const double quantum = std::max(min_c * resolution_m / 256.0, span / 65536.0);
+  open_.reset(quantum, span + 2.0 * quantum);
   Node* const nodes = nodes_.data();
   nodes[s] = Node{0.0, -1, open};
   open_.push(heuristic(start_col, start_row), s);
@@ -182,20 +185,27 @@ GridPath GridAStar::plan(const std::uint8_t* cost, int width, int height, double
   static constexpr int kDr[8] = {-1, -1, -1, 0, 0, 1, 1, 1};
   const double kStep[8] = {diagonal, straight, diagonal, straight,
                            straight, diagonal, straight, diagonal};
+  // Label-correcting A*: the buckets give the nodes up to a quantum out of f order, so a node
+  // may be expanded before its cheapest predecessor and is then reopened when that one is.
+  // Reaching the goal only bounds its cost; the search ends when no entry left can have an f
+  // (a lower bound on any path through it: h is admissible) below that bound: exact.
   bool found = false;
-  while (!open_.empty()) {
+  double best = kInf;  // the goal's cost so far [weighted m]
+  while (!open_.empty() && open_.lowerBound() < best) {
     const std::int32_t u = open_.pop();
     Node& nu = nodes[u];
     if (nu.stamp == closed) continue;  // an older entry of a node already expanded
     nu.stamp = closed;
-    ++out.expanded;
     if (u == goal) {
       found = true;
-      break;
+      best = nu.g;
+      continue;
     }
     const int uc = u % width;
     const int ur = u / width;
     const double gu = nu.g;
+    if (gu + heuristic(uc, ur) >= best) continue;  // cannot lead to a cheaper goal
+    ++out.expanded;
     const double cu = cw[cost[u]];
     // an interior cell has all 8 neighbours on the grid: no bounds checks (the common case)
     const bool interior = uc > 0 && ur > 0 && uc < width - 1 && ur < height - 1;
@@ -209,8 +219,8 @@ GridPath GridAStar::plan(const std::uint8_t* cost, int width, int height, double
       const double gv = gu + (cu + cv) * kStep[k];
       Node& nv = nodes[v];
       // (re)open v when this is the first or a cheaper way to it (stamp open or closed in this
-      // plan: its g is valid); a closed node is reopened only if rounding made the heuristic
-      // locally inconsistent, which keeps the result exact
+      // plan: its g is valid); a closed node is reopened when the bucket order expanded it
+      // before its cheapest predecessor
       if ((nv.stamp | 1u) == closed && gv >= nv.g) continue;
       nv = Node{gv, u, open};
       open_.push(gv + heuristic(vc, vr), v);

@@ -127,6 +127,11 @@ TEST(GridAStar, CostEqualsBruteForceOnRandomGrids) {
     p.allow_unknown = trial % 4 != 3;
     p.cost_factor = trial % 5 == 0 ? 0.0 : 3.0;
     p.neutral_cost = trial % 7 == 0 ? 0.2 : 1.0;
+    if (trial % 11 == 5) {  // the params' extremes: wide buckets, many entries out of order
+      p.neutral_cost = 0.01;
+      p.cost_factor = 100.0;
+      p.unknown_cost = 100.0;
+    }
     const Grid g = randomGrid(rng, w, h, trial % 2 == 0);
     std::uniform_int_distribution<int> pc(0, w - 1), pr(0, h - 1);
     int sc, sr, gc, gr;

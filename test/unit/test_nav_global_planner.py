@@ -107,9 +107,9 @@ def test_astar_cost_equals_the_oracle_on_many_random_grids_and_weights():
     checked = 0
     for k in range(40):
         p = GlobalPlannerParams(
-            neutral_cost=float(rng.choice([1.0, 0.3, 2.0])),
-            cost_factor=float(rng.choice([0.0, 3.0, 10.0])),
-            unknown_cost=float(rng.choice([0.0, 2.0])),
+            neutral_cost=float(rng.choice([1.0, 0.3, 2.0, 0.01])),
+            cost_factor=float(rng.choice([0.0, 3.0, 10.0, 100.0])),
+            unknown_cost=float(rng.choice([0.0, 2.0, 100.0])),
             allow_unknown=bool(k % 4),
         )
         planner = GridPlanner(p)

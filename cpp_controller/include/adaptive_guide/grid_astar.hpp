@@ -12,14 +12,15 @@
 // the very expression order of the Python graph, so every edge weight is bit-identical to it.
 // The heuristic is the octile distance [m] to the goal times the smallest finite c [1/m] (times
 // 1 - 1e-9, see grid_astar.cpp): every edge weighs at least its length times that, so it is
-// admissible and consistent. A node whose cost still drops after it was expanded (only possible
-// through rounding) is expanded again, so the result is an exact shortest path whatever the
-// rounding.
+// admissible and consistent. The open list is a ring of f buckets (Dial) a fraction of the
+// lightest step wide: O(1) per push and pop. Within a bucket the order is not exact, so a node
+// can be expanded before its cheapest predecessor; it is then reopened, and the search stops
+// only when no open entry can have an f below the goal's cost: an exact shortest path.
 //
 // Buffers (one record per cell: cost-to-come, predecessor, a per-plan stamp; the open list's
 // buckets) are allocated on the first plan of a grid size and reused by the next plans of that
-// size: a plan allocates nothing but the returned path (and the open list's buckets when they
-// outgrow their largest sizes so far).
+// size: a plan allocates nothing but the returned path (and a bucket when it outgrows its
+// largest size so far).
 #pragma once
 
 #include <array>
@@ -59,7 +60,7 @@ struct GridPath {
   double cost = 0.0;  ///< sum of edge weights along the path [weighted m]
   /// Cells from start to goal as (col, row) pairs: 2 * number_of_cells entries.
   std::vector<std::int32_t> cells;
-  std::size_t expanded = 0;  ///< nodes taken from the open list (a measure of the work)
+  std::size_t expanded = 0;  ///< nodes expanded (their neighbours relaxed): the work done
 };
 
 class GridAStar {
@@ -81,30 +82,29 @@ class GridAStar {
     std::int32_t pred;    ///< predecessor cell (flat index)
     std::uint32_t stamp;  ///< 2 * plan number: reached (open); + 1: expanded (closed)
   };
-  /// The open list: a radix heap (Ahuja, Mehlhorn, Orlin, Tarjan 1990) on the bits of f.
-  /// With a consistent heuristic the f taken out never decreases, which is all a radix heap
-  /// needs: 65 buckets by the highest bit in which a key differs from the last key taken
-  /// out; a push is an append, a pop takes the last entry of bucket 0 (so equal f go deepest
-  /// first) or first spreads the lowest non-empty bucket into lower ones. A non-negative
-  /// double's bits order as the double does. Bucket storage is kept across plans.
+  /// The open list: buckets of f of width ``quantum`` in a ring (Dial's buckets). Entries of
+  /// one bucket come out last in, first out, i.e. up to one quantum out of f order; the search
+  /// then corrects labels by reopening and stops only when no bucket left can hold an f below
+  /// the goal's cost, which keeps it exact.
   class OpenList {
    public:
-    void clear();
+    /// Empty, for f values [weighted m] that never spread more than ``span`` above the lowest
+    /// one in the list, in buckets ``quantum`` wide.
+    void reset(double quantum, double span);
     bool empty() const { return size_ == 0; }
-    /// Insert ``node`` with ``f`` >= 0 [weighted m]; an f below the last one taken out (by
-    /// rounding only) is taken as that one.
+    /// Insert ``node`` with ``f`` >= 0; an f below the current bucket goes into it.
     void push(double f, std::int32_t node);
-    /// Remove and return a node of the smallest f.
+    /// Remove and return a node of the lowest non-empty bucket.
     std::int32_t pop();
+    /// The lowest f [weighted m] an entry of the list can have.
+    double lowerBound() const { return (static_cast<double>(cursor_) - 1.0) * quantum_; }
 
    private:
-    struct Entry {
-      std::uint64_t key;  ///< the bits of f
-      std::int32_t node;
-    };
-    std::size_t bucketOf(std::uint64_t key) const;
-    std::array<std::vector<Entry>, 65> buckets_;
-    std::uint64_t last_ = 0;
+    std::vector<std::vector<std::int32_t>> ring_;
+    std::size_t mask_ = 0;
+    double quantum_ = 1.0;
+    double inv_quantum_ = 1.0;
+    std::int64_t cursor_ = 0;  ///< absolute index of the lowest bucket that may be non-empty
     std::size_t size_ = 0;
   };
   void resize(std::size_t n);
