@@ -572,28 +572,10 @@ class LegsTracker:
             for j in range(i, n):
                 if must and not ({i, j} & must):
                     continue
-                if j > i:
-                    if np.hypot(*(C[i] - C[j])) > p.max_leg_separation_m:
-                        continue
-                    # slot order: slot 0 takes the cluster nearer its prediction
-                    a, b = (j, i) if cost[i, 0] + cost[j, 1] > cost[j, 0] + cost[i, 1] else (i, j)
-                    legs, seen = np.vstack((C[a], C[b])), 2
-                    rank = 0 if solid[i] and solid[j] and near[i] + near[j] == 2 else 1
-                elif W[i] >= p.merged_legs_min_width_m:
-                    legs, seen, rank = np.vstack((C[i], C[i])), 2, 1  # both legs in one cluster
-                else:
-                    # gated (and ranked) as the paper's leg-level coherence: the visible leg with
-                    # the last inter-leg offset, i.e. the leg near the predicted place of its slot;
-                    # Sigma_H is then estimated from the visible leg alone (_one_leg_centre)
-                    slot = 0 if cost[i, 0] <= cost[i, 1] else 1
-                    other = C[i] + (self.offset if slot == 0 else -self.offset)
-                    d = float(np.hypot(*(0.5 * (C[i] + other) - centre)))
-                    z = self._one_leg_centre(C[i], other, centre)
-                    legs = np.empty((2, 2))
-                    legs[slot], legs[1 - slot] = C[i], 2.0 * z - C[i]  # their midpoint is z
-                    seen, rank = 1, 1
-                if seen == 2:
-                    d = float(np.hypot(*(legs.mean(0) - centre)))
+                h = self._hypothesis(i, j, C, W, cost, centre, solid, near)
+                if h is None:
+                    continue
+                rank, d, legs, seen = h
                 if d <= gate and (best is None or (rank, d) < best[0]):
                     best = ((rank, d), legs, seen)
         if best is None:
@@ -602,6 +584,43 @@ class LegsTracker:
         if seen == 2 and np.hypot(*(legs[1] - legs[0])) > 1e-9:
             self.offset, self.offset_stamp_s = legs[1] - legs[0], self._stamp_s
         return legs, seen
+
+    def _hypothesis(
+        self,
+        i: int,
+        j: int,
+        C: np.ndarray,
+        W: np.ndarray,
+        cost: np.ndarray,
+        centre: np.ndarray,
+        solid: np.ndarray,
+        near: np.ndarray,
+    ) -> tuple[int, float, np.ndarray, int] | None:
+        """The person-level hypothesis of clusters i and j (i == j: one cluster) for
+        :meth:`_associate`: (rank, distance of its Sigma_H to the predicted ``centre`` [m], the
+        legs (2, 2), legs seen), or None when the pair is too far apart to be one person."""
+        p = self.p
+        if j > i:
+            if np.hypot(*(C[i] - C[j])) > p.max_leg_separation_m:
+                return None
+            # slot order: slot 0 takes the cluster nearer its prediction
+            a, b = (j, i) if cost[i, 0] + cost[j, 1] > cost[j, 0] + cost[i, 1] else (i, j)
+            legs = np.vstack((C[a], C[b]))
+            rank = 0 if solid[i] and solid[j] and near[i] + near[j] == 2 else 1
+            return rank, float(np.hypot(*(legs.mean(0) - centre))), legs, 2
+        if W[i] >= p.merged_legs_min_width_m:
+            legs = np.vstack((C[i], C[i]))  # both legs in one cluster
+            return 1, float(np.hypot(*(legs.mean(0) - centre))), legs, 2
+        # gated (and ranked) as the paper's leg-level coherence: the visible leg with the last
+        # inter-leg offset, i.e. the leg near the predicted place of its slot; Sigma_H is then
+        # estimated from the visible leg alone (_one_leg_centre)
+        slot = 0 if cost[i, 0] <= cost[i, 1] else 1
+        other = C[i] + (self.offset if slot == 0 else -self.offset)
+        d = float(np.hypot(*(0.5 * (C[i] + other) - centre)))
+        z = self._one_leg_centre(C[i], other, centre)
+        legs = np.empty((2, 2))
+        legs[slot], legs[1 - slot] = C[i], 2.0 * z - C[i]  # their midpoint is z
+        return 1, d, legs, 1
 
     def _lose(self, stamp_s: float, why: str) -> TrackerOutput:
         self.legs = None
