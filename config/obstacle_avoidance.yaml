@@ -32,6 +32,8 @@ people_path_horizon_s: 8.0       # the discs a person sweeps over 8 s, widened b
 people_path_margin_m: 0.2        # inscribed radius + 0.2 m, cost >= 150 (never lethal), for
 people_path_range_m: 12.0        # people within 12 m: the global path steps aside early enough
                                  # for the person 1.2 m behind to follow (4 s: too late, s05)
+people_path_lateral_m: 2.0       # only people walking toward the robot on a line within 2 m of
+                                 # it (head-on, overtaking); crossers are the band's business
 yield_clearance_m: 0.1           # hold ("hold: yielding to person <id>") when the band's people
 yield_resume_margin_m: 0.1       # clearance < 0.1 m within yield_horizon_s; go on above 0.2 m
 yield_horizon_s: 4.0

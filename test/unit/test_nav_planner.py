@@ -375,3 +375,24 @@ def test_a_static_person_is_not_a_corridor():
     cost = p.costmap.cost.copy()
     p._mark_people_paths(cost, np.array([0.0, 0.0, 0.0]))
     assert np.array_equal(cost, p.costmap.cost)
+
+
+def test_a_crossing_person_and_one_walking_away_are_not_corridors():
+    """The passing layer marks only people who walk toward the robot on a line near it: a
+    crosser 4 m ahead and a person walking away change nothing."""
+    from adaptive_guide.navigation.people import PredictedPerson
+
+    p = NavigationPlanner(NavigationParams())
+    p.set_map(_hall_map())
+    assert p.set_goal(0.0, 12.0, 0.0, 0.0)[0] == ACTIVE
+    crosser = PredictedPerson(1, 4.0, -1.5, 0.0, 1.0, 0.3, 0.0)
+    away = PredictedPerson(2, 3.0, 0.2, 1.0, 0.0, 0.3, 0.0)
+    head_on = PredictedPerson(3, 8.0, 0.2, -1.0, 0.0, 0.3, 0.0)
+    robot = np.array([0.0, 0.0, 0.0])
+    assert not p._passes_near(crosser, robot) and not p._passes_near(away, robot)
+    assert p._passes_near(head_on, robot)
+    p.people = lambda now_s: [crosser, away]
+    p._now = 0.0
+    cost = p.costmap.cost.copy()
+    p._mark_people_paths(cost, robot)
+    assert np.array_equal(cost, p.costmap.cost)

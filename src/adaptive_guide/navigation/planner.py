@@ -102,11 +102,14 @@ class NavigationParams:
     # social_navigation_layers): for each person within people_path_range_m, the discs they
     # sweep over people_path_horizon_s, widened by the base's inscribed radius and
     # people_path_margin_m, get at least people_path_cost (never lethal: a path may still cross
-    # them where there is no other way), so the global path steps aside early (0: off)
+    # them where there is no other way), so the global path steps aside early (0: off); only
+    # the people who walk toward the robot on a line passing near it (head-on, overtaking)
     people_path_cost: int = param(150, lo=0, hi=252)
     people_path_horizon_s: float = param(8.0, lo=0.0, hi=30.0)
     people_path_margin_m: float = param(0.2, lo=0.0, hi=5.0)
     people_path_range_m: float = param(12.0, lo=0.0, hi=100.0)
+    # ... only for people walking toward the robot on a line within this of it [m]
+    people_path_lateral_m: float = param(2.0, lo=0.0, hi=100.0)
     # yield (hold) when the band's people clearance (base, arm, person to the inflated
     # predicted discs) is below this within yield_horizon_s; go on above it + the margin
     yield_clearance_m: float = param(0.1, lo=-1.0, hi=2.0)
@@ -455,6 +458,8 @@ class NavigationPlanner:
         for q in self.people(self._now):
             if q.static or math.hypot(q.x - robot[0], q.y - robot[1]) > p.people_path_range_m:
                 continue
+            if not self._passes_near(q, robot):
+                continue
             ahead = self._now - q.stamp_s
             for t in np.arange(0.0, p.people_path_horizon_s + 1e-9, step_s):
                 x, y, r = q.at(ahead + t)
@@ -474,6 +479,19 @@ class NavigationPlanner:
                 sub = cost[r0:r1, c0:c1]
                 raise_ = inside & (sub < level)
                 sub[raise_] = level
+
+    def _passes_near(self, q, robot: np.ndarray) -> bool:
+        """Does person ``q`` walk toward the robot, on a line that passes within
+        people_path_lateral_m of it (head-on, overtaking)? Only their corridors move the global
+        path: a crossing line cannot be planned around (the band times the crossing), and
+        marking it only bends the path (a hold then ends inside the crosser's way)."""
+        speed = math.hypot(q.vx, q.vy)
+        if speed < 1e-6:
+            return False
+        ux, uy = q.vx / speed, q.vy / speed
+        rx, ry = robot[0] - q.x, robot[1] - q.y
+        along = rx * ux + ry * uy  # > 0: the robot is ahead of the person
+        return along > 0.0 and abs(rx * uy - ry * ux) <= self.p.people_path_lateral_m
 
     def _path_blocked(self, robot: np.ndarray) -> bool:
         if self.path is None:
