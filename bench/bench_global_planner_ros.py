@@ -15,7 +15,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import signal
 import subprocess
 import sys
 import tempfile
@@ -26,7 +25,12 @@ from pathlib import Path
 import numpy as np
 from bench_global_planner import padded_willow, pairs_50m
 
-from adaptive_guide.bringup.supervisor import free_port, ros_env, wait_for_master
+from adaptive_guide.bringup.supervisor import (
+    free_port,
+    ros_env,
+    stop_process_group,
+    wait_for_master,
+)
 from adaptive_guide.navigation.costmap import Costmap, CostmapParams
 from adaptive_guide.navigation.footprint import GuidedFootprint
 from adaptive_guide.navigation.map_io import save_map
@@ -45,21 +49,6 @@ def _start(cmd: list[str], env: dict, log: Path) -> subprocess.Popen:
     return subprocess.Popen(
         cmd, env=env, stdout=open(log, "w"), stderr=subprocess.STDOUT, start_new_session=True
     )
-
-
-def _stop(proc: subprocess.Popen) -> None:
-    """SIGINT to the process's own group (a node, or roscore and its children), then KILL."""
-    if proc.poll() is not None:
-        return
-    try:
-        os.killpg(proc.pid, signal.SIGINT)
-        proc.wait(timeout=10.0)
-    except (subprocess.TimeoutExpired, ProcessLookupError):
-        try:
-            os.killpg(proc.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
-        proc.wait()
 
 
 class _Client:
@@ -199,7 +188,7 @@ def main() -> None:
         if client is not None:
             client.close()
         for p in reversed(procs):
-            _stop(p)
+            stop_process_group(p, timeout_s=10.0)
     emit("load_average_1min_end", os.getloadavg()[0], "")
 
 

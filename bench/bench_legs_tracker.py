@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import json
 import os
-import signal
 import subprocess
 import sys
 import tempfile
@@ -32,7 +31,12 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
-from adaptive_guide.bringup.supervisor import free_port, ros_env, wait_for_master  # noqa: E402
+from adaptive_guide.bringup.supervisor import (  # noqa: E402
+    free_port,
+    ros_env,
+    stop_process_group,
+    wait_for_master,
+)
 from adaptive_guide.geometry import Pose2D  # noqa: E402
 from adaptive_guide.legs import LegsTracker, LegsTrackerParams  # noqa: E402
 from adaptive_guide.legs.kfold import BAG_GRID, judge  # noqa: E402
@@ -51,20 +55,6 @@ PUBLISHED_MOTP_M = 0.09  # Leigh et al. 2015 on the whole sequence
 
 def emit(metric: str, value: float, unit: str, **extra) -> None:
     print(json.dumps({"bench": BENCH, "metric": metric, "value": value, "unit": unit, **extra}))
-
-
-def stop(proc: subprocess.Popen) -> None:
-    if proc.poll() is not None:
-        return
-    try:
-        os.killpg(proc.pid, signal.SIGINT)
-        proc.wait(timeout=10)
-    except (subprocess.TimeoutExpired, ProcessLookupError):
-        try:
-            os.killpg(proc.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
-        proc.wait()
 
 
 def run_core(scans, params) -> tuple[list, np.ndarray, np.ndarray]:
@@ -132,7 +122,7 @@ def run_node(scans) -> tuple[list, np.ndarray, int]:
         return est, np.asarray(lat), timeouts
     finally:
         for p in reversed(procs):
-            stop(p)
+            stop_process_group(p, timeout_s=10.0)
 
 
 def figures(prefix: str, est, bag, lat, ref: dict | None = None) -> dict:

@@ -4,31 +4,21 @@ the real nodes started as processes. Only processes started here are stopped, by
 from __future__ import annotations
 
 import os
-import signal
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
-from adaptive_guide.bringup.supervisor import free_port, ros_env, wait_for_master
+from adaptive_guide.bringup.supervisor import (
+    free_port,
+    ros_env,
+    stop_process_group,
+    wait_for_master,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 VENV_BIN = Path(sys.executable).parent
-
-
-def _stop(proc: subprocess.Popen, timeout_s: float = 5.0) -> None:
-    if proc.poll() is not None:
-        return
-    try:
-        os.killpg(proc.pid, signal.SIGINT)
-        proc.wait(timeout=timeout_s)
-    except (subprocess.TimeoutExpired, ProcessLookupError):
-        try:
-            os.killpg(proc.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
-        proc.wait()
 
 
 class RosGraph:
@@ -67,13 +57,13 @@ class RosGraph:
         return proc
 
     def stop(self, proc: subprocess.Popen) -> None:
-        _stop(proc)
+        stop_process_group(proc, timeout_s=5.0)
 
     def shutdown(self) -> None:
         for p in reversed(self.procs):
-            _stop(p)
+            stop_process_group(p, timeout_s=5.0)
         if self.core is not None:
-            _stop(self.core, timeout_s=10.0)
+            stop_process_group(self.core, timeout_s=10.0)
 
 
 @pytest.fixture(scope="session")
@@ -112,7 +102,7 @@ def node_procs(ros_graph):
 
     yield start
     for p in reversed(started):
-        _stop(p)
+        stop_process_group(p, timeout_s=5.0)
     # a node's private parameters outlive it on the parameter server: clear them so that the
     # next test's node of the same name starts from its own arguments
     import rosgraph

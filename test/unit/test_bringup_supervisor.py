@@ -139,3 +139,19 @@ def test_resource_log_summary_per_process(tmp_path):
         assert "bringup" in s["procs"]  # this process itself is sampled too
     finally:
         sup.stop_all()
+
+
+def test_stop_process_group_stops_a_child_and_its_children():
+    import subprocess
+    import sys
+
+    from adaptive_guide.bringup.supervisor import stop_process_group
+
+    # a shell whose child sleeps: SIGINT to the group ends both
+    proc = subprocess.Popen(
+        ["/bin/sh", "-c", f"{sys.executable} -c 'import time; time.sleep(60)' & wait"],
+        start_new_session=True,
+    )
+    stop_process_group(proc, timeout_s=5.0)
+    assert proc.poll() is not None
+    stop_process_group(proc)  # already ended: nothing happens

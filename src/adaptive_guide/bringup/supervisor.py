@@ -28,6 +28,23 @@ DEFAULT_ROS_PORT = 11311  # never used: a bringup must not meet somebody else's 
 PR_SET_PDEATHSIG = 1
 
 
+def stop_process_group(proc: subprocess.Popen, timeout_s: float = 10.0) -> None:
+    """SIGINT to the process group of ``proc`` (started with ``start_new_session=True``: a node,
+    or roscore and its children), then SIGKILL after ``timeout_s`` [s]; a process that has
+    ended already is left alone. For the tests' and the benchmarks' own children."""
+    if proc.poll() is not None:
+        return
+    try:
+        os.killpg(proc.pid, signal.SIGINT)
+        proc.wait(timeout=timeout_s)
+    except (subprocess.TimeoutExpired, ProcessLookupError):
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+        proc.wait()
+
+
 def free_port(host: str = "127.0.0.1") -> int:
     """A free TCP port on ``host`` (asked from the kernel), never 11311."""
     while True:
