@@ -26,11 +26,10 @@ from typing import Any
 from adaptive_guide.bringup.config import BringupParams
 from adaptive_guide.bringup.run_folder import RunFolder
 from adaptive_guide.emulator.scenario import Scenario
-from adaptive_guide.evaluation.fault_response import fault_response, response_summary
+from adaptive_guide.evaluation.fault_response import fault_keys
 from adaptive_guide.evaluation.judge import REACHED
 from adaptive_guide.evaluation.report import compute_report, finite_or_none
 from adaptive_guide.evaluation.safety_log import safety_stops
-from adaptive_guide.evaluation.stalls import fault_intervals, find_stalls
 from adaptive_guide.evaluation.trace import RunTrace
 from adaptive_guide.robot_description import PACKAGE_ROOT
 
@@ -193,10 +192,8 @@ def run_report(
         commit=git_commit(),
     )
     # the trace ends at the outcome, so every still spell in it is before the goal was reached
-    report["stalls"] = find_stalls(trace.t_s, trace.base, fault_intervals(report["events"]))
-    # how the base answered each fault: stopped within 0.5 s, resumed within 3 s (issue 12)
-    report["events"] = fault_response(report["events"], trace.t_s, trace.base)
-    report["fault_response"] = response_summary(report["events"])
+    # the stalls, and how the base answered each fault: stopped within 0.5 s, resumed within 3 s
+    report.update(fault_keys(report["events"], trace.t_s, trace.base))
     if fault is not None:
         report["fault"] = fault
     return finite_or_none(report)

@@ -21,7 +21,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from adaptive_guide.evaluation.stalls import STILL_SPEED_MPS
+from adaptive_guide.evaluation.stalls import STILL_SPEED_MPS, fault_intervals, find_stalls
 
 #: events that clear a fault rather than start one (their fault is answered at its own entry)
 CLEARING_KINDS = ("regrasp", "resume_walking")
@@ -118,4 +118,17 @@ def response_summary(events: Sequence[dict]) -> dict:
         "max_decel_mps2": max((e["max_decel_mps2"] for e in faults), default=None),
         "late_stops": late_stop,
         "late_resumes": late_resume,
+    }
+
+
+def fault_keys(
+    events: Sequence[dict], t_s: Sequence[float], base: Sequence[Sequence[float]]
+) -> dict:
+    """report.json's ``events`` (with the base's answer), ``fault_response`` and ``stalls`` of a
+    trace (both lanes)."""
+    answered = fault_response(events, t_s, base)
+    return {
+        "events": answered,
+        "fault_response": response_summary(answered),
+        "stalls": find_stalls(t_s, base, fault_intervals(answered)),
     }

@@ -51,7 +51,7 @@ from adaptive_guide import robot_description as rd
 from adaptive_guide.evaluation.clearance import ClearanceModel
 from adaptive_guide.evaluation.contacts import ContactLog
 from adaptive_guide.evaluation.fault_events import FaultEventLog
-from adaptive_guide.evaluation.fault_response import fault_response, response_summary
+from adaptive_guide.evaluation.fault_response import fault_keys
 from adaptive_guide.evaluation.holds import StatusTexts
 from adaptive_guide.evaluation.judge import (
     ABORTED,
@@ -62,7 +62,6 @@ from adaptive_guide.evaluation.judge import (
     load_goal_region,
 )
 from adaptive_guide.evaluation.report import compute_report
-from adaptive_guide.evaluation.stalls import fault_intervals, find_stalls
 from adaptive_guide.evaluation.trace import RunTrace
 from adaptive_guide.experiments.config import (
     ExperimentParams,
@@ -686,10 +685,7 @@ def _fault_keys(report: dict, records, trace, t0: float) -> None:
         d = r.as_dict()
         d["t_s"] = d["t_s"] - t0
         log.add(d)
-    events = fault_response(log.events(), trace.t_s, trace.base)
-    report["events"] = events
-    report["fault_response"] = response_summary(events)
-    report["stalls"] = find_stalls(trace.t_s, trace.base, fault_intervals(events))
+    report.update(fault_keys(log.events(), trace.t_s, trace.base))
 
 
 def default_targets(params: ExperimentParams | None = None, short: bool = False) -> list[Pose2D]:
