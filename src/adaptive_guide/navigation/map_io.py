@@ -30,6 +30,10 @@ class OccupancyMap:
     origin_x_m: float
     origin_y_m: float
     frame_id: str = "map"
+    # the grid's yaw in the map frame [rad] (map_server's origin[2]): cell (r, c) is at
+    # origin + R(yaw) (c + 1/2, r + 1/2) res; only load_map(..., allow_rotated=True) makes
+    # one != 0 (the planner's costmap needs an unrotated grid)
+    origin_yaw_rad: float = 0.0
 
     @property
     def height(self) -> int:
@@ -103,8 +107,13 @@ def _read_image(path: Path) -> np.ndarray:
     return arr[..., 0] if arr.ndim == 3 else arr
 
 
-def load_map(yaml_path: str | Path, frame_id: str = "map") -> OccupancyMap:
-    """Read a map_server YAML+image map; :class:`MapError` (naming the file) on any problem."""
+def load_map(
+    yaml_path: str | Path, frame_id: str = "map", allow_rotated: bool = False
+) -> OccupancyMap:
+    """Read a map_server YAML+image map; :class:`MapError` (naming the file) on any problem.
+
+    A rotated origin (yaw != 0) is an error unless ``allow_rotated`` (the emulator's worlds
+    and the map publisher handle it; the result's ``origin_yaw_rad`` is the yaw [rad])."""
     path = Path(yaml_path)
     try:
         meta = yaml.safe_load(path.read_text())
@@ -128,7 +137,7 @@ def load_map(yaml_path: str | Path, frame_id: str = "map") -> OccupancyMap:
         raise MapError(f"{path}: resolution must be > 0, got {res}")
     if len(origin) != 3 or not all(math.isfinite(v) for v in origin):
         raise MapError(f"{path}: origin must be [x, y, yaw], got {meta['origin']!r}")
-    if abs(origin[2]) > 1e-9:
+    if abs(origin[2]) > 1e-9 and not allow_rotated:
         raise MapError(f"{path}: a rotated origin (yaw {origin[2]}) is not supported")
     if not 0.0 <= free_th < occ_th <= 1.0:
         raise MapError(f"{path}: need 0 <= free_thresh < occupied_thresh <= 1")
@@ -149,7 +158,8 @@ def load_map(yaml_path: str | Path, frame_id: str = "map") -> OccupancyMap:
         if mode == "scale":
             mid = (p >= free_th) & (p <= occ_th)
             data[mid] = np.rint(99.0 * (p[mid] - free_th) / (occ_th - free_th)).astype(np.int8)
-    return OccupancyMap(np.flipud(data).copy(), res, origin[0], origin[1], frame_id)
+    yaw = origin[2] if abs(origin[2]) > 1e-9 else 0.0
+    return OccupancyMap(np.flipud(data).copy(), res, origin[0], origin[1], frame_id, yaw)
 
 
 def save_map(m: OccupancyMap, yaml_path: str | Path) -> Path:
@@ -165,7 +175,11 @@ def save_map(m: OccupancyMap, yaml_path: str | Path) -> Path:
     meta = {
         "image": pgm.name,
         "resolution": float(m.resolution_m),
-        "origin": [round(float(m.origin_x_m), 6), round(float(m.origin_y_m), 6), 0.0],
+        "origin": [
+            round(float(m.origin_x_m), 6),
+            round(float(m.origin_y_m), 6),
+            float(m.origin_yaw_rad),
+        ],
         "negate": 0,
         "occupied_thresh": 0.65,
         "free_thresh": 0.196,
