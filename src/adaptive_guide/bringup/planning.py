@@ -88,7 +88,8 @@ def plan_nodes(
     static_targets = None
     hg = node_yaml("human_guidance")
     if cfg.uses_planner_node:
-        map_yaml = MAPS_DIR / f"{scenario.name}.yaml"
+        # the scenario's own map (its world is built from it) or config/maps/<scenario>.yaml
+        map_yaml = scenario.map_path or MAPS_DIR / f"{scenario.name}.yaml"
         if not map_yaml.exists() and cfg.scenario_map:
             # no surveyed map of this world: its own walls and boxes (as the in-process lane's
             # PlannerTargets uses), so the goal may lie beyond the lasers-only window
