@@ -21,6 +21,7 @@ lidar:                         # SICK S300 / microScan3 class safety scanners, b
   rate_hz: 25.0                # 40 ms scan time (S300); 12.5 Hz for slower models
   noise_sigma_m: 0.015         # 1-3 cm class range noise
   dropout_prob: 0.005          # per beam, no return
+  map_near_pass_m: 8.0         # worlds with a map: rays to 8 m first, the misses on (speed)
 arm:
   controller_config: config/cartesian_impedance_controller.yaml
   gravity_compensation: true   # as a Franka adds it below the user's torques
@@ -39,3 +40,4 @@ events:                        # how a scenario's fault events play out (docs/em
   regrasp_search_m: 1.5        # a handle farther but within this the person walks toward ...
   regrasp_speed_mps: 0.3       # ... at this speed
   step_aside_speed_mps: 0.4    # top speed of a step_aside
+  stance_brace_per_weight: 0.15  # a standing person resists a pull up to 0.15 m g (walker.py)

@@ -177,14 +177,26 @@ def test_regrasp_holds_the_handle_only_once_it_is_within_reach():
 def test_stop_walking_stands_against_the_pull_and_resume_walks_again():
     s = subject(2)
     w = Walker(s, 0.0, 0.0, 0.0, seed=0, holding=True)
+    brace_n = 0.15 * s.mass_kg * 9.81  # the stance's ground force bound (walker.py "Stance")
     v_ss = s.guided_speed_ratio * s.preferred_speed_mps + 30.0 / s.longitudinal_damping_ns_per_m
-    w.walking = False
-    for _ in range(4000):  # pulled forward with 30 N, but does not walk: only dragged
+    for _ in range(4000):  # walking, pulled forward with 30 N
         w.step(0.001, (-30.0, 0.0, 0.0))
-    assert w.forward_speed() == pytest.approx(30.0 / s.longitudinal_damping_ns_per_m, rel=0.05)
-    assert w.forward_speed() < 0.4 * v_ss
+    assert w.forward_speed() == pytest.approx(v_ss, rel=0.05)
+    w.walking = False
+    phase = None
+    for i in range(4000):  # still pulled with 30 N < brace: stops within a step, then stands
+        w.step(0.001, (-30.0, 0.0, 0.0))
+        if i == 999:
+            x1, phase = w.x, w.phase
+    # from v_ss, braking with (brace - 30 N) / m: stopped after v m / (brace - 30) s
+    assert v_ss * s.mass_kg / (brace_n - 30.0) < 1.0
+    assert abs(w.forward_speed()) < 1e-9 and w.x == pytest.approx(x1, abs=1e-9)
+    assert w.phase == phase  # no gait: the legs stand
+    for _ in range(2000):  # a pull over the brace drags the body by its excess only
+        w.step(0.001, (-(brace_n + 20.0), 0.0, 0.0))
+    assert 0.3 < w.forward_speed() / (2.0 * 20.0 / s.mass_kg) < 1.05  # a = 20 N / m for 2 s
     w.walking = True
-    for _ in range(4000):
+    for _ in range(6000):
         w.step(0.001, (-30.0, 0.0, 0.0))
     assert w.forward_speed() == pytest.approx(v_ss, rel=0.05)
 

@@ -40,6 +40,11 @@ class LidarParams:
     rate_hz: float = param(25.0, lo=1.0, hi=100.0)
     noise_sigma_m: float = param(0.015, lo=0.0, hi=0.2)
     dropout_prob: float = param(0.005, lo=0.0, hi=0.5)
+    # in a world with a map (thousands of boxes): rays go to this range [m] first and only
+    # those that hit nothing on from there to range_max_m, because Bullet walks a mesh's BVH
+    # along the whole ray whatever it hits first (Willow scan 3.5 -> 1.8 ms); 0 = one pass.
+    # Worlds of walls and boxes are always cast in one pass
+    map_near_pass_m: float = param(8.0, lo=0.0, hi=100.0)
 
 
 @dataclass(frozen=True)
@@ -100,6 +105,11 @@ class EventParams:
     regrasp_speed_mps: float = param(0.3, lo=0.0, hi=1.5)
     # step_aside: the side step's top speed [m/s] (a deliberate sidestep, ~ half a walk)
     step_aside_speed_mps: float = param(0.4, lo=0.0, hi=2.0, lo_open=True)
+    # a person who stands (stop_walking, or let go and stands) braces with a ground force of
+    # up to this times the body weight (walker.py "Stance"): horizontal pulls below it do not
+    # move them; pull perturbations of standing adults are answered by a step from about 0.1-0.2
+    # body weight on
+    stance_brace_per_weight: float = param(0.15, lo=0.0, hi=1.0)
 
 
 @dataclass(frozen=True)

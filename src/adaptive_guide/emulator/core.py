@@ -117,8 +117,9 @@ class Emulator:
         """The two scanners (one noise generator seeded by the seed) and their schedule."""
         lidar = self.params.lidar
         rng = np.random.default_rng([self.seed, 17])
+        near_pass = lidar.map_near_pass_m if self.world.map_box_count else 0.0
         self.lidars = {
-            name: Lidar2D(self.cid, lidar, frame, self.robot.frames[frame], rng)
+            name: Lidar2D(self.cid, lidar, frame, self.robot.frames[frame], rng, near_pass)
             for name, frame in ((SCAN_FRONT, rd.FRONT_LASER), (SCAN_REAR, rd.REAR_LASER))
         }
         self._scan_period = 1.0 / lidar.rate_hz
@@ -193,7 +194,15 @@ class Emulator:
         ee = self.ee_position_odom()
         yaw = self.base.yaw
         rx, ry = rot2(subj.hand_reach_m, subj.hand_lateral_m, yaw)
-        w = Walker(subj, ee[0] - rx, ee[1] - ry, yaw, seed=self.seed, holding=holding)
+        w = Walker(
+            subj,
+            ee[0] - rx,
+            ee[1] - ry,
+            yaw,
+            seed=self.seed,
+            holding=holding,
+            stance_brace_per_weight=self.params.events.stance_brace_per_weight,
+        )
         # the person holds the handle where it is: their relaxed hand height is the handle's
         w.hand_height_m = ee[2]
         return w

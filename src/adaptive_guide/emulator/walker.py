@@ -16,9 +16,15 @@ State in odom: pelvis (x, y) [m], velocity (vx, vy) [m/s], heading theta [rad], 
 
 Fault events (docs/emulator.md "Fault events"): :meth:`Walker.let_go` (the hand leaves the
 handle; the person stands or walks on alone), :meth:`Walker.request_regrasp` (the hand takes the
-handle again once it is within reach), ``walking`` (stop_walking / resume_walking: v_int = 0
-while stopped) and :meth:`Walker.start_side_step` (a sideways step of a given distance). Without
-events none of these paths runs and the arithmetic is the one above, to the bit.
+handle again once it is within reach), ``walking`` (stop_walking / resume_walking) and
+:meth:`Walker.start_side_step` (a sideways step of a given distance). Without events none of
+these paths runs and the arithmetic is the one above, to the bit.
+
+Stance (a person who stops walking, holding or not, and is not stepping): the feet brace against
+the floor with a ground force of at most F_brace = ``stance_brace_per_weight`` m g (Coulomb, stick
+or slip): the body stops within a step (a walk of 0.4 m/s at 0.15 g: 0.27 s), then stands firm
+against a pull up to F_brace, and is dragged by the excess only (recovery steps). A standing
+person is not pulled along by 20-30 N as a walker with v_int = 0 would be.
 """
 
 from __future__ import annotations
@@ -34,6 +40,8 @@ from adaptive_guide.geometry import wrap_angle
 MAX_HAND_FORCE_N = 200.0
 #: cross-section height of the legs that the scanners see [m]
 SCAN_HEIGHT_M = 0.28
+#: standard gravity [m/s^2]
+G_MPS2 = 9.81
 #: a side step slows down over its last this many metres (v = v_max * remaining / this)
 SIDE_STEP_BRAKE_M = 0.1
 #: a side step is done within this distance of its end [m] ...
@@ -75,6 +83,7 @@ class Walker:
         seed: int = 0,
         holding: bool = True,
         scan_height_m: float = SCAN_HEIGHT_M,
+        stance_brace_per_weight: float = 0.15,
     ):
         self.s = subject
         self.rng = random.Random(f"walker-{seed}-{subject.subject_id}")
@@ -98,6 +107,8 @@ class Walker:
         self._approach: tuple[float, float] | None = None  # regrasp: (search [m], speed [m/s])
         self._handle_xy: tuple[float, float] | None = None  # where the hand last felt for it
         self._side_step: _SideStep | None = None
+        # the stance's largest ground force [N] (module docstring)
+        self.brace_n = stance_brace_per_weight * subject.mass_kg * G_MPS2
 
     # ------------------------------------------------------------------ fault events
     def let_go(self, keep_walking: bool = False) -> None:
@@ -195,6 +206,9 @@ class Walker:
         approach = self._approach_velocity(c, sn) if self._approach is not None else None
         if approach is not None:
             v_int = approach[0]
+        elif self._side_step is None and (not self.walking or self.stands_released):
+            self._stance_step(dt_s, f_long, f_lat, v_long, v_lat)
+            return
         a_long = (f_long + s.longitudinal_damping_ns_per_m * (v_int - v_long)) / s.mass_kg
         if self._side_step is None and approach is None:
             a_lat = (f_lat - s.lateral_damping_ns_per_m * v_lat) / s.mass_kg
@@ -218,6 +232,28 @@ class Walker:
             self.theta += s.step_bias_rad + self.rng.gauss(0.0, s.step_sigma_rad)
         self.phase = new_phase
         self.theta = wrap_angle(self.theta)
+
+    def _stance_step(
+        self, dt_s: float, f_long: float, f_lat: float, v_long: float, v_lat: float
+    ) -> None:
+        """Standing (module docstring): the ground force that would hold the body still this
+        step, if within the brace (stick), else the brace along it (slip)."""
+        m = self.s.mass_kg
+        g_long, g_lat = -(f_long + m * v_long / dt_s), -(f_lat + m * v_lat / dt_s)
+        g = math.hypot(g_long, g_lat)
+        if g > self.brace_n:
+            g_long, g_lat = g_long * self.brace_n / g, g_lat * self.brace_n / g
+        else:
+            self.theta_rate = 0.0  # stands firm: no turn toward the pull either
+        v_long += (f_long + g_long) / m * dt_s
+        v_lat += (f_lat + g_lat) / m * dt_s
+        c, sn = math.cos(self.theta), math.sin(self.theta)
+        self.vx = c * v_long - sn * v_lat
+        self.vy = sn * v_long + c * v_lat
+        self.x += self.vx * dt_s
+        self.y += self.vy * dt_s
+        # a slide of the feet is no gait: the phase (the legs) stays
+        self.theta = wrap_angle(self.theta + self.theta_rate * dt_s)
 
     def _approach_velocity(self, c: float, sn: float) -> tuple[float, float] | None:
         """Regrasp: the intended (forward, leftward) velocity [m/s] toward the handle, None
