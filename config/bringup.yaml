@@ -48,3 +48,16 @@ death_watch_s: 3.0
 stopped_speed_mps: 0.02        # |v| of the base below this counts as stopped
 resource_period_s: 5.0         # wall period of CPU / resident memory samples per node
 stop_timeout_s: 5.0            # SIGINT -> SIGKILL grace per process group at shutdown
+# --patrol random (docs/bringup.md "Random patrols"): goals picked on the planner's map from the
+# scenario's start, seeded with --seed (adaptive_guide.navigation.places.pick_goals)
+patrol_goals: 10               # --goals N
+random_patrol:
+  goal_base_time_s: 60.0       # a goal not reached within this + its plan / goal_min_speed_mps
+  goal_min_speed_mps: 0.15     # (sim) is a timeout; the patrol goes on with the next goal
+  picker:
+    min_goal_distance_m: 5.0   # straight line from the previous goal (or the start)
+    max_path_length_m: 25.0    # the planned path from the previous goal at most this
+    max_tries_per_goal: 400    # random free cells tried per goal before giving up
+    arrival_chord_m: 1.2       # arrival heading = chord of the plan's last 1.2 m (D2 + D3)
+    room:
+      min_clearance_m: 0.10    # base, arm and person (1.2 m behind) this far from obstacles

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
+from adaptive_guide.navigation.places import GoalPickParams
 from adaptive_guide.params import param
 from adaptive_guide.robot_description import PACKAGE_ROOT
 
@@ -12,6 +13,16 @@ CONDITIONS = ("adaptive", "baseline")
 HUMAN_POSE_SOURCES = ("legs_tracker", "ground_truth")
 PLANNER_NODE = "obstacle_avoidance"
 PLANNER_REFERENCE = "reference"
+
+
+@dataclass(frozen=True)
+class RandomPatrolParams:
+    """``random_patrol`` of config/bringup.yaml (``--patrol random``, bringup/patrol.py)."""
+
+    picker: GoalPickParams = field(default_factory=GoalPickParams)
+    # a goal's budget (sim): this plus its planned path at this mean speed [s], [m/s]
+    goal_base_time_s: float = param(60.0, lo=0.0, hi=3600.0)
+    goal_min_speed_mps: float = param(0.15, lo=0.0, lo_open=True, hi=5.0)
 
 
 @dataclass(frozen=True)
@@ -46,6 +57,9 @@ class BringupParams:
     stopped_speed_mps: float = param(0.02, lo=0.0, lo_open=True)
     resource_period_s: float = param(5.0, lo=0.1, hi=600.0)
     stop_timeout_s: float = param(5.0, lo=0.1, hi=60.0)
+    # --patrol random: how many goals (--goals) and how they are picked and timed
+    patrol_goals: int = param(10, lo=1, hi=10000)
+    random_patrol: RandomPatrolParams = field(default_factory=RandomPatrolParams)
 
     def __post_init__(self) -> None:
         if self.condition not in CONDITIONS:

@@ -150,6 +150,7 @@ def run_report(
     timing: RunTiming,
     death: dict | None = None,
     patrol: bool = False,
+    patrol_plan: dict | None = None,
     resources: dict | None = None,
     bag: str | None = None,
     fault: dict | None = None,
@@ -194,9 +195,30 @@ def run_report(
     # the trace ends at the outcome, so every still spell in it is before the goal was reached
     # the stalls, and how the base answered each fault: stopped within 0.5 s, resumed within 3 s
     report.update(fault_keys(report["events"], trace.t_s, trace.base))
+    if patrol_plan is not None:
+        report["patrol_plan"] = patrol_plan
+    if extras.get("patrol_goals") is not None:
+        report["patrol_goals"] = patrol_goal_rows(
+            extras["patrol_goals"], report.get("contacts") or [], report.get("stalls") or {}
+        )
+        report["goals_total"] = len(patrol_plan["goals"]) if patrol_plan else None
     if fault is not None:
         report["fault"] = fault
     return finite_or_none(report)
+
+
+def patrol_goal_rows(goals: list[dict], contacts: list[dict], stalls: dict) -> list[dict]:
+    """The monitor's patrol goals (evaluation.patrol.GoalRecord) with the contact episodes and
+    stalls that started during each goal's leg (sim times [sent_s, end_s]; an open leg runs to
+    the end)."""
+    intervals = stalls.get("intervals") or []
+    rows = []
+    for g in goals:
+        t0, t1 = g["sent_s"], g["end_s"] if g.get("end_s") is not None else math.inf
+        leg_contacts = [c for c in contacts if t0 <= c.get("start_s", -math.inf) <= t1]
+        leg_stalls = [iv for iv in intervals if t0 <= iv[0] <= t1]
+        rows.append({**g, "contacts": len(leg_contacts), "stalls": len(leg_stalls)})
+    return rows
 
 
 def write_run_files(
@@ -270,6 +292,7 @@ def format_summary(report: dict, folder: RunFolder) -> str:
         f"  hand force     max {f('max_hand_force_n', ' N', 1)}",
         *_people_lines(report),
     ]
+    lines += _patrol_lines(report)
     events, stalls = report.get("events") or [], report.get("stalls") or {}
     if report.get("safety_stops"):
         stops = report["safety_stops"]
@@ -300,6 +323,25 @@ def format_summary(report: dict, folder: RunFolder) -> str:
     lines.append(f"  files          {files} logs/ in {folder.root}")
     lines.append(str(folder.root))
     return "\n".join(lines)
+
+
+def _patrol_lines(report: dict) -> list[str]:
+    """The summary's patrol: goals reached of the total and one line per goal."""
+    goals = report.get("patrol_goals")
+    if not goals:
+        return []
+    total = report.get("goals_total") or len(goals)
+    n_ok = sum(1 for g in goals if g.get("reached"))
+    lines = [f"  patrol         {n_ok} of {total} goals reached"]
+    for g in goals[:50]:
+        x, y = g["goal"][0], g["goal"][1]
+        dur = "n/a" if g.get("duration_s") is None else f"{g['duration_s']:.1f} s"
+        lines.append(
+            f"    goal {g['index'] + 1:3d} ({x:6.2f}, {y:6.2f}) {g.get('outcome') or 'active':8s} "
+            f"{dur:>8s} {g['path_length_m']:6.1f} m, contacts {g['contacts']}, "
+            f"stalls {g['stalls']}"
+        )
+    return lines
 
 
 def f_opt(x: float | None, digits: int = 2) -> str:

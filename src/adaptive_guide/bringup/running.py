@@ -15,14 +15,15 @@ import signal
 import threading
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any, Protocol
 
 import yaml
 
 from adaptive_guide.bringup.config import BringupParams
-from adaptive_guide.bringup.planning import NodeSpec, Target, goal_of, patrol_goals, plan_nodes
+from adaptive_guide.bringup.patrol import PATROL_LOOP, PATROL_RANDOM, PatrolPlan, plan_patrol
+from adaptive_guide.bringup.planning import NodeSpec, Target, goal_of, plan_nodes
 from adaptive_guide.bringup.reporting import (
     RunTiming,
     format_summary,
@@ -44,6 +45,7 @@ from adaptive_guide.emulator.scenario import load_scenario, scenario_path
 from adaptive_guide.evaluation import judge
 from adaptive_guide.evaluation.clearance import ClearanceModel
 from adaptive_guide.evaluation.judge import GoalJudge, load_goal_region
+from adaptive_guide.evaluation.patrol import LOOP, SEQUENCE
 from adaptive_guide.evaluation.trace import RunTrace
 
 POLL_S = 0.02  # wall period of the supervision loop
@@ -73,7 +75,7 @@ class RunWatcher(Protocol):
 
 
 #: builds the watcher: (goal, judge, clearance model, sample rate, static targets, relay the
-#: ground truth on /human_pose, patrol goals) as keywords
+#: ground truth on /human_pose, patrol goals, their mode and budgets) as keywords
 MonitorFactory = Callable[..., RunWatcher]
 
 
@@ -129,12 +131,15 @@ class Bringup:
         fault: Fault | None = None,
         make_plots: bool = True,
         log: Callable[[str], None] = print,
-        patrol: bool = False,
+        patrol: bool | str | None = None,
     ):
+        """``patrol``: None (one goal), "loop" (or True: the benchmarks' reference-path loop)
+        or "random" (cfg.patrol_goals random goals on the planner's map, bringup/patrol.py)."""
         self.cfg = cfg
         self.monitor_factory = monitor_factory
         self.fault = fault
-        self.patrol = patrol
+        self.patrol = PATROL_LOOP if patrol is True else (patrol or None)
+        self.patrol_plan: PatrolPlan | None = None
         self.make_plots = make_plots
         self.log = log
         self.scenario_file = scenario_path(cfg.scenario).resolve()
@@ -154,7 +159,7 @@ class Bringup:
             params[f"/{s.name}"] = s.params
             text = yaml.safe_dump(s.params, sort_keys=False)
             (self.folder.params / f"{s.name}.yaml").write_text(text)
-        cfg_data = json.loads(json.dumps(self.cfg.__dict__))
+        cfg_data = json.loads(json.dumps(asdict(self.cfg)))
         (self.folder.params / "bringup.yaml").write_text(yaml.safe_dump(cfg_data, sort_keys=False))
         return params
 
@@ -203,7 +208,8 @@ class Bringup:
         cfg = self.cfg
         for k in ROS_ENV_KEYS:
             os.environ[k] = self.sup.env[k]
-        goals = patrol_goals(self.scenario) if self.patrol else None
+        plan = self.patrol_plan
+        goals = plan.goals if plan is not None else None
         goal = goals[0] if goals else goal_of(self.scenario, self.static_targets)
         self.monitor = self.monitor_factory(
             goal=goal,
@@ -213,6 +219,8 @@ class Bringup:
             static_targets=self.static_targets,
             relay_ground_truth=cfg.human_pose_source == "ground_truth",
             patrol=goals,
+            patrol_mode=SEQUENCE if plan is not None and plan.kind == PATROL_RANDOM else LOOP,
+            patrol_budgets_s=plan.budgets_s if plan is not None else None,
             contact_m=cfg.contact_m,  # the same contact threshold as the report's collisions
         )
 
@@ -272,7 +280,7 @@ class Bringup:
     def _timeout_verdict(self, wall0: float) -> tuple[str, str, None] | None:
         cfg, mon = self.cfg, self.monitor
         if mon.elapsed_since_goal_s() > cfg.timeout_s:
-            if self.patrol and mon.goals_reached > 0:
+            if self.patrol == PATROL_LOOP and mon.goals_reached > 0:
                 why = f"patrol: {mon.goals_reached} goals in {cfg.timeout_s:.0f} s sim"
                 return judge.COMPLETED, why, None
             return judge.TIMEOUT, f"{cfg.timeout_s:.0f} s sim after the goal", None
@@ -306,6 +314,7 @@ class Bringup:
         specs, self.static_targets = plan_nodes(
             self.cfg, self.scenario_file, self.scenario, self.folder.root
         )
+        self._plan_patrol(specs)
         self._start_graph(specs)
         self._start_monitor()
         self._wait(self._graph_ready, "the graph's first messages")
@@ -320,6 +329,29 @@ class Bringup:
         timing.wall_end_s, timing.sim_end_s = time.monotonic(), self.monitor.sim_now_s
         self._sample_resources(timing.sim_end_s, True)
         return verdict
+
+    def _plan_patrol(self, specs: list[NodeSpec]) -> None:
+        """The patrol's goals (before anything starts: a patrol that cannot be planned fails
+        the run with the picker's reason); a random patrol's timeouts cover its budgets."""
+        cfg = self.cfg
+        rp = cfg.random_patrol
+        self.patrol_plan = plan_patrol(
+            self.patrol, specs, self.scenario, cfg.patrol_goals, cfg.seed, rp
+        )
+        plan = self.patrol_plan
+        if plan is None or plan.budgets_s is None:
+            return
+        total_s = sum(plan.budgets_s) + rp.goal_base_time_s
+        self.cfg = replace(
+            cfg,
+            timeout_s=max(cfg.timeout_s, total_s),
+            wall_timeout_s=max(cfg.wall_timeout_s, 3.0 * total_s),
+        )
+        for i, (g, p) in enumerate(zip(plan.goals, plan.picked, strict=True)):
+            self.log(
+                f"bringup: patrol goal {i + 1}/{len(plan.goals)} ({g[0]:.2f}, {g[1]:.2f}, "
+                f"{g[2]:.2f}): plan {p.path_length_m:.1f} m, budget {plan.budgets_s[i]:.0f} s"
+            )
 
     def run(self) -> RunResult:
         timing = RunTiming(time.monotonic())
@@ -357,7 +389,8 @@ class Bringup:
             goal=goal_of(self.scenario, self.static_targets),
             timing=timing,
             death=death,
-            patrol=self.patrol,
+            patrol=self.patrol is not None,
+            patrol_plan=self.patrol_plan.report() if self.patrol_plan is not None else None,
             resources=self.resources.summary(),
             bag=str(folder.bag) if self.cfg.record_bag and folder.bag.exists() else None,
             fault=self.fault.summary() if self.fault is not None else None,

@@ -38,7 +38,8 @@ from adaptive_guide.evaluation.clearance import ClearanceModel, PedestrianBody, 
 from adaptive_guide.evaluation.contacts import ContactLog, PedestrianVelocity
 from adaptive_guide.evaluation.fault_events import FaultEventLog
 from adaptive_guide.evaluation.holds import StatusTexts
-from adaptive_guide.evaluation.judge import ABORTED, GoalJudge
+from adaptive_guide.evaluation.judge import GoalJudge
+from adaptive_guide.evaluation.patrol import LOOP, PatrolDriver
 from adaptive_guide.evaluation.trace import RunTrace
 from adaptive_guide.geometry import Pose2D
 from adaptive_guide.guidance.steps import Input
@@ -72,6 +73,8 @@ class RunMonitor:
         patrol: Sequence[tuple[float, float, float]] | None = None,
         patrol_switch_m: float = 1.5,
         patrol_stall_s: float = 120.0,
+        patrol_mode: str = LOOP,
+        patrol_budgets_s: Sequence[float] | None = None,
     ):
         """Watch the run that sends ``goal`` (x [m], y [m], yaw [rad] in ``goal_frame``) and
         ends by ``judge``; samples at ``sample_rate_hz`` (sim time) with ``clearance``, a
@@ -79,14 +82,20 @@ class RunMonitor:
         self.goal = goal
         self.judge = judge
         self.sample_period_s = 1.0 / sample_rate_hz
-        # patrol (benchmarks): cycle through these goals, the next one sent (pre-empting the
-        # current one) once the base is within patrol_switch_m; the run ends at the timeout
-        self.patrol = list(patrol or [])
-        self.patrol_switch_m = patrol_switch_m
-        self.patrol_index = 0
-        self.goals_reached = 0
-        self.patrol_stall_s = patrol_stall_s  # no goal for this long (sim): aborted
-        self._last_goal_s: float | None = None
+        # a patrol (evaluation.patrol): "loop" (benchmarks) cycles through the goals, the next
+        # one sent (pre-empting the current) once the base is within patrol_switch_m, until the
+        # timeout (no goal for patrol_stall_s: aborted); "sequence" (--patrol random) judges
+        # each goal as a single run's and ends after the last
+        self.patrol = None
+        if patrol:
+            self.patrol = PatrolDriver(
+                patrol,
+                lambda xy: GoalJudge(xy, judge.region, judge.base_from_planner),
+                mode=patrol_mode,
+                switch_m=patrol_switch_m,
+                stall_s=patrol_stall_s,
+                budgets_s=patrol_budgets_s,
+            )
         self.goal_frame = goal_frame
         self.model = clearance
         self.trace = RunTrace()
@@ -352,10 +361,10 @@ class RunMonitor:
     def _judge(self, t: float, base: Pose2D, human) -> None:
         if self.outcome is not None or self.goal_sent_s is None:
             return
-        if self.patrol:
-            self._patrol_step(t, base, human)
-            return
         status = self.planner_status
+        if self.patrol is not None:
+            self._patrol_step(t, base, human, status)
+            return
         verdict = self.judge.step(
             t,
             base[:2],
@@ -367,27 +376,26 @@ class RunMonitor:
         if verdict is not None:
             self.outcome, self.reason = verdict.outcome, verdict.reason
 
-    def _patrol_step(self, t: float, base: Pose2D, human) -> None:
-        """Patrol: the next goal once the base is within patrol_switch_m of this one; aborted
-        when no goal was reached for patrol_stall_s."""
-        gx, gy, _ = self.goal
-        if self._last_goal_s is None:
-            self._last_goal_s = t
-        if t - self._last_goal_s > self.patrol_stall_s:
-            self.outcome = ABORTED
-            h = "none" if human is None else f"({human[0]:.2f}, {human[1]:.2f})"
-            self.reason = (
-                f"patrol stalled: no goal for {self.patrol_stall_s:.0f} s after goal "
-                f"{self.goals_reached} (base at ({base[0]:.2f}, {base[1]:.2f}, "
-                f"{base[2]:.2f}), person at {h})"
-            )
-            return
-        if math.hypot(base[0] - gx, base[1] - gy) <= self.patrol_switch_m:
-            self._last_goal_s = t
-            self.goals_reached += 1
-            self.patrol_index = (self.patrol_index + 1) % len(self.patrol)
-            self.goal = self.patrol[self.patrol_index]
+    def _patrol_step(self, t: float, base: Pose2D, human, status: int | None) -> None:
+        """The patrol driver's sample: send its next goal, or end the run with its outcome."""
+        step = self.patrol.step(
+            t,
+            base[:2],
+            human,
+            planner_aborted=status in (ABORTED_CODE, REJECTED),
+            planner_succeeded=status == SUCCEEDED,
+            planner_text=self.planner_text,
+        )
+        if step.send is not None:
+            self.goal = step.send
             self.send_goal(reset_clock=False)
+        if step.outcome is not None:
+            self.outcome, self.reason = step.outcome, step.reason
+
+    @property
+    def goals_reached(self) -> int:
+        """Patrol goals reached so far (0 without a patrol)."""
+        return 0 if self.patrol is None else self.patrol.goals_reached
 
     # ------------------------------------------------------------------ API
     def topic_types(self) -> dict[str, str]:
@@ -450,6 +458,7 @@ class RunMonitor:
                 "base_arrived_s": self.judge.base_arrived_s,
                 "goal_sent_s": self.goal_sent_s,
                 "goals_reached": self.goals_reached,
+                "patrol_goals": None if self.patrol is None else self.patrol.summary(),
                 "tracking_error": dict(self.tracking_error),
                 "tracker_status": list(self.tracker_status),
                 "events": self.fault_events.events(self.goal_sent_s),
