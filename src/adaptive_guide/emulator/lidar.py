@@ -17,8 +17,19 @@ from adaptive_guide.geometry import YawFrame
 class Lidar2D:
     """Casts one horizontal fan of rays from a frame mounted on the base."""
 
-    def __init__(self, client: int, params: LidarParams, frame_id: str, mount: YawFrame, rng):
+    def __init__(
+        self,
+        client: int,
+        params: LidarParams,
+        frame_id: str,
+        mount: YawFrame,
+        rng,
+        near_pass_m: float = 0.0,
+    ):
+        """``near_pass_m`` [m] > 0: cast in two passes, to that range then the misses on
+        (the same ranges, faster in a world of many triangles); 0: one pass."""
         self.cid = client
+        self.near_pass_m = near_pass_m if 0.0 < near_pass_m < params.range_max_m else 0.0
         self.p = params
         self.frame_id = frame_id
         self.mount = mount  # in base_link
@@ -40,13 +51,12 @@ class Lidar2D:
         R = self.p.range_max_m
         start = np.empty((n, 3))
         start[:, 0], start[:, 1], start[:, 2] = lf.x, lf.y, lf.z
-        end = start.copy()
-        end[:, 0] += R * np.cos(a)
-        end[:, 1] += R * np.sin(a)
-        res = p.rayTestBatch(start, end, collisionFilterMask=RAY_MASK, physicsClientId=self.cid)
-        ids = np.fromiter((r[0] for r in res), dtype=np.int32, count=n)
-        frac = np.fromiter((r[2] for r in res), dtype=float, count=n)
-        ranges = frac * R
+        direction = np.zeros((n, 3))
+        direction[:, 0], direction[:, 1] = np.cos(a), np.sin(a)
+        near = self.near_pass_m or R
+        ids, ranges = self._cast(start, direction, 0.0, near)
+        if near < R and (miss := ids < 0).any():
+            ids[miss], ranges[miss] = self._cast(start[miss], direction[miss], near, R)
         if self.p.noise_sigma_m > 0:
             ranges += self.rng.normal(0.0, self.p.noise_sigma_m, n)
         ranges[ids < 0] = np.inf
@@ -66,3 +76,19 @@ class Lidar2D:
             ranges=ranges.astype(np.float32),
             hit_ids=ids,
         )
+
+    def _cast(
+        self, start: np.ndarray, direction: np.ndarray, r0_m: float, r1_m: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Hit body ids (-1: none) and ranges [m] from ``start`` of rays along the unit
+        ``direction`` (N, 3) between ranges r0_m and r1_m [m]."""
+        n = start.shape[0]
+        res = p.rayTestBatch(
+            start + r0_m * direction,
+            start + r1_m * direction,
+            collisionFilterMask=RAY_MASK,
+            physicsClientId=self.cid,
+        )
+        ids = np.fromiter((r[0] for r in res), dtype=np.int32, count=n)
+        frac = np.fromiter((r[2] for r in res), dtype=float, count=n)
+        return ids, r0_m + frac * (r1_m - r0_m)

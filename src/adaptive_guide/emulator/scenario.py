@@ -1,6 +1,8 @@
-"""Scenario files (config/scenarios/*.yaml): static walls and boxes, pedestrians (oblivious or
+"""Scenario files (config/scenarios/*.yaml): static walls and boxes and/or a map_server map
+(``map:``, its occupied cells become walls: emulator/map_world.py), pedestrians (oblivious or
 social, with pauses; the social force's parameters under ``social_force:``), start, goal,
-and fault events (``events:``, docs/emulator.md "Fault events").
+and fault events (``events:``, docs/emulator.md "Fault events"). Every position is in the
+scenario's frame, which is the map's frame and the emulator's odom.
 
 A bad file raises adaptive_guide.params.ParamError naming the key and the file, e.g.
 ``walls[2]/thickness_m: -0.1 is below its minimum 0.01 (in config/scenarios/x.yaml)``.
@@ -15,9 +17,11 @@ from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, ClassVar
 
+from adaptive_guide.emulator.map_world import OCCUPIED_THRESHOLD, map_to_cell
 from adaptive_guide.emulator.pedestrian import BODY_RADIUS_M
 from adaptive_guide.emulator.social_force import SocialForceParams
 from adaptive_guide.geometry import Pose2D
+from adaptive_guide.navigation.map_io import MapError, OccupancyMap, load_map
 from adaptive_guide.params import ParamError, from_mapping, load_yaml, param
 from adaptive_guide.robot_description import PACKAGE_ROOT
 
@@ -258,7 +262,13 @@ def parse_events(data: Any, namespace: str = "events") -> tuple[FaultEvent, ...]
 @dataclass(frozen=True)
 class Scenario:
     """One world. The robot starts at ``start``; ``goal`` is X_B_goal for the planner;
-    ``reference_path_m`` is an optional predefined base path (the validation study's)."""
+    ``reference_path_m`` is an optional predefined base path (the validation study's).
+
+    ``map``: an optional map_server YAML (a path relative to the repository root, e.g.
+    ``../shared/data/maps/willow-full-0.05.yaml``, or absolute), loaded here: its cells of at
+    least ``map_occupied_threshold`` become walls ``map_wall_height_m`` [m] high, beside the
+    walls and boxes; start, goal and pedestrians are in its frame. A map that does not load,
+    or a start or goal off the map or on an occupied cell, is a ParamError naming the key."""
 
     name: str = "unnamed"
     description: str = ""
@@ -273,6 +283,9 @@ class Scenario:
     # FaultEvents in the order of the file (given as mappings with a kind, parsed here: the
     # parameter loader passes a bare ``tuple`` field through unconverted)
     events: tuple = ()
+    map: str = ""
+    map_wall_height_m: float = param(2.0, lo=0.05, hi=10.0)
+    map_occupied_threshold: int = param(OCCUPIED_THRESHOLD, lo=1, hi=100)
 
     def __post_init__(self) -> None:
         if any(len(w) != 2 for w in self.reference_path_m):
@@ -280,6 +293,38 @@ class Scenario:
         for i, ped in enumerate(self.pedestrians):
             ped.check(f"pedestrians[{i}]")
         object.__setattr__(self, "events", parse_events(self.events))
+        object.__setattr__(self, "_grid", self._load_map())
+
+    def _load_map(self) -> OccupancyMap | None:
+        """The ``map:`` grid (rotated origins allowed), start and goal checked on it."""
+        if not self.map:
+            return None
+        try:
+            grid = load_map(self.map_path, allow_rotated=True)
+        except MapError as e:
+            raise ParamError(f"map: {e}") from e
+        for key in ("start", "goal"):
+            pose = getattr(self, key)
+            cell = map_to_cell(grid, pose.x_m, pose.y_m)
+            where = f"({pose.x_m}, {pose.y_m})"
+            if cell is None:
+                raise ParamError(f"{key}: {where} is off the map {self.map_path}")
+            if grid.data[cell] >= self.map_occupied_threshold:
+                raise ParamError(f"{key}: {where} is on an occupied cell of {self.map_path}")
+        return grid
+
+    @property
+    def map_path(self) -> Path | None:
+        """The ``map:`` YAML as an absolute path (None without one)."""
+        if not self.map:
+            return None
+        p = Path(self.map)
+        return p if p.is_absolute() else (PACKAGE_ROOT / p).resolve()
+
+    @property
+    def grid(self) -> OccupancyMap | None:
+        """The ``map:`` as loaded (its cells in ``data[row, col]``), None without one."""
+        return self._grid  # type: ignore[attr-defined]
 
 
 def scenario_path(name_or_path: str | Path) -> Path:

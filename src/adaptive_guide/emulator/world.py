@@ -6,6 +6,7 @@ import math
 
 import pybullet as p
 
+from adaptive_guide.emulator.map_world import map_boxes
 from adaptive_guide.emulator.robot import GROUP_VISIBLE, RAY_ONLY
 from adaptive_guide.emulator.scenario import Scenario
 
@@ -32,12 +33,14 @@ def box_mesh(boxes) -> tuple[list[list[float]], list[int]]:
 
 
 class World:
-    """The scenario's walls and boxes (one static body), and leg cylinders that the emulator
-    moves.
+    """The scenario's walls, boxes and map (one static body), and leg cylinders that the
+    emulator moves.
 
     Walls and boxes are merged into one static concave triangle mesh: Bullet casts rays
     against a triangle BVH several times faster than against many convex boxes (GJK), and one
     static body costs less per physics step than many (its AABB is updated every step).
+    A scenario's ``map:`` adds its occupied cells as merged boxes (emulator/map_world.py);
+    ``map_box_count`` says how many.
     """
 
     def __init__(self, client: int, scenario: Scenario):
@@ -60,6 +63,13 @@ class World:
             )
         for b in scenario.boxes:
             boxes.append((b.x_m, b.y_m, b.yaw_rad, b.size_x_m, b.size_y_m, b.height_m))
+        self.map_box_count = 0
+        if scenario.grid is not None:
+            from_map = map_boxes(
+                scenario.grid, scenario.map_wall_height_m, scenario.map_occupied_threshold
+            )
+            self.map_box_count = len(from_map)
+            boxes += from_map
         self.boxes = boxes  # (x, y, yaw, size_x, size_y, height) in odom [m, rad]
         if boxes:
             vertices, indices = box_mesh(boxes)

@@ -227,8 +227,49 @@ def map_from_geometry(
     return OccupancyMap(data, resolution_m, float(lo[0]), float(lo[1]), frame_id)
 
 
+def axis_aligned(m: OccupancyMap, samples: int = 4) -> OccupancyMap:
+    """``m`` on an unrotated grid of the same resolution (``m`` itself when it is unrotated),
+    for consumers that need one (the planner's costmap). Each source cell is sampled at
+    ``samples`` x ``samples`` points and each output cell takes the highest value that lands
+    in it (occupied over free over unknown: a wall is never lost); cells nothing lands in
+    are unknown (-1)."""
+    if m.origin_yaw_rad == 0.0:
+        return m
+    res, c, s = m.resolution_m, math.cos(m.origin_yaw_rad), math.sin(m.origin_yaw_rad)
+
+    def to_map(gx: np.ndarray, gy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return m.origin_x_m + c * gx - s * gy, m.origin_y_m + s * gx + c * gy
+
+    # the output grid: the rotated grid's bounding box, snapped to whole cells
+    corners_gx = np.array([0.0, m.width, m.width, 0.0]) * res
+    corners_gy = np.array([0.0, 0.0, m.height, m.height]) * res
+    cx, cy = to_map(corners_gx, corners_gy)
+    x0 = math.floor((float(cx.min()) + 1e-9) / res) * res
+    y0 = math.floor((float(cy.min()) + 1e-9) / res) * res
+    w = int(math.ceil((float(cx.max()) - x0) / res - 1e-9))
+    h = int(math.ceil((float(cy.max()) - y0) / res - 1e-9))
+    out = np.full((h, w), -1, dtype=np.int8)
+    u = (np.arange(samples) + 0.5) / samples
+    gx = (np.arange(m.width)[:, None] + u[None, :]).ravel() * res  # grid x of every sample
+    block = max(1, 2**20 // max(1, gx.size * samples))  # source rows per pass (memory bound)
+    for r0 in range(0, m.height, block):
+        rows = (np.arange(r0, min(m.height, r0 + block))[:, None] + u[None, :]).ravel() * res
+        x, y = to_map(gx[None, :], rows[:, None])
+        oc = np.clip(np.floor((x - x0) / res).astype(np.int64), 0, w - 1)
+        orow = np.clip(np.floor((y - y0) / res).astype(np.int64), 0, h - 1)
+        values = np.repeat(np.repeat(m.data[r0 : r0 + block], samples, axis=0), samples, axis=1)
+        np.maximum.at(out, (orow.ravel(), oc.ravel()), values.ravel())
+    return OccupancyMap(out, res, x0, y0, m.frame_id)
+
+
 def map_from_scenario(scenario, resolution_m: float = 0.05) -> OccupancyMap:
-    """The static map of an emulator Scenario (walls and boxes; pedestrians are not in it)."""
+    """The static map of an emulator Scenario: its ``map:`` (unrotated by
+    :func:`axis_aligned`) when it names one, else its walls and boxes rasterised
+    (pedestrians are in neither). Walls and boxes beside a map are not added to it: they are
+    what the map does not know (furniture moved since the survey)."""
+    grid = getattr(scenario, "grid", None)
+    if grid is not None:
+        return axis_aligned(grid)
     walls = [(w.x0_m, w.y0_m, w.x1_m, w.y1_m, w.thickness_m) for w in scenario.walls]
     boxes = [(b.x_m, b.y_m, b.size_x_m, b.size_y_m, b.yaw_rad) for b in scenario.boxes]
     return map_from_geometry(walls, boxes, resolution_m)

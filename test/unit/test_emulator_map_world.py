@@ -1,0 +1,231 @@
+"""Worlds from maps (issue 13 item 2), without pybullet: the rectangle merge covers exactly the
+occupied cells (never an unknown or free one), boxes sit where the map says (also with a
+rotated origin), a scenario's ``map:`` loads or names its reason, the map publisher serves the
+same map (a rotated one on an unrotated grid that keeps every wall), and the bringup hands
+the scenario's map to map_publisher."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from adaptive_guide.bringup.config import BringupParams
+from adaptive_guide.bringup.planning import plan_nodes
+from adaptive_guide.emulator.map_world import (
+    OCCUPIED_THRESHOLD,
+    cell_to_map,
+    map_boxes,
+    map_to_cell,
+    merge_rectangles,
+    occupied_mask,
+    rectangles_mask,
+)
+from adaptive_guide.emulator.scenario import load_scenario
+from adaptive_guide.navigation.map_io import (
+    MapError,
+    OccupancyMap,
+    axis_aligned,
+    load_map,
+    map_from_scenario,
+    save_map,
+)
+from adaptive_guide.navigation.map_publisher_core import resolve_map_file, served_map
+from adaptive_guide.params import ParamError
+from adaptive_guide.robot_description import PACKAGE_ROOT
+
+WILLOW = PACKAGE_ROOT.parent / "shared" / "data" / "maps" / "willow-full-0.05.yaml"
+needs_willow = pytest.mark.skipif(not WILLOW.exists(), reason="the shared Willow map is not there")
+
+
+# ==================================================================== the merge
+@pytest.mark.parametrize("seed", range(6))
+def test_merge_covers_exactly_the_mask_disjointly(seed):
+    rng = np.random.default_rng(seed)
+    h, w = rng.integers(1, 40, size=2)
+    # blobs and speckle, like a SLAM map: rows of runs of every length
+    mask = rng.random((h, w)) < [0.05, 0.3, 0.7, 0.95][seed % 4]
+    rects = merge_rectangles(mask)
+    np.testing.assert_array_equal(rectangles_mask(rects, mask.shape), mask.astype(np.int32))
+    assert np.all(rects[:, 0] < rects[:, 2]) and np.all(rects[:, 1] < rects[:, 3])
+    assert rects[:, [0, 2]].min() >= 0 and rects[:, 2].max() <= h and rects[:, 3].max() <= w
+    assert len(rects) <= mask.sum()
+
+
+def test_merge_makes_one_box_of_a_block_and_none_of_nothing():
+    mask = np.zeros((10, 12), dtype=bool)
+    assert merge_rectangles(mask).shape == (0, 4)
+    mask[2:7, 3:11] = True  # one block: one rectangle
+    np.testing.assert_array_equal(merge_rectangles(mask), [[2, 3, 7, 11]])
+    mask[7, 3:5] = True  # an L: the block and the foot
+    assert sorted(merge_rectangles(mask).tolist()) == [[2, 3, 7, 11], [7, 3, 8, 5]]
+    with pytest.raises(ValueError, match="2-D"):
+        merge_rectangles(np.zeros(5, dtype=bool))
+
+
+def test_unknown_and_free_cells_are_never_walls():
+    data = np.array([[-1, 0, 64, 65, 100, -1]], dtype=np.int8)
+    m = OccupancyMap(data, 0.1, 0.0, 0.0)
+    np.testing.assert_array_equal(occupied_mask(m), [[0, 0, 0, 1, 1, 0]])
+    assert OCCUPIED_THRESHOLD == 65
+    boxes = map_boxes(m, height_m=1.5)
+    assert len(boxes) == 1  # cells 3 and 4 merged; the unknown ones are not there
+    x, y, yaw, sx, sy, h = boxes[0]
+    assert (x, y, yaw, sx, sy, h) == pytest.approx((0.4, 0.05, 0.0, 0.2, 0.1, 1.5))
+
+
+def test_boxes_sit_on_their_cells_unrotated():
+    data = np.zeros((20, 30), dtype=np.int8)
+    data[5, 7] = 100
+    m = OccupancyMap(data, 0.05, -1.0, 2.0)
+    (x, y, yaw, sx, sy, _), = map_boxes(m)  # fmt: skip
+    assert (x, y) == pytest.approx((-1.0 + 7.5 * 0.05, 2.0 + 5.5 * 0.05))
+    assert (yaw, sx, sy) == pytest.approx((0.0, 0.05, 0.05))
+    assert map_to_cell(m, x, y) == (5, 7)
+    assert map_to_cell(m, -1.01, 2.1) is None and map_to_cell(m, 0.0, 3.0) is None
+
+
+@pytest.mark.parametrize("yaw", [math.pi / 2, 0.3, -2.5])
+def test_rotated_origin_places_every_box_on_its_cells(yaw):
+    rng = np.random.default_rng(1)
+    data = np.where(rng.random((25, 35)) < 0.2, 100, 0).astype(np.int8)
+    data[rng.random(data.shape) < 0.1] = -1
+    m = OccupancyMap(data, 0.05, 3.0, -2.0, origin_yaw_rad=yaw)
+    # a cell's centre maps back to the cell
+    for r, c in ((0, 0), (24, 34), (10, 3)):
+        assert map_to_cell(m, *cell_to_map(m, r + 0.5, c + 0.5)) == (r, c)
+    # the lower-left corner is the origin; the grid's x axis points along yaw
+    assert cell_to_map(m, 0, 0) == pytest.approx((3.0, -2.0))
+    assert cell_to_map(m, 0, 10) == pytest.approx(
+        (3.0 + 0.5 * math.cos(yaw), -2.0 + 0.5 * math.sin(yaw))
+    )
+    boxes = map_boxes(m)
+    hit = np.zeros(data.shape, dtype=int)
+    c, s = math.cos(yaw), math.sin(yaw)
+    for x, y, byaw, sx, sy, _ in boxes:
+        assert byaw == yaw
+        # sample the box's interior in its own frame: every point is on an occupied cell
+        for fx in np.linspace(-0.45, 0.45, 4):
+            for fy in np.linspace(-0.45, 0.45, 4):
+                lx, ly = fx * sx, fy * sy
+                cell = map_to_cell(m, x + c * lx - s * ly, y + s * lx + c * ly)
+                assert cell is not None and data[cell] == 100
+                hit[cell] += 1
+    assert np.array_equal(hit > 0, data == 100)  # and every occupied cell is covered
+
+
+# ==================================================================== rotated maps served
+def test_axis_aligned_keeps_every_wall_where_it_is():
+    rng = np.random.default_rng(2)
+    data = np.where(rng.random((30, 40)) < 0.1, 100, 0).astype(np.int8)
+    data[:5, :5] = -1
+    m = OccupancyMap(data, 0.05, 1.0, 1.0, origin_yaw_rad=0.7)
+    assert axis_aligned(OccupancyMap(data, 0.05, 1.0, 1.0)).data is data  # unrotated: as is
+    flat = axis_aligned(m)
+    assert flat.origin_yaw_rad == 0.0 and flat.resolution_m == 0.05
+    # every occupied source cell's centre lies on an occupied output cell
+    for r, c in zip(*np.nonzero(data == 100), strict=True):
+        cell = map_to_cell(flat, *cell_to_map(m, r + 0.5, c + 0.5))
+        assert cell is not None and flat.data[cell] == 100
+    # and an output cell is free only where the source is free there
+    for r, c in zip(*np.nonzero(flat.data == 0), strict=True):
+        src = map_to_cell(m, *cell_to_map(flat, r + 0.5, c + 0.5))
+        assert src is None or data[src] != 100
+    # outside the rotated grid's footprint nothing is known
+    assert flat.data[0, -1] == -1 and (flat.data == -1).sum() > 25
+
+
+def test_map_publisher_serves_the_file_and_a_rotated_one_unrotated(tmp_path):
+    data = np.zeros((10, 20), dtype=np.int8)
+    data[4, 2:18] = 100
+    path = save_map(
+        OccupancyMap(data, 0.1, 0.5, -0.5, origin_yaw_rad=math.pi / 2), tmp_path / "r.yaml"
+    )
+    with pytest.raises(MapError, match="rotated origin"):
+        load_map(path)  # the planner's own reader still refuses it
+    m, note = served_map(str(path))
+    assert "served on an unrotated" in note and m.origin_yaw_rad == 0.0
+    # the wall row 4 runs along the grid's x = map +y, at grid y = 0.45 m = map x = 0.5 - 0.45
+    for y in (0.0, 1.0):
+        cell = map_to_cell(m, 0.05, -0.5 + 0.25 + y)
+        assert cell is not None and m.data[cell] == 100
+    flat, note = served_map("corridor_two_turns")
+    assert (
+        note == ""
+        and flat.data.shape == load_map(resolve_map_file("corridor_two_turns")).data.shape
+    )
+    assert (
+        resolve_map_file("corridor_two_turns")
+        == PACKAGE_ROOT / "config/maps/corridor_two_turns.yaml"
+    )
+    assert resolve_map_file("config/maps/open_lab.yaml").exists()
+    with pytest.raises(MapError, match="cannot read map YAML"):
+        served_map(str(tmp_path / "none.yaml"))
+
+
+# ==================================================================== scenarios with a map
+def _scenario(
+    tmp_path: Path, map_line: str, start="{x_m: 0.5, y_m: 0.5}", goal="{x_m: 1.0, y_m: 0.5}"
+) -> Path:
+    f = tmp_path / "s.yaml"
+    f.write_text(f"name: s\n{map_line}\nstart: {start}\ngoal: {goal}\n")
+    return f
+
+
+def test_a_scenario_names_a_map_and_its_reasons(tmp_path):
+    data = np.zeros((20, 30), dtype=np.int8)
+    data[:, 25] = 100
+    mp = save_map(OccupancyMap(data, 0.05, 0.0, 0.0), tmp_path / "m.yaml")
+    s = load_scenario(_scenario(tmp_path, f"map: {mp}"))
+    assert s.map_path == mp and s.grid is not None
+    np.testing.assert_array_equal(s.grid.data, data)
+    assert map_from_scenario(s).data is s.grid.data  # the planner's map in-process: the same
+    # relative paths are from the repository root
+    rel = load_scenario(_scenario(tmp_path, "map: config/maps/open_lab.yaml", "{x_m: 0, y_m: 0}"))
+    assert rel.map_path == PACKAGE_ROOT / "config" / "maps" / "open_lab.yaml"
+    for line, start, words in (
+        (f"map: {tmp_path / 'nope.yaml'}", "{x_m: 0.5, y_m: 0.5}", r"^map: .*nope\.yaml: cannot"),
+        (f"map: {mp}", "{x_m: 1.27, y_m: 0.5}", r"^start: \(1\.27, 0\.5\) is on an occupied"),
+        (f"map: {mp}", "{x_m: -0.1, y_m: 0.5}", r"^start: .* is off the map"),
+        (f"map: {mp}\nmap_wall_height_m: 0", "{x_m: 0.5, y_m: 0.5}", r"map_wall_height_m"),
+    ):
+        with pytest.raises(ParamError, match=words) as e:
+            load_scenario(_scenario(tmp_path, line, start))
+        assert "s.yaml" in str(e.value)
+
+
+def test_a_rotated_map_scenario_loads(tmp_path):
+    data = np.zeros((20, 30), dtype=np.int8)
+    mp = save_map(
+        OccupancyMap(data, 0.05, 0.0, 0.0, origin_yaw_rad=math.pi / 2), tmp_path / "m.yaml"
+    )
+    # grid x along map +y (1.5 m), grid y along map -x (1 m): x in [-1, 0], y in [0, 1.5]
+    goal = "{x_m: -0.5, y_m: 1.4}"
+    s = load_scenario(_scenario(tmp_path, f"map: {mp}", "{x_m: -0.5, y_m: 0.5}", goal))
+    assert s.grid.origin_yaw_rad == pytest.approx(math.pi / 2)
+    with pytest.raises(ParamError, match=r"^start: .* off the map"):  # map +x is off this grid
+        load_scenario(_scenario(tmp_path, f"map: {mp}", "{x_m: 0.5, y_m: 0.5}", goal))
+
+
+@needs_willow
+def test_willow_walk_loads_merges_and_is_served(tmp_path):
+    s = load_scenario("willow_walk")
+    assert s.map_path == WILLOW.resolve() and s.grid.data.shape == (945, 1165)
+    mask = occupied_mask(s.grid)
+    rects = merge_rectangles(mask)
+    np.testing.assert_array_equal(rectangles_mask(rects, mask.shape), mask.astype(np.int32))
+    # 13459 occupied cells in 6308 boxes (a SLAM map's walls are ragged: about 2 cells a box)
+    assert (int(mask.sum()), len(rects)) == (13459, 6308)
+    assert len(map_boxes(s.grid)) == len(rects)
+    # start and goal free, with 0.75 m of free corridor on either side
+    for pose in (s.start, s.goal):
+        r, c = map_to_cell(s.grid, pose.x_m, pose.y_m)
+        assert np.all(s.grid.data[r - 15 : r + 16, c - 10 : c + 11] == 0)
+    # the bringup serves this very file
+    specs, _ = plan_nodes(BringupParams(), tmp_path / "scn.yaml", s, tmp_path)
+    mp = {n.name: n.params for n in specs}["map_publisher"]
+    assert Path(mp["map_file"]) == WILLOW.resolve()
+    served, note = served_map(mp["map_file"])
+    assert note == "" and np.array_equal(served.data, s.grid.data)
