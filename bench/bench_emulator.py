@@ -1,12 +1,15 @@
 """Benchmark of the emulator: real-time factor of the physics alone (goal >= 20x), of the full
 in-process emulator with scans, and of nodes/emulator publishing everything under a roscore
-with real_time_factor 0 (goal >= 5x); and where the time per physics step goes.
+with real_time_factor 0 (goal >= 5x); and where the time per physics step goes. A world from a
+map (willow_walk: the Willow SLAM map as merged boxes) beside a world of walls
+(corridor_two_turns): build time, box count, scan time side by side, and the core's RTF there.
 
 Prints JSON lines (INTERFACES.md). Usage: python bench/bench_emulator.py [--no-ros]
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -21,30 +24,42 @@ import pybullet as p
 import yaml
 
 from adaptive_guide.bringup.supervisor import free_port, ros_env, wait_for_master
-from adaptive_guide.emulator import Emulator, EmulatorParams
+from adaptive_guide.emulator import Emulator, EmulatorParams, load_scenario
+from adaptive_guide.emulator.map_world import occupied_mask
+from adaptive_guide.emulator.world import World
 from adaptive_guide.robot_description import PACKAGE_ROOT
 
 BENCH = "emulator"
 
 
-def emit(metric: str, value: float, unit: str) -> None:
-    print(json.dumps({"bench": BENCH, "metric": metric, "value": round(value, 3), "unit": unit}))
+def emit(
+    metric: str, value: float, unit: str, reference: str | None = None, ratio: float | None = None
+) -> None:
+    fig = {"bench": BENCH, "metric": metric, "value": round(value, 3), "unit": unit}
+    if reference is not None and ratio is not None:
+        fig.update(reference=reference, ratio=round(ratio, 3))
+    print(json.dumps(fig))
     sys.stdout.flush()
 
 
-def make(scans: bool) -> tuple[int, Emulator]:
+def make(scans: bool, scenario: str = "corridor_two_turns", **lidar) -> tuple[int, Emulator]:
     cid = p.connect(p.DIRECT)
-    emu = Emulator(cid, EmulatorParams(), "corridor_two_turns", subject_id=3, seed=0)
+    params = EmulatorParams()
+    if lidar:
+        params = dataclasses.replace(params, lidar=dataclasses.replace(params.lidar, **lidar))
+    emu = Emulator(cid, params, scenario, subject_id=3, seed=0)
     if not scans:
         for k in emu._next_scan:
             emu._next_scan[k] = math.inf
     return cid, emu
 
 
-def run_rtf(scans: bool, sim_s: float = 6.0) -> tuple[float, float]:
+def run_rtf(
+    scans: bool, sim_s: float = 6.0, scenario: str = "corridor_two_turns"
+) -> tuple[float, float]:
     """(sim time / wall time, sim time / this process' CPU time): on a shared machine the
     second is what the emulator would reach with a core to itself."""
-    cid, emu = make(scans)
+    cid, emu = make(scans, scenario)
     emu.step(0.2, cmd_vel=(0.4, 0.0, 0.0))
     t0, c0 = time.perf_counter(), time.process_time()
     t_sim0 = emu.time
@@ -87,6 +102,58 @@ def breakdown() -> None:
     emit("step_us_python_glue", total - sum(parts.values()), "us")
     emit("scan_us_per_scanner", timed(lambda: emu.get_scan("front", fresh=True), 200), "us")
     p.disconnect(cid)
+
+
+def map_world(reps: int = 300) -> None:
+    """willow_walk (the Willow map's occupied cells as merged boxes) against
+    corridor_two_turns (8 walls, 3 boxes): World build time, box count, and the scan time
+    [us per scanner], interleaved so that both see the same machine load; the Willow scan in
+    one pass too (map_near_pass_m 0), and the core's RTF with both scanners on Willow."""
+    scenario = load_scenario("willow_walk")  # the map is read here, not in the timed build
+    cid = p.connect(p.DIRECT)
+    t0 = time.perf_counter()
+    world = World(cid, scenario)
+    emit("willow_world_build_ms", (time.perf_counter() - t0) * 1e3, "ms")
+    emit("willow_map_boxes", world.map_box_count, "boxes")
+    emit("willow_map_occupied_cells", int(occupied_mask(scenario.grid).sum()), "cells")
+    p.disconnect(cid)
+    worlds = {
+        "corridor": make(True),
+        "willow": make(True, "willow_walk"),
+        "willow_one_pass": make(True, "willow_walk", map_near_pass_m=0.0),
+    }
+    for _, emu in worlds.values():
+        emu.step(0.2, cmd_vel=(0.4, 0.0, 0.0))
+    wall = dict.fromkeys(worlds, 0.0)
+    cpu = dict.fromkeys(worlds, 0.0)  # this process' CPU time: steadier on a loaded machine
+    for _ in range(reps):
+        for name, (_, emu) in worlds.items():
+            t0, c0 = time.perf_counter(), time.process_time()
+            emu.get_scan("front", fresh=True)
+            wall[name] += time.perf_counter() - t0
+            cpu[name] += time.process_time() - c0
+    for clock, spent in (("", wall), ("cpu_", cpu)):
+        us = {k: v / reps * 1e6 for k, v in spent.items()}
+        emit(f"scan_{clock}us_corridor_walls", us["corridor"], "us")
+        emit(
+            f"scan_{clock}us_willow_map",
+            us["willow"],
+            "us",
+            "corridor_two_turns scan",
+            us["willow"] / us["corridor"],
+        )
+        emit(
+            f"scan_{clock}us_willow_map_one_pass",
+            us["willow_one_pass"],
+            "us",
+            "willow two-pass scan",
+            us["willow_one_pass"] / us["willow"],
+        )
+    for cid, _ in worlds.values():
+        p.disconnect(cid)
+    rtf_wall, rtf_cpu = run_rtf(True, scenario="willow_walk")
+    emit("willow_core_with_scans_rtf", rtf_wall, "x")
+    emit("willow_core_with_scans_rtf_per_cpu_time", rtf_cpu, "x")
 
 
 def publish_costs() -> None:
@@ -229,6 +296,7 @@ def main() -> None:
         emit(f"{name}_rtf", wall, "x")
         emit(f"{name}_rtf_per_cpu_time", cpu, "x")
     breakdown()
+    map_world()
     publish_costs()
     if "--no-ros" not in sys.argv:
         r = node_rtf()
