@@ -13,7 +13,7 @@ import pytest
 
 from adaptive_guide.emulator import Emulator, EmulatorParams
 from adaptive_guide.emulator.config import LidarParams
-from adaptive_guide.emulator.map_world import map_to_cell
+from adaptive_guide.emulator.map_world import gap_to_occupied
 from adaptive_guide.emulator.scenario import PoseSpec, Scenario, load_scenario
 from adaptive_guide.navigation.map_io import OccupancyMap, save_map
 from adaptive_guide.robot_description import PACKAGE_ROOT
@@ -85,22 +85,6 @@ def test_the_robot_sees_the_map_wall_relative_to_its_own_pose(bullet, tmp_path):
     xb = rf.x + rear.ranges[ok] * np.cos(a[ok] + rf.yaw)
     assert ok.sum() > 50
     assert np.allclose(xb, -2.0, atol=2e-3)
-
-
-def gap_to_occupied(m: OccupancyMap, x_m: float, y_m: float) -> float:
-    """Distance [m] from the point to the nearest occupied cell among the 3 x 3 around the
-    point's cell (unrotated grid); inf if none is occupied."""
-    cell = map_to_cell(m, x_m, y_m)
-    if cell is None:
-        return math.inf
-    gx, gy = (x_m - m.origin_x_m) / m.resolution_m, (y_m - m.origin_y_m) / m.resolution_m
-    best = math.inf
-    for r in range(cell[0] - 1, cell[0] + 2):
-        for c in range(cell[1] - 1, cell[1] + 2):
-            if 0 <= r < m.height and 0 <= c < m.width and m.data[r, c] == 100:
-                dx, dy = max(c - gx, 0.0, gx - c - 1), max(r - gy, 0.0, gy - r - 1)
-                best = min(best, math.hypot(dx, dy) * m.resolution_m)
-    return best
 
 
 @pytest.mark.skipif(not WILLOW.exists(), reason="the shared Willow map is not there")

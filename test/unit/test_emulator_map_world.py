@@ -17,6 +17,7 @@ from adaptive_guide.bringup.planning import plan_nodes
 from adaptive_guide.emulator.map_world import (
     OCCUPIED_THRESHOLD,
     cell_to_map,
+    gap_to_occupied,
     map_boxes,
     map_to_cell,
     merge_rectangles,
@@ -114,6 +115,18 @@ def test_rotated_origin_places_every_box_on_its_cells(yaw):
                 assert cell is not None and data[cell] == 100
                 hit[cell] += 1
     assert np.array_equal(hit > 0, data == 100)  # and every occupied cell is covered
+
+
+def test_gap_to_occupied_measures_to_the_cell_surface():
+    data = np.zeros((10, 10), dtype=np.int8)
+    data[5, 5] = 100  # covers [0.5, 0.6] x [0.5, 0.6] m
+    for yaw in (0.0, 0.9):
+        m = OccupancyMap(data, 0.1, 0.0, 0.0, origin_yaw_rad=yaw)
+        assert gap_to_occupied(m, *cell_to_map(m, 5.5, 5.5)) == 0.0
+        assert gap_to_occupied(m, *cell_to_map(m, 5.5, 4.3)) == pytest.approx(0.07)
+        assert gap_to_occupied(m, *cell_to_map(m, 4.5, 4.5)) == pytest.approx(0.05 * math.sqrt(2))
+        assert gap_to_occupied(m, *cell_to_map(m, 2.5, 2.5)) == math.inf  # not within 3 x 3
+        assert gap_to_occupied(m, -1.0, -1.0) == math.inf
 
 
 # ==================================================================== rotated maps served

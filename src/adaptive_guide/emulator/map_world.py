@@ -98,3 +98,24 @@ def map_boxes(
         x, y = cell_to_map(m, 0.5 * (r0 + r1), 0.5 * (c0 + c1))
         out.append((x, y, m.origin_yaw_rad, (c1 - c0) * res, (r1 - r0) * res, height_m))
     return out
+
+
+def gap_to_occupied(
+    m: OccupancyMap, x_m: float, y_m: float, threshold: int = OCCUPIED_THRESHOLD
+) -> float:
+    """Distance [m] from the map-frame point (x, y) to the nearest occupied cell among the
+    3 x 3 cells around the point's cell (0 inside one; inf if none is occupied or the point is
+    off the grid): how the tests check that a LiDAR return lies on a wall of the map."""
+    cell = map_to_cell(m, x_m, y_m)
+    if cell is None:
+        return math.inf
+    dx, dy = x_m - m.origin_x_m, y_m - m.origin_y_m
+    c, s = math.cos(m.origin_yaw_rad), math.sin(m.origin_yaw_rad)
+    gx, gy = (c * dx + s * dy) / m.resolution_m, (-s * dx + c * dy) / m.resolution_m
+    best = math.inf
+    for r in range(max(0, cell[0] - 1), min(m.height, cell[0] + 2)):
+        for col in range(max(0, cell[1] - 1), min(m.width, cell[1] + 2)):
+            if m.data[r, col] >= threshold:
+                ex, ey = max(col - gx, 0.0, gx - col - 1), max(r - gy, 0.0, gy - r - 1)
+                best = min(best, math.hypot(ex, ey) * m.resolution_m)
+    return best
