@@ -49,8 +49,12 @@ footprint:                       # the guided system (footprint.py): base + arm 
   person_radius_m: 0.25
 costmap:
   resolution_m: 0.05             # map-less window only (a /map keeps its own)
-  size_x_m: 20.0
+  size_x_m: 20.0                 # the map-less window at the start, centred on the robot
   size_y_m: 20.0
+  window_margin_m: 8.0           # without a map the window grows (or rolls) to keep the robot
+  window_grow_step_m: 5.0        # and the goal 8 m inside it; a side moves 8 + 5 m out
+  window_max_cells: 4000000      # memory bound (100 m x 100 m at 5 cm, ~160 MB with the A*);
+                                 # a goal whose window would need more is rejected
   lethal_threshold: 65
   track_unknown_space: true
   obstacle_range_m: 6.0

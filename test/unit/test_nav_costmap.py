@@ -1,8 +1,12 @@
 """Costmap layers: inflation values (costmap_2d formula), marking and ray-traced clearing of an
-obstacle that moved (ros-planning/navigation issue 808), expiry, OccupancyGrid translation."""
+obstacle that moved (ros-planning/navigation issue 808), expiry, OccupancyGrid translation; the
+map-less window that grows and rolls (issue 13 item 4): marks kept at their world cells, origin
+moved by whole cells, the robot's cell never lost, the memory bound, bit for bit the full
+re-inflation."""
 
 from __future__ import annotations
 
+import copy
 import math
 
 import numpy as np
@@ -16,6 +20,7 @@ from adaptive_guide.navigation.costmap import (
     CostmapParams,
 )
 from adaptive_guide.navigation.map_io import OccupancyMap
+from adaptive_guide.params import ParamError, from_mapping
 
 
 def _empty(size=4.0, res=0.05, **kw):
@@ -240,3 +245,138 @@ def test_the_distance_field_is_exact_up_to_its_range_and_inf_beyond():
     near = x <= cm.distance_range_m
     np.testing.assert_allclose(d[near], x[near], atol=1e-12)
     assert np.all(np.isinf(d[~near])) and cm.distance_range_m >= 2.0
+
+
+# ---------------------------------------------------------------------- the moving window
+WINDOW = dict(size_x_m=10.0, size_y_m=8.0, window_margin_m=3.0, window_grow_step_m=1.0)
+
+
+def _walk_scan(cm, rng, sensor, stamp):
+    """A scan from ``sensor``: 150 rays to random ranges, 70 % of them hits."""
+    n = 150
+    ang = rng.uniform(-math.pi, math.pi, n)
+    r = rng.uniform(0.3, 4.0, n)
+    ends = sensor + np.column_stack([np.cos(ang), np.sin(ang)]) * r[:, None]
+    cm.update_scan(tuple(sensor), ends, rng.random(n) < 0.7, stamp)
+
+
+def test_marks_survive_a_grow_at_the_same_world_position():
+    p = CostmapParams(**WINDOW)
+    cm = Costmap.window(p, 0.34, 0.0, 0.0, "odom")
+    sensor = np.array([0.0, 0.0])
+    targets = [(2.0, 1.0), (-2.5, -1.5), (1.0, -3.0)]
+    _scan_at(cm, sensor, targets, fov=2 * math.pi, n=721, stamp=1.5)
+    cm.update()
+    marked_xy = cm.cell_to_world(np.argwhere(cm.marks)[:, ::-1])
+    observed = int(cm.observed.sum())
+    lethal_costs = int((cm.cost == LETHAL).sum())
+    ox, oy, w, h = cm.origin_x_m, cm.origin_y_m, cm.width, cm.height
+    assert len(marked_xy) >= 3 and (w, h) == (200, 160)
+    # a point 20 m away on the -x, +y diagonal: the grid grows left and up (keeps its cells)
+    fit = cm.hold(np.array([[0.0, 0.0], [-20.01, 12.01]]), 3.0, 1.0, p.window_max_cells)
+    assert fit.ok and fit.regridded and not fit.rolled
+    dc, dr = (cm.origin_x_m - ox) / 0.05, (cm.origin_y_m - oy) / 0.05
+    assert dc == pytest.approx(round(dc), abs=1e-9) and dr == pytest.approx(round(dr), abs=1e-9)
+    # left: the cell of x = -23.01 m (361 cells left of the old edge at -5 m) and the 1 m step
+    # (20 cells); up: the cell of y = 15.01 m (381 above the old edge at -4 m) + 20, bottom kept
+    assert (round(dc), round(dr)) == (-381, 0)
+    assert (cm.width, cm.height) == (w + 381, 401)
+    # the same world cells are marked, with their stamps; nothing else is
+    cells = cm.world_to_cell(marked_xy)
+    assert cm.marks[cells[:, 1], cells[:, 0]].all() and int(cm.marks.sum()) == len(marked_xy)
+    assert np.all(cm.mark_time[cells[:, 1], cells[:, 0]] == 1.5)
+    assert int(cm.observed.sum()) == observed
+    np.testing.assert_allclose(cm.cell_to_world(cells), marked_xy, atol=1e-9)
+    assert int((cm.cost == LETHAL).sum()) == lethal_costs
+    # the new cells are unknown, the grown region's corner is where the point asked for it
+    assert cm.cost_at(np.array([[-20.01, 12.01]]))[0] == UNKNOWN
+    assert cm.in_bounds(cm.world_to_cell(np.array([[-23.01, 15.01]])))[0]
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_grow_and_roll_equal_a_full_reinflation_and_keep_the_robot(seed):
+    """A robot wandering 25 m with scans, a window bounded at 60 000 cells (60 x 50 m would be
+    1.2 M): it grows, then rolls; after each move the incremental update equals a full
+    re-inflation bit for bit, the robot's cell is on the grid with the margin around it, and
+    the grid never exceeds the bound."""
+    rng = np.random.default_rng(seed)
+    p = CostmapParams(**WINDOW, window_max_cells=60_000, obstacle_persistence_s=0.5)
+    cm = Costmap.window(p, 0.34, 0.0, 0.0, "odom")
+    grows = rolls = 0
+    pos = np.zeros(2)
+    heading = rng.uniform(-math.pi, math.pi)
+    for k in range(60):
+        heading += rng.normal(0.0, 0.4)
+        pos = pos + 0.45 * np.array([math.cos(heading), math.sin(heading)])
+        cm.expire(0.1 * k)
+        _walk_scan(cm, rng, pos, 0.1 * k)
+        if k % 4 == 0:  # scans pending at a move, too
+            cm.update()
+        fit = cm.hold(pos[None], p.window_margin_m, p.window_grow_step_m, p.window_max_cells)
+        assert fit.ok
+        grows += fit.regridded and not fit.rolled
+        rolls += fit.rolled
+        assert cm.width * cm.height <= p.window_max_cells
+        col, row = cm.world_to_cell(pos[None])[0]
+        margin = int(p.window_margin_m / cm.resolution_m)
+        assert margin <= col < cm.width - margin and margin <= row < cm.height - margin
+        ref = copy.deepcopy(cm)
+        cm.update()
+        ref.update(full=True)
+        _assert_same(cm, ref)
+    assert grows >= 3 and rolls >= 1
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_a_regrid_of_a_costmap_with_a_static_layer_equals_a_full_reinflation(seed):
+    rng = np.random.default_rng(10 + seed)
+    m = _random_world(rng, n=200)
+    cm = Costmap.from_map(CostmapParams(), 0.34, m)
+    for k in range(8):
+        sensor, ends, hit = _random_scan(rng, cm.width * cm.resolution_m)
+        cm.update_scan(tuple(sensor), ends, hit, 0.1 * k)
+        if k % 2:
+            cm.update()
+        c0, r0 = (int(v) for v in rng.integers(-60, 60, 2))
+        w, h = (int(v) for v in rng.integers(120, 280, 2))
+        before = cm.static.copy()
+        cm.regrid(c0, r0, w, h)
+        # the static layer moved with the grid: a kept cell has its old value
+        rr, cc = np.mgrid[0:h, 0:w]
+        src_r, src_c = rr + r0, cc + c0
+        kept = (src_r >= 0) & (src_r < before.shape[0]) & (src_c >= 0) & (src_c < before.shape[1])
+        np.testing.assert_array_equal(cm.static[kept], before[src_r[kept], src_c[kept]])
+        assert np.all(cm.static[~kept] == UNKNOWN)
+        ref = copy.deepcopy(cm)
+        cm.update()
+        ref.update(full=True)
+        _assert_same(cm, ref)
+
+
+def test_a_window_beyond_the_bound_is_refused_and_nothing_changes():
+    p = CostmapParams(**WINDOW)
+    cm = Costmap.window(p, 0.34, 0.0, 0.0, "odom")
+    _scan_at(cm, np.zeros(2), [(2.0, 0.0)])
+    cost, version = cm.cost, cm.version
+    # 100 m in x with 3 m each side: the cells from the one of x = -3 m to the one of x = 103 m,
+    # 2121 x 121 = 256 641 > 200 000
+    fit = cm.hold(np.array([[0.0, 0.0], [100.0, 0.0]]), 3.0, 1.0, 200_000)
+    assert not fit.ok and not fit.regridded
+    assert fit.needed_cells == 2121 * 121
+    assert fit.needed_size_m == pytest.approx((106.05, 6.05), abs=1e-9)
+    assert cm.cost is cost and cm.version == version and (cm.width, cm.height) == (200, 160)
+    # non-finite points are ignored (nothing to hold)
+    assert cm.hold(np.array([[math.nan, 0.0]]), 3.0, 1.0, 200_000).ok
+
+
+def test_window_params_are_validated_naming_the_key():
+    with pytest.raises(ParamError, match=r"costmap: .*window_max_cells"):
+        from_mapping(CostmapParams, {"window_max_cells": 1000}, namespace="costmap")
+    with pytest.raises(ParamError, match=r"window_margin_m.*robot alone"):
+        from_mapping(
+            CostmapParams,
+            {"size_x_m": 2.0, "size_y_m": 2.0, "window_margin_m": 50.0, "window_max_cells": 5000},
+            namespace="costmap",
+        )
+    with pytest.raises(ParamError, match=r"costmap/window_max_cells: expected an integer"):
+        from_mapping(CostmapParams, {"window_max_cells": 4e6}, namespace="costmap")

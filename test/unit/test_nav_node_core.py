@@ -1,8 +1,11 @@
 """The obstacle avoidance node's ROS-free core (navigation/node_core.ObstacleAvoidanceCore) over
 a fake tf: goal handling (frames, NaN, no map), the status transitions ACTIVE -> SUCCEEDED with
 the final empty Path, targets in odom, the throttled costmap, stale scans and a stale human
-pose ignored, the lasers-only window without a map, and logged failures; the people and the
-TTC guard's decision in each cycle's output, with /diagnostics due at 1 Hz and on a change."""
+pose ignored, the lasers-only window without a map (issue 13 item 4: it grows to a goal 40 m
+away and plans through the laser-marked obstacles, rejects a goal beyond its memory bound with
+the reason, follows the robot, aborts a goal it can no longer hold; with a map nothing moves),
+and logged failures; the people and the TTC guard's decision in each cycle's output, with
+/diagnostics due at 1 Hz and on a change."""
 
 from __future__ import annotations
 
@@ -13,6 +16,7 @@ import pytest
 from test_nav_frames import FakeTf
 
 from adaptive_guide.geometry import Pose2D
+from adaptive_guide.navigation.costmap import INSCRIBED, LETHAL, UNKNOWN, CostmapParams
 from adaptive_guide.navigation.map_io import corridor_two_turns_map
 from adaptive_guide.navigation.node_core import DIAGNOSTICS_PERIOD_S, ObstacleAvoidanceCore
 from adaptive_guide.navigation.people import PredictedPerson
@@ -198,6 +202,109 @@ def test_without_a_map_a_lasers_only_window_in_odom():
     )
     assert centre == pytest.approx((4.0, -2.0), abs=cm.resolution_m)
     assert log.having("no /map: planning in odom on the lasers alone")
+
+
+def _robot_held(cm, xy, margin_m) -> bool:
+    """The cell of ``xy`` is on the grid with ``margin_m`` of cells around it."""
+    col, row = cm.world_to_cell(np.array([xy]))[0]
+    m = int(margin_m / cm.resolution_m)
+    return bool(m <= col < cm.width - m and m <= row < cm.height - m)
+
+
+def test_without_a_map_a_goal_40_m_away_is_planned_through_the_laser_marked_obstacles():
+    core, _, log = _core(with_map=False, map_wait_s=0.0)
+    core.cycle(0.0)  # the lasers-only window, 20 m x 20 m around the start
+    cm = core.planner.costmap
+    assert (cm.width, cm.height) == (400, 400)
+    # a wall across x = 5, |y| <= 1 m
+    _wall_scan(core, 0.1, stamp_s=0.1, y0=-1.0, y1=1.0, wall_x=5.0)
+    core.cycle(0.1)
+    assert _marked(core, (5.0, 0.0)) and _marked(core, (5.0, 0.9))
+    r = core.on_goal(0.15, "odom", 1.0, Pose2D(40.0, 0.0, 0.0))
+    assert r.status == ACTIVE, r.text
+    cm = core.planner.costmap
+    margin = cm.p.window_margin_m
+    assert _robot_held(cm, (40.0, 0.0), margin) and _robot_held(cm, (0.0, 0.0), margin)
+    assert log.having("lasers-only costmap grown to")
+    # the wall's marks survived the grow at the same world cells
+    assert _marked(core, (5.0, 0.0)) and _marked(core, (5.0, 0.9))
+    out = core.cycle(0.2)
+    plan = out.global_plan
+    assert out.status.status == ACTIVE and plan is not None and out.plan_frame == "odom"
+    np.testing.assert_allclose(plan[0, :2], [0.0, 0.0], atol=1e-9)
+    np.testing.assert_allclose(plan[-1, :2], [40.0, 0.0], atol=1e-9)
+    # around the wall: where the path crosses x = 5 it is beyond its end (|y| > 1 m) by the
+    # footprint's inscribed radius, and no pose of it is inscribed in or on an obstacle
+    at_wall = plan[np.argmin(np.abs(plan[:, 0] - 5.0)), 1]
+    assert abs(at_wall) > 1.0 + core.planner.fp.inscribed_radius_m
+    costs = cm.cost_at(plan[:, :2])  # (most of the way is unknown: the lasers saw 8 m)
+    assert not np.isin(costs, [INSCRIBED, LETHAL]).any() and (costs == UNKNOWN).mean() > 0.5
+    assert len(out.targets) >= 3
+
+
+def test_without_a_map_a_goal_beyond_the_bound_is_rejected_with_the_reason():
+    core, _, log = _core(
+        with_map=False, map_wait_s=0.0, costmap=CostmapParams(window_max_cells=400_000)
+    )
+    core.cycle(0.0)
+    shape = core.planner.costmap.cost.shape
+    # (200 + 2 x 8 m) x 16 m of cells = 1.38 M > 400 000
+    r = core.on_goal(0.1, "odom", 1.0, Pose2D(200.0, 0.0, 0.0))
+    assert r.status == ABORTED
+    assert r.text.startswith(
+        "goal rejected: (200.00, 0.00) is beyond the lasers-only costmap's bound: the robot and "
+        "the goal with the 8 m margin need 216.1 m x 16.1 m = "
+    ), r.text
+    assert r.text.endswith("cells > costmap.window_max_cells (400000)")
+    assert log.having("beyond the lasers-only costmap's bound")[0][0] == "warn"
+    assert core.planner.costmap.cost.shape == shape  # nothing grew
+    out = core.cycle(0.2)
+    assert out.status.status == ABORTED and out.status.text == r.text
+    # a goal within the bound is then accepted (40 m: 56 x 16 m = 358 k cells)
+    assert core.on_goal(0.3, "odom", 2.0, Pose2D(40.0, 0.0, 0.0)).status == ACTIVE
+
+
+def test_without_a_map_the_window_follows_the_robot_and_never_loses_its_cell():
+    """The robot drives 30 m toward a goal 40 m away with a 400 000-cell bound: the window
+    grows, then rolls to hold the robot and the goal; every cycle the robot's cell is on the
+    grid with the margin. Then the robot is carried 60 m the other way: the goal can no longer
+    be held with it, it is aborted with the reason and the window holds the robot alone."""
+    core, tf, log = _core(
+        with_map=False, map_wait_s=0.0, costmap=CostmapParams(window_max_cells=400_000)
+    )
+    core.cycle(0.0)
+    assert core.on_goal(0.05, "odom", 1.0, Pose2D(40.0, 0.0, 0.0)).status == ACTIVE
+    margin = core.planner.costmap.p.window_margin_m
+    for k in range(31):
+        xy = (1.0 * k, 0.5 * math.sin(0.3 * k))
+        tf.edges["base_link"] = ("odom", Pose2D(*xy, 0.0))
+        out = core.cycle(0.1 + 0.1 * k)
+        cm = core.planner.costmap
+        assert out.status.status == ACTIVE, out.status.text
+        assert _robot_held(cm, xy, margin) and _robot_held(cm, (40.0, 0.0), margin)
+        assert cm.width * cm.height <= 400_000
+    assert log.having("lasers-only costmap rolled to")
+    tf.edges["base_link"] = ("odom", Pose2D(-30.0, 0.0, 0.0))
+    out = core.cycle(5.0)
+    assert out.status.status == ABORTED
+    assert out.status.text.startswith(
+        "goal aborted: (40.00, 0.00) is beyond the lasers-only costmap's bound"
+    ), out.status.text
+    cm = core.planner.costmap
+    assert _robot_held(cm, (-30.0, 0.0), margin) and cm.width * cm.height <= 400_000
+    assert core.cycle(5.1).status.status == ABORTED  # and the next cycles keep it held
+
+
+def test_with_a_map_the_costmap_never_moves():
+    core, _, _ = _core()
+    cm = core.planner.costmap
+    shape, origin = cm.cost.shape, (cm.origin_x_m, cm.origin_y_m)
+    r = core.on_goal(0.0, "map", 1.0, Pose2D(40.0, 3.0, 0.0))
+    assert r.status == ABORTED and r.text == "goal rejected: (40.00, 3.00) is off the map"
+    core.frames.lookup.edges["base_link"] = ("odom", Pose2D(12.0, 5.0, 0.0))
+    core.cycle(0.1)
+    assert core.planner.costmap is cm
+    assert cm.cost.shape == shape and (cm.origin_x_m, cm.origin_y_m) == origin
 
 
 def leg_ranges(laser: Pose2D, ang: np.ndarray, legs, leg_r_m: float = 0.06) -> np.ndarray:

@@ -23,6 +23,13 @@ sequences): a cell farther than the range from every changed cell keeps every ob
 the range, and the distance field holds distances up to :attr:`Costmap.distance_range_m`
 only (inf beyond), which is what the inflation and the TEB's clearance read. A new static
 layer recomputes everything.
+
+Without a map the grid is a lasers-only window that grows or rolls (:meth:`Costmap.hold`,
+:meth:`Costmap.regrid`): it keeps given points (the robot, the goal) at least
+``window_margin_m`` from its edges, within ``window_max_cells``. The origin moves by whole
+cells (from a fixed anchor, so no round-off builds up), every layer is copied to the same world
+cells, new cells are unknown, and only the strips within the distance range of the old
+extent's edges are re-inflated: bit for bit the full re-inflation of the moved grid.
 """
 
 from __future__ import annotations
@@ -66,6 +73,42 @@ class CostmapParams:
     obstacle_persistence_s: float = param(5.0, lo=0.0, hi=1e6)  # 0 = marks never expire
     inflation_radius_m: float = param(1.0, lo=0.0, hi=10.0)
     cost_scaling_factor: float = param(3.0, lo=0.0, hi=100.0)  # [1/m]
+    # without a map the window grows (or rolls) to keep the robot and the goal at least this
+    # far from its edges [m] (>= raytrace_range_m: a scan's rays stay on the grid)
+    window_margin_m: float = param(8.0, lo=0.0, hi=500.0)
+    # a side that has to move goes this much beyond the margin (fewer, larger grows) [m]
+    window_grow_step_m: float = param(5.0, lo=0.0, hi=500.0)
+    # the memory bound of the map-less window [cells]: ~22 bytes each in the costmap's layers,
+    # ~17 more in the global plan's copy and the A* buffers (4 M: 100 m x 100 m at 5 cm,
+    # ~160 MB); a goal whose window would need more is rejected
+    window_max_cells: int = param(4_000_000, lo=1, hi=100_000_000)
+
+    def __post_init__(self) -> None:
+        r = self.resolution_m
+        start = round(self.size_x_m / r) * round(self.size_y_m / r)
+        if start > self.window_max_cells:
+            raise ValueError(
+                f"costmap: size_x_m x size_y_m ({start} cells at resolution_m {r}) is above "
+                f"window_max_cells ({self.window_max_cells})"
+            )
+        robot = (math.ceil(2.0 * self.window_margin_m / r) + 2) ** 2
+        if robot > self.window_max_cells:
+            raise ValueError(
+                f"costmap: a window of twice window_margin_m ({robot} cells at resolution_m "
+                f"{r}) is above window_max_cells ({self.window_max_cells}): the robot alone "
+                "would not fit"
+            )
+
+
+@dataclass(frozen=True)
+class WindowFit:
+    """What :meth:`Costmap.hold` did."""
+
+    ok: bool  # the points and their margin fit within max_cells (else nothing changed)
+    regridded: bool  # the grid moved: grew, or rolled
+    rolled: bool  # ... and dropped cells of the old extent (they are forgotten)
+    needed_cells: int  # the smallest window holding the points and their margin [cells]
+    needed_size_m: tuple[float, float]  # its size (x, y) [m]
 
 
 class Costmap:
@@ -87,6 +130,9 @@ class Costmap:
         self.width, self.height = int(width), int(height)
         self.resolution_m = float(resolution_m)
         self.origin_x_m, self.origin_y_m = float(origin_x_m), float(origin_y_m)
+        # the origin after a regrid is the anchor + whole cells (no round-off accumulates)
+        self._anchor_m = (self.origin_x_m, self.origin_y_m)
+        self._offset_cells = (0, 0)  # (col, row) of the current cell (0, 0) from the anchor
         self.frame_id = frame_id
         shape = (self.height, self.width)
         init = UNKNOWN if params.track_unknown_space else FREE
@@ -145,6 +191,132 @@ class Costmap:
         st[d < 0] = UNKNOWN if self.p.track_unknown_space else FREE
         self.static = st
         self._dirty = True
+
+    # ------------------------------------------------------------------ moving window
+    def hold(
+        self, points_xy: np.ndarray, margin_m: float, step_m: float, max_cells: int
+    ) -> WindowFit:
+        """Grow or roll the grid so that every finite point of ``points_xy`` (N, 2) [m] is at
+        least ``margin_m`` inside it, with at most ``max_cells`` cells.
+
+        A side that is too close moves out to the margin + ``step_m``; the grid grows (keeps
+        all it has) while that stays within ``max_cells``, else it rolls: it becomes the points'
+        box with margin (+ the step when that fits) and drops the rest. When the points' box
+        with margin alone exceeds ``max_cells`` nothing changes and ``ok`` is False."""
+        xy = np.asarray(points_xy, dtype=float).reshape(-1, 2)
+        xy = xy[np.all(np.isfinite(xy), axis=1)]
+        if not len(xy):
+            return WindowFit(True, False, False, 0, (0.0, 0.0))
+        res = self.resolution_m
+        org = np.array([self.origin_x_m, self.origin_y_m])
+        lo = np.floor((xy.min(axis=0) - margin_m - org) / res).astype(np.int64)  # (col, row)
+        hi = np.floor((xy.max(axis=0) + margin_m - org) / res).astype(np.int64) + 1
+        nw, nh = (int(v) for v in hi - lo)
+        needed = nw * nh
+        size_m = (nw * res, nh * res)
+        if needed > max_cells:
+            return WindowFit(False, False, False, needed, size_m)
+        if lo[0] >= 0 and lo[1] >= 0 and hi[0] <= self.width and hi[1] <= self.height:
+            return WindowFit(True, False, False, needed, size_m)
+        step = int(math.ceil(step_m / res))
+        c0 = int(lo[0]) - step if lo[0] < 0 else 0
+        r0 = int(lo[1]) - step if lo[1] < 0 else 0
+        c1 = int(hi[0]) + step if hi[0] > self.width else self.width
+        r1 = int(hi[1]) + step if hi[1] > self.height else self.height
+        rolled = (c1 - c0) * (r1 - r0) > max_cells
+        if rolled:  # the points' box, with the step on every side if that still fits
+            pad = step if (nw + 2 * step) * (nh + 2 * step) <= max_cells else 0
+            c0, r0 = int(lo[0]) - pad, int(lo[1]) - pad
+            c1, r1 = int(hi[0]) + pad, int(hi[1]) + pad
+        self.regrid(c0, r0, c1 - c0, r1 - r0)
+        return WindowFit(True, True, rolled, needed, size_m)
+
+    def regrid(self, col0: int, row0: int, width: int, height: int) -> None:
+        """Make the grid the cells [col0, col0 + width) x [row0, row0 + height) of the current
+        one (indices may be negative or beyond it): every layer keeps its value at the same
+        world cell, cells new to the grid are unknown (free without track_unknown_space), cells
+        outside it are dropped. Distances and costs are re-inflated only within the distance
+        range of the old extent's edges (see the module doc): the result equals a full
+        re-inflation of the moved grid."""
+        width, height = int(width), int(height)
+        if width <= 0 or height <= 0:
+            raise ValueError(f"regrid to an empty grid ({width} x {height} cells)")
+        col0, row0 = int(col0), int(row0)
+        old_w, old_h = self.width, self.height
+        # the overlap, in the old grid's cells
+        oc0, oc1 = max(col0, 0), min(col0 + width, old_w)
+        or0, or1 = max(row0, 0), min(row0 + height, old_h)
+        overlap = oc0 < oc1 and or0 < or1
+        src = np.s_[or0:or1, oc0:oc1]
+        dst = np.s_[or0 - row0 : or1 - row0, oc0 - col0 : oc1 - col0]
+
+        def moved(a: np.ndarray, fill) -> np.ndarray:
+            out = np.full((height, width), fill, dtype=a.dtype)
+            if overlap:
+                out[dst] = a[src]
+            return out
+
+        init = UNKNOWN if self.p.track_unknown_space else FREE
+        self.static = moved(self.static, init)
+        self.marks = moved(self.marks, False)
+        self.mark_time = moved(self.mark_time, 0.0)
+        self.observed = moved(self.observed, False)
+        # a new cell has no obstacle within range (dist inf) and is unknown: cost = init
+        self._cost = moved(self._cost, init)
+        self._dist = moved(self._dist, np.inf)
+        self._lethal = moved(self._lethal, False)
+        self._marks_at_update = moved(self._marks_at_update, False)
+        self._lethal_box = _shift_box(self._lethal_box, row0, col0, height, width)
+        self._unknown_box = _shift_box(self._unknown_box, row0, col0, height, width)
+        self.width, self.height = width, height
+        oc, orow = self._offset_cells[0] + col0, self._offset_cells[1] + row0
+        self._offset_cells = (oc, orow)
+        self.origin_x_m = self._anchor_m[0] + oc * self.resolution_m
+        self.origin_y_m = self._anchor_m[1] + orow * self.resolution_m
+        if overlap and not self._dirty:
+            # the old extent in the new grid's cells; each of its edges that is not an edge of
+            # both grids changed what is within range: re-inflate a strip of +-range around it
+            a0, a1, b0, b1 = or0 - row0, or1 - row0, oc0 - col0, oc1 - col0
+            m = self._range_cells()
+            strips = []
+            if a0 > 0 or row0 > 0:
+                strips.append([a0 - m, a0 + m, b0 - m, b1 + m])
+            if a1 < height or row0 + height < old_h:
+                strips.append([a1 - m, a1 + m, b0 - m, b1 + m])
+            if b0 > 0 or col0 > 0:
+                strips.append([a0 - m, a1 + m, b0 - m, b0 + m])
+            if b1 < width or col0 + width < old_w:
+                strips.append([a0 - m, a1 + m, b1 - m, b1 + m])
+            for r0, r1, c0, c1 in strips:
+                self._reinflate(max(r0, 0), min(r1, height), max(c0, 0), min(c1, width))
+        elif not overlap:
+            self._dirty = True  # nothing kept: the next update inflates it all
+        self._tree_stale = True
+        self.version += 1
+
+    def _range_cells(self) -> int:
+        """The distance field's range in cells (a cell farther than this from every lethal
+        cell has distance inf)."""
+        return int(math.ceil(self.distance_range_m / self.resolution_m)) + 1
+
+    def _reinflate(self, r0: int, r1: int, c0: int, c1: int) -> None:
+        """Distances and costs of the cells [r0, r1) x [c0, c1) from the current lethal cells
+        (the transform sees every lethal cell within range of the window)."""
+        if r0 >= r1 or c0 >= c1:
+            return
+        m = self._range_cells()
+        e0, e1 = max(r0 - m, 0), min(r1 + m, self.height)
+        f0, f1 = max(c0 - m, 0), min(c1 + m, self.width)
+        d = self._distance(self._lethal[e0:e1, f0:f1])
+        ws = np.s_[r0:r1, c0:c1]
+        self._dist[ws] = d[r0 - e0 : r1 - e0, c0 - f0 : c1 - f0]
+        cost = inflate(
+            self._dist[ws], self.inscribed_radius_m, self.p.inflation_radius_m,
+            self.p.cost_scaling_factor,
+        )  # fmt: skip
+        unknown = (self.static[ws] == UNKNOWN) & ~self.observed[ws] & ~self._lethal[ws]
+        cost[unknown & (cost < INSCRIBED)] = UNKNOWN
+        self._cost[ws] = cost
 
     # ------------------------------------------------------------------ geometry
     def world_to_cell(self, xy: np.ndarray) -> np.ndarray:
@@ -288,7 +460,7 @@ class Costmap:
 
     def _update_windows(self) -> None:
         h, w = self.height, self.width
-        m = int(math.ceil(self.distance_range_m / self.resolution_m)) + 1  # range [cells]
+        m = self._range_cells()
         win = None  # [r0, r1, c0, c1): distances and costs rewritten
         if self._lethal_box is not None:
             r0, r1, c0, c1 = self._lethal_box
@@ -394,6 +566,16 @@ def _grow_box(box: list[int] | None, flat: np.ndarray, width: int) -> list[int] 
     rows, cols = np.divmod(flat, width)
     new = [int(rows.min()), int(rows.max()) + 1, int(cols.min()), int(cols.max()) + 1]
     return new if box is None else _union(box, new)
+
+
+def _shift_box(box: list[int] | None, row0: int, col0: int, h: int, w: int) -> list[int] | None:
+    """``box`` [r0, r1, c0, c1) in a grid whose cell (col0, row0) becomes (0, 0), clipped to
+    h x w cells (None when nothing of it is left)."""
+    if box is None:
+        return None
+    r0, r1 = max(box[0] - row0, 0), min(box[1] - row0, h)
+    c0, c1 = max(box[2] - col0, 0), min(box[3] - col0, w)
+    return [r0, r1, c0, c1] if r0 < r1 and c0 < c1 else None
 
 
 def _union(a: list[int], b: list[int]) -> list[int]:

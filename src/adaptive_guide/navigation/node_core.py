@@ -11,6 +11,12 @@ tf lookups of scans and of the human pose run outside it, as they may wait ``tf_
 Bad input (no map yet, unknown frame, non-finite numbers, empty scans) is logged and ignored or
 rejected; a planning cycle that raises is logged and skipped (the node keeps running).
 
+Without a /map the costmap is a lasers-only window in odom that follows the robot and the goal
+(:meth:`ObstacleAvoidanceCore._hold_window` over ``Costmap.hold``): each cycle it grows (or,
+beyond ``costmap.window_max_cells``, rolls) to keep the robot and the active goal at least
+``costmap.window_margin_m`` inside; a goal that cannot fit with the robot is rejected with that
+reason, and an active goal that no longer fits (the robot went the other way) is aborted.
+
 Each cycle also hands out the tracked people (``NavigationPlanner.people``, contract 1) for
 /obstacle_avoidance/people and its markers, and the TTC guard's last decision
 (``NavigationPlanner.guard_decision``, contract 5) with whether /diagnostics is due: every
@@ -22,13 +28,14 @@ from __future__ import annotations
 import logging
 import math
 import threading
+import time
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 import numpy as np
 
 from adaptive_guide.geometry import Pose2D, rot2, se2_compose
-from adaptive_guide.navigation.costmap import Costmap
+from adaptive_guide.navigation.costmap import Costmap, WindowFit
 from adaptive_guide.navigation.frames import FrameResolver, LookupFn
 from adaptive_guide.navigation.map_io import OccupancyMap
 from adaptive_guide.navigation.people import PredictedPerson
@@ -128,6 +135,7 @@ class ObstacleAvoidanceCore:
         self._last_diag_s = -math.inf
         self._last_diag_stop: bool | None = None
         self._last_log_s: dict[str, float] = {}
+        self._lasers_only = False  # the costmap is the map-less window (it grows and rolls)
 
     # ------------------------------------------------------------------ logging
     def _throttled(self, key: str, now_s: float, text: str, error: bool = False) -> None:
@@ -145,6 +153,7 @@ class ObstacleAvoidanceCore:
             return
         with self._lock:
             self.planner.set_map(m)
+            self._lasers_only = False
         self.log.info(f"map {m.width}x{m.height} at {m.resolution_m:.3f} m in {m.frame_id}")
 
     def on_odom(self, now_s: float, pose: Pose2D | None, twist: tuple[float, float, float]):
@@ -222,6 +231,8 @@ class ObstacleAvoidanceCore:
                     err = f"unknown frame '{frame_id}' (no tf to '{g}')"
                 else:
                     goal = tf_goal.compose(goal)
+                    if self._lasers_only and goal.is_finite():
+                        err = self._window_for_goal(g, goal)
             status, text = self.planner.set_goal(now_s, *goal, frame_error=err)
             report = self._status()
         (self.log.info if status == ACTIVE else self.log.warn)(text)
@@ -249,6 +260,8 @@ class ObstacleAvoidanceCore:
             if robot is None:
                 self._throttled("robot", now_s, f"no pose of {p.base_frame} in {g}")
                 return None
+            if self._lasers_only:
+                self._follow_robot(robot)
             try:
                 res = self.planner.step(now_s, robot, self._odom_vel)
             except Exception as e:  # a bug must not take the guidance down: log, hold
@@ -304,7 +317,64 @@ class ObstacleAvoidanceCore:
         odom_pose = self.frames.resolve(p.odom_frame, p.base_frame)
         if odom_pose is not None:
             self.planner.ensure_window(odom_pose.x, odom_pose.y, p.odom_frame)
+            self._lasers_only = True
             self.log.info(f"no /map: planning in {p.odom_frame} on the lasers alone")
+
+    # ------------------------------------------------------------------ lasers-only window
+    def _hold_window(self, points_xy: np.ndarray) -> WindowFit:
+        """Grow or roll the lasers-only costmap to hold ``points_xy`` (N, 2) [m] with the
+        margin (Costmap.hold); a move is logged with its size and duration."""
+        c = self.p.costmap
+        cm = self.planner.costmap
+        t0 = time.perf_counter()
+        fit = cm.hold(points_xy, c.window_margin_m, c.window_grow_step_m, c.window_max_cells)
+        if fit.regridded:
+            ms = 1e3 * (time.perf_counter() - t0)
+            how = "rolled" if fit.rolled else "grown"
+            self.log.info(
+                f"lasers-only costmap {how} to {cm.width}x{cm.height} cells "
+                f"({cm.width * cm.resolution_m:.1f} m x {cm.height * cm.resolution_m:.1f} m, "
+                f"origin ({cm.origin_x_m:.2f}, {cm.origin_y_m:.2f})) in {ms:.1f} ms"
+            )
+        return fit
+
+    def _window_reason(self, goal_xy: tuple[float, float], fit: WindowFit) -> str:
+        """Why the window cannot hold the robot and the goal (the status text's reason)."""
+        c = self.p.costmap
+        w, h = fit.needed_size_m
+        return (
+            f"({goal_xy[0]:.2f}, {goal_xy[1]:.2f}) is beyond the lasers-only costmap's bound: "
+            f"the robot and the goal with the {c.window_margin_m:g} m margin need "
+            f"{w:.1f} m x {h:.1f} m = {fit.needed_cells} cells > costmap.window_max_cells "
+            f"({c.window_max_cells})"
+        )
+
+    def _window_for_goal(self, g: str, goal: Pose2D) -> str | None:
+        """A new goal without a map: grow the window to the robot and the goal; the reason to
+        reject it when they do not fit (None: they do)."""
+        pts = [(goal.x, goal.y)]
+        robot = self.frames.resolve(g, self.p.base_frame)
+        if robot is not None:
+            pts.append((robot.x, robot.y))
+        fit = self._hold_window(np.array(pts))
+        return None if fit.ok else self._window_reason((goal.x, goal.y), fit)
+
+    def _follow_robot(self, robot: Pose2D) -> None:
+        """Each cycle without a map: the window holds the robot and the active goal; when they
+        no longer fit together the goal is aborted and the window holds the robot alone (so
+        the robot's cell is never lost)."""
+        pl = self.planner
+        pts = [(robot.x, robot.y)]
+        active = pl.goal is not None and pl.status == ACTIVE
+        if active:
+            pts.append((float(pl.goal[0]), float(pl.goal[1])))
+        fit = self._hold_window(np.array(pts))
+        if fit.ok:
+            return
+        goal_xy = pts[1]
+        pl.abort("goal aborted: " + self._window_reason(goal_xy, fit))
+        self.log.warn(pl.text)
+        self._hold_window(np.array(pts[:1]))
 
     def _in_targets_frame(self, now_s: float, targets: np.ndarray, g: str) -> np.ndarray:
         """X_B_targets (K, 3) from the global frame to targets_frame (none without a tf)."""

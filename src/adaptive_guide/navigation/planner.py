@@ -219,7 +219,8 @@ class NavigationPlanner:
         return None if self.costmap is None else self.costmap.frame_id
 
     def ensure_window(self, x: float, y: float, frame: str) -> None:
-        """Without a map: a costmap window centred on (x, y) in ``frame`` (created once)."""
+        """Without a map: a costmap window centred on (x, y) in ``frame`` (created once; the
+        node core then grows or rolls it with Costmap.hold)."""
         if self.costmap is None:
             self.costmap = Costmap.window(self.p.costmap, self.fp.inscribed_radius_m, x, y, frame)
 
@@ -268,6 +269,11 @@ class NavigationPlanner:
         self.status, self.text = ACTIVE, f"goal {self.goal_id} active"
         log.info("goal %d accepted: (%.2f, %.2f, %.2f)", self.goal_id, x, y, yaw)
         return self.status, self.text
+
+    def abort(self, reason: str) -> tuple[int, str]:
+        """End the current goal as ABORTED with ``reason`` (e.g. the node core's lasers-only
+        window can no longer hold the robot and the goal). Returns (status, text)."""
+        return self._abort(reason)
 
     def _abort(self, reason: str) -> tuple[int, str]:
         self.status, self.text = ABORTED, reason
