@@ -59,5 +59,7 @@ random_patrol:
     max_path_length_m: 25.0    # the planned path from the previous goal at most this
     max_tries_per_goal: 400    # random free cells tried per goal before giving up
     arrival_chord_m: 1.2       # arrival heading = chord of the plan's last 1.2 m (D2 + D3)
+    max_turn_rad: 1.75         # preferred: the plan leaves within 100 deg of the arrival heading
+                               # (a 180 deg turn on the spot lost the person); else the least turn
     room:
       min_clearance_m: 0.10    # base, arm and person (1.2 m behind) this far from obstacles

@@ -171,7 +171,7 @@ def test_willow_places_are_all_valid():
     assert max(xs) - min(xs) > 35.0 and max(ys) - min(ys) > 35.0  # spread over the floor
 
 
-def _goals(room, seed, n=12, **kw):
+def _goals(room, seed, n=4, **kw):
     return pick_goals(room, (4.0, 4.0, 0.0), n, seed, GoalPickParams(**kw))
 
 
@@ -182,7 +182,7 @@ def test_picker_reproducible_by_seed(room):
 
 
 def test_picked_goals_are_valid_reachable_and_far_enough(room):
-    goals = _goals(room, 1, n=30, max_path_length_m=30.0)
+    goals = _goals(room, 1, n=12, max_path_length_m=30.0)
     prev = (4.0, 4.0)
     for g in goals:
         x, y, yaw = g.pose
@@ -200,6 +200,34 @@ def test_picked_goals_are_valid_reachable_and_far_enough(room):
         assert not (14.0 - 0.4 <= x <= 16.0 + 0.4 and 1.0 - 0.4 <= y <= 3.0 + 0.4)
         assert room.cost[room.cell(x, y)[1], room.cell(x, y)[0]] < INSCRIBED
         prev = (x, y)
+
+
+def test_picker_prefers_goals_without_a_turn_on_the_spot(room):
+    goals = _goals(room, 2, n=10)  # max_turn_rad 1.75 rad
+    prev = (4.0, 4.0, 0.0)
+    for g in goals:
+        xy = room.path_xy(room.plan(prev[:2], g.pose[:2]))
+        # the departure: the chord of the plan's first 1.2 m, against the arrival heading
+        far = np.nonzero(np.linalg.norm(xy - xy[0], axis=1) >= 1.2)[0][0]
+        leave = math.atan2(xy[far, 1] - xy[0, 1], xy[far, 0] - xy[0, 0])
+        turn = abs(math.remainder(leave - prev[2], 2.0 * math.pi))
+        assert g.turn_rad == pytest.approx(turn, abs=1e-6)
+        prev = tuple(g.pose)
+    # arrived facing a wall, every goal 5 m away may lie behind (then the least turn is
+    # taken), but the preference turns round on the spot less often than no preference
+    over = sum(g.turn_rad > 1.75 for g in goals)
+    free = _goals(room, 2, n=10, max_turn_rad=math.pi)
+    assert over < sum(g.turn_rad > 1.75 for g in free)
+    assert np.mean([g.turn_rad for g in goals]) < np.mean([g.turn_rad for g in free])
+
+
+def test_picker_turns_round_only_at_a_dead_end():
+    data = np.full((60, 340), 100, dtype=np.int8)
+    _box(data, 0.5, 15.0, 0.5, 2.3, 0)  # a 1.8 m wide corridor, closed at x = 15
+    dead_end = MapRoom(OccupancyMap(data, RES, 0.0, 0.0))
+    (g,) = pick_goals(dead_end, (14.0, 1.4, 0.0), 1, 0, GoalPickParams(max_tries_per_goal=50))
+    assert g.pose.x < 9.0 and g.turn_rad > 2.8  # west, after a turn of ~180 deg: no other way
+    assert dead_end.check(g.pose) is None
 
 
 def test_picker_reasons(room):

@@ -24,7 +24,10 @@ ROS-free. Three things share one check, :class:`MapRoom`:
   beside).
 - :func:`pick_goals`: N random goals, seeded, each reachable from the previous one, at least
   ``min_goal_distance_m`` from it (straight line), its plan at most ``max_path_length_m``, with
-  room for the guided system arriving along the plan's last heading (:meth:`MapRoom.check`).
+  room for the guided system arriving along the plan's last heading (:meth:`MapRoom.check`);
+  preferably one whose plan leaves within ``max_turn_rad`` of the heading the system arrived
+  with (a turn on the spot of ~180 deg swings the person round the base: in a ROS run the
+  legs tracker lost the person, who ended up at the base's rear, and the patrol stalled).
 """
 
 from __future__ import annotations
@@ -74,6 +77,10 @@ class GoalPickParams:
     max_tries_per_goal: int = param(400, lo=1, hi=100000)  # random cells tried per goal
     # the arrival heading: chord of the plan's last metres (the person follows the path)
     arrival_chord_m: float = param(1.2, lo=0.05, hi=10.0)
+    # preferred: the plan leaves within this of the heading the system arrived with [rad]
+    # (the chord of its first arrival_chord_m); a goal that needs more of a turn on the spot
+    # is taken only when no other was found in max_tries_per_goal (a dead end)
+    max_turn_rad: float = param(1.75, lo=0.0, hi=math.pi)
     room: RoomParams = RoomParams()
 
 
@@ -85,6 +92,7 @@ class PickedGoal:
     pose: Pose2D
     path_length_m: float  # of the planned cell path [m]
     straight_m: float  # straight line from the previous goal [m]
+    turn_rad: float = 0.0  # |departure heading - the previous arrival heading| [rad]
 
 
 def navigation_params(path: str | Path = NAVIGATION_CONFIG) -> NavigationParams:
@@ -326,7 +334,7 @@ def pick_goals(
     # candidates: known free cells of the start's component (unknown cells are no goals)
     rows, cols = np.nonzero((room.component == label) & room.free)
     goals: list[PickedGoal] = []
-    prev = (sx, sy)
+    prev = (sx, sy, float(start[2]))
     for k in range(n):
         goal = _pick_one(checker, prev, rows, cols, rng, p)
         if goal is None:
@@ -335,7 +343,7 @@ def pick_goals(
                 f"or more from ({prev[0]:.2f}, {prev[1]:.2f}) in {p.max_tries_per_goal} tries"
             )
         goals.append(goal)
-        prev = (goal.pose.x, goal.pose.y)
+        prev = tuple(goal.pose)
     return goals
 
 
@@ -348,8 +356,11 @@ def _with_room(room: MapRoom, rp: RoomParams) -> MapRoom:
 
 
 def _pick_one(room, prev, rows, cols, rng, p: GoalPickParams) -> PickedGoal | None:
+    """One goal from ``prev`` (x, y, arrival yaw): the first valid candidate within the turn
+    limit, else the valid one with the smallest turn (None: no valid candidate at all)."""
     res = room.map.resolution_m
     ox, oy = room.map.origin_x_m, room.map.origin_y_m
+    fallback: PickedGoal | None = None
     for _ in range(p.max_tries_per_goal):
         i = int(rng.integers(len(rows)))
         x, y = ox + (cols[i] + 0.5) * res, oy + (rows[i] + 0.5) * res
@@ -359,7 +370,7 @@ def _pick_one(room, prev, rows, cols, rng, p: GoalPickParams) -> PickedGoal | No
         if room.cost[rows[i], cols[i]] >= INSCRIBED:
             continue
         try:
-            path = room.plan(prev, (x, y))
+            path = room.plan(prev[:2], (x, y))
         except NoPathError:
             continue
         xy = room.path_xy(path)
@@ -367,6 +378,13 @@ def _pick_one(room, prev, rows, cols, rng, p: GoalPickParams) -> PickedGoal | No
         if length > p.max_path_length_m:
             continue
         yaw = arrival_heading(xy, p.arrival_chord_m)
-        if room.check((x, y, yaw)) is None:
-            return PickedGoal(Pose2D(x, y, yaw), length, straight)
-    return None
+        if room.check((x, y, yaw)) is not None:
+            continue
+        leave = arrival_heading(xy[::-1], p.arrival_chord_m) + math.pi  # the first chord
+        turn = abs(wrap_angle(leave - prev[2]))
+        goal = PickedGoal(Pose2D(x, y, yaw), length, straight, turn)
+        if turn <= p.max_turn_rad:
+            return goal
+        if fallback is None or turn < fallback.turn_rad:
+            fallback = goal
+    return fallback
