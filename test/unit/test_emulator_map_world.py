@@ -242,3 +242,47 @@ def test_willow_walk_loads_merges_and_is_served(tmp_path):
     assert Path(mp["map_file"]) == WILLOW.resolve()
     served, note = served_map(mp["map_file"])
     assert note == "" and np.array_equal(served.data, s.grid.data)
+
+
+@needs_willow
+def test_clearance_sees_the_map_walls_and_finds_the_nearest_exactly():
+    from adaptive_guide import robot_description as rd
+    from adaptive_guide.evaluation.clearance import MAP_MEASURED_WITHIN_M, ClearanceModel
+    from adaptive_guide.evaluation.polygons import (
+        point_polygon_signed,
+        polygon_distance,
+        rectangle,
+        segment_polygon_distance,
+    )
+    from adaptive_guide.geometry import Pose2D
+    from adaptive_guide.robot_description import ARM_BASE_IN_BASE
+
+    s = load_scenario("willow_walk")
+    model = ClearanceModel(s)
+    assert len(model.map_polygons) == 6308 and model.map_polygons[0][0] == "map_0"
+    # the corridor's middle; against its south wall (the base overlaps it); a doorway corner
+    for base, ee, person in (
+        ((20.0, 17.5, 0.0), (19.2, 17.5), (18.6, 17.5)),
+        ((25.0, 16.75, 0.3), (24.3, 16.5), (23.7, 16.4)),
+        ((30.3, 18.1, -0.8), (29.8, 18.7), (29.4, 19.1)),
+    ):
+        c = model.evaluate(base, ee, person)
+        # brute force over every map box with its centre within 6 m of the base
+        near = [
+            (n, q) for n, q in model.map_polygons if np.hypot(*(q.mean(axis=0) - base[:2])) < 6.0
+        ]
+        pose = Pose2D(*base)
+        foot = rectangle(*base, rd.BASE_LENGTH_M, rd.BASE_WIDTH_M)
+        a = np.array(pose.transform_point(ARM_BASE_IN_BASE.x, ARM_BASE_IN_BASE.y))
+        exact = {
+            "base": {n: polygon_distance(foot, q) for n, q in near},
+            "arm": {n: segment_polygon_distance(a, np.array(ee), q) - 0.05 for n, q in near},
+            "person": {n: point_polygon_signed(np.array(person), q) - 0.22 for n, q in near},
+        }
+        got = {"base": c.base_m, "arm": c.arm_m, "person": c.person_m}
+        for part, d in exact.items():
+            assert got[part] == pytest.approx(min(d.values()), abs=1e-12)
+            for name, v in d.items():  # every pair within the margin is in the contact pairs
+                if v <= MAP_MEASURED_WITHIN_M:
+                    assert c.pairs[part, name] == pytest.approx(v, abs=1e-12)
+    assert c.min_m < 0.5  # the last pose is near a wall: a finite, measured clearance

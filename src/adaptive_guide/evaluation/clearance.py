@@ -4,7 +4,10 @@ view, ROS-free.
 The emulator publishes no clearance topic, so both lanes compute it from the scenario file
 (config/scenarios/*.yaml, :mod:`adaptive_guide.emulator.scenario`), built exactly as the
 emulator's world: a wall (``wall_<i>``, scenario order) is a box of length + thickness along its
-segment, a box (``box_<i>``) is a yawed rectangle. Pedestrians (``pedestrian_<i>``) are not
+segment, a box (``box_<i>``) is a yawed rectangle, and a scenario's ``map:`` adds its merged
+boxes (``map_<i>``, emulator.map_world.map_boxes order; thousands on a building map, so only
+the nearest of them are measured: those a cheap lower bound cannot rule out, enough for the
+smallest clearance and every contact). Pedestrians (``pedestrian_<i>``) are not
 recomputed from their spec and the time (social pedestrians react to the robot): the lanes hand
 in the emulator's own states (``Emulator.pedestrian_states()`` in-process,
 /ground_truth/pedestrians in the ROS lane), and a pedestrian's body for contacts is the disc of
@@ -24,6 +27,7 @@ from typing import NamedTuple, Protocol
 import numpy as np
 
 from adaptive_guide import robot_description as rd
+from adaptive_guide.emulator.map_world import map_boxes
 from adaptive_guide.emulator.pedestrian import BODY_RADIUS_M  # the body disc's default [m]
 from adaptive_guide.emulator.scenario import Scenario
 from adaptive_guide.evaluation.polygons import (
@@ -42,7 +46,11 @@ PERSON_RADIUS_M = 0.22
 ARM_RADIUS_M = 0.05
 #: the robot's and the person's parts, in the order of the report's ``contacts_by_part``
 PARTS = ("base", "arm", "person")
-PEDESTRIAN = "pedestrian"  # the kind of a pedestrian's body (the others: "wall", "box")
+PEDESTRIAN = "pedestrian"  # the kind of a pedestrian's body (the others: "wall", "box", "map")
+#: besides the nearest, every map box that may be within this [m] of a part is measured into
+#: ``pairs`` (the contact log's pairs; contact_m is 0 by default): a larger margin costs a
+#: polygon distance per box (~1 ms) on a building map
+MAP_MEASURED_WITHIN_M = 0.05
 
 
 class PedestrianLike(Protocol):
@@ -116,6 +124,25 @@ def named_obstacle_polygons(scenario: Scenario) -> list[tuple[str, np.ndarray]]:
     return polygons
 
 
+def map_obstacle_polygons(scenario: Scenario) -> list[tuple[str, np.ndarray]]:
+    """(``map_<i>``, convex polygon in odom) of the boxes the emulator builds from the
+    scenario's ``map:`` (none without one)."""
+    if scenario.grid is None:
+        return []
+    boxes = map_boxes(scenario.grid, scenario.map_wall_height_m, scenario.map_occupied_threshold)
+    return [
+        (body_name("map", i), rectangle(x, y, yaw, sx, sy))
+        for i, (x, y, yaw, sx, sy, _h) in enumerate(boxes)
+    ]
+
+
+def _segment_point_distances(a: np.ndarray, b: np.ndarray, pts: np.ndarray) -> np.ndarray:
+    """Distances [m] of points (K, 2) to the segment a-b."""
+    ab = b - a
+    u = np.clip(((pts - a) @ ab) / max(float(ab @ ab), 1e-12), 0.0, 1.0)
+    return np.hypot(*(pts - (a + u[:, None] * ab)).T)
+
+
 class ClearanceModel:
     """Obstacles of one scenario; :meth:`evaluate` per sample, with the pedestrians' bodies of
     that instant."""
@@ -133,6 +160,11 @@ class ClearanceModel:
         self.base_size = (base_length_m, base_width_m)
         self.named_polygons = named_obstacle_polygons(scenario)
         self.polygons = [poly for _n, poly in self.named_polygons]
+        # the map's boxes, with their centres and circumradii for the lower bounds
+        self.map_polygons = map_obstacle_polygons(scenario)
+        corners = np.array([q for _n, q in self.map_polygons]).reshape(-1, 4, 2)
+        self._map_c = corners.mean(axis=1)
+        self._map_r = np.hypot(*(corners[:, 0] - self._map_c).T) if len(corners) else np.zeros(0)
         #: each scenario pedestrian's body radius [m], for poses that come without it (ROS lane)
         self.pedestrian_radii_m = [float(s.body_radius_m) for s in scenario.pedestrians]
 
@@ -157,31 +189,66 @@ class ClearanceModel:
             out.append(PedestrianBody(body_name(PEDESTRIAN, i), x, y, vx, vy, r))
         return out
 
+    def _nearest_map(self, part: str, bounds: np.ndarray, exact, best: float, pairs: dict) -> float:
+        """The smallest distance [m] of ``part`` to the map's boxes: boxes in order of their
+        lower bound (``bounds`` [m]), measured exactly (``exact(polygon)``) until the next
+        bound exceeds both the best so far and MAP_MEASURED_WITHIN_M (so every pair a contact
+        threshold can catch is in ``pairs``)."""
+        for i in np.argsort(bounds, kind="stable"):
+            if bounds[i] > max(best, MAP_MEASURED_WITHIN_M):
+                break
+            name, q = self.map_polygons[i]
+            d = pairs[part, name] = exact(q)
+            best = min(best, d)
+        return best
+
     def _base(self, base: Pose2D, discs, pairs: dict) -> float:
         foot = rectangle(base.x, base.y, base.yaw, *self.base_size)
         for name, q in self.named_polygons:
             pairs["base", name] = polygon_distance(foot, q)
         for name, c, r in discs:
             pairs["base", name] = point_polygon_signed(c, foot) - r
-        return min((pairs["base", n] for n in self._names(discs)), default=math.inf)
+        best = min((pairs["base", n] for n in self._names(discs)), default=math.inf)
+        if not self.map_polygons:
+            return best
+        # the box centres' distance to the footprint rectangle, less each box's circumradius
+        rel = self._map_c - (base.x, base.y)
+        c, s = math.cos(base.yaw), math.sin(base.yaw)
+        lx, ly = rel @ (c, s), rel @ (-s, c)
+        hx, hy = 0.5 * self.base_size[0], 0.5 * self.base_size[1]
+        out = np.hypot(np.maximum(np.abs(lx) - hx, 0.0), np.maximum(np.abs(ly) - hy, 0.0))
+        bounds = out - self._map_r
+        return self._nearest_map("base", bounds, lambda q: polygon_distance(foot, q), best, pairs)
 
     def _arm(self, base: Pose2D, ee_xy: Sequence[float], discs, pairs: dict) -> float:
         a = np.array(base.transform_point(ARM_BASE_IN_BASE.x, ARM_BASE_IN_BASE.y))
         b = np.asarray(ee_xy, dtype=float)
+        ra = self.arm_radius_m
         for name, q in self.named_polygons:
-            pairs["arm", name] = segment_polygon_distance(a, b, q) - self.arm_radius_m
+            pairs["arm", name] = segment_polygon_distance(a, b, q) - ra
         for name, c, r in discs:
-            pairs["arm", name] = point_segment_distance(c, a, b) - r - self.arm_radius_m
-        return min((pairs["arm", n] for n in self._names(discs)), default=math.inf)
+            pairs["arm", name] = point_segment_distance(c, a, b) - r - ra
+        best = min((pairs["arm", n] for n in self._names(discs)), default=math.inf)
+        if not self.map_polygons:
+            return best
+        bounds = _segment_point_distances(a, b, self._map_c) - self._map_r - ra
+        exact = lambda q: segment_polygon_distance(a, b, q) - ra  # noqa: E731
+        return self._nearest_map("arm", bounds, exact, best, pairs)
 
     def _person(self, person_xy: Sequence[float], discs, pairs: dict) -> float:
         h = np.asarray(person_xy, dtype=float)
+        rp = self.person_radius_m
         for name, q in self.named_polygons:
-            pairs["person", name] = point_polygon_signed(h, q) - self.person_radius_m
+            pairs["person", name] = point_polygon_signed(h, q) - rp
         for name, c, r in discs:
-            d = float(np.linalg.norm(h - c)) - r - self.person_radius_m
+            d = float(np.linalg.norm(h - c)) - r - rp
             pairs["person", name] = d
-        return min((pairs["person", n] for n in self._names(discs)), default=math.inf)
+        best = min((pairs["person", n] for n in self._names(discs)), default=math.inf)
+        if not self.map_polygons:
+            return best
+        bounds = np.hypot(*(self._map_c - h).T) - self._map_r - rp
+        exact = lambda q: point_polygon_signed(h, q) - rp  # noqa: E731
+        return self._nearest_map("person", bounds, exact, best, pairs)
 
     def _names(self, discs) -> list[str]:
         return [n for n, _p in self.named_polygons] + [n for n, _c, _r in discs]
