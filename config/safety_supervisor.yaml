@@ -40,6 +40,21 @@ tracker_coasting: {policy: slow, on_s: 1.0, off_s: 0.3}
 grip_released: {policy: stop, on_s: 0.2, off_s: 0.5}
 grip_force_n: 2.0
 grip_distance_m: 0.7        # walking: 0.30-0.56 m (lane, subjects 3 and 7); |f| < 2 N 5 % of the time
+# the person stands while the base moves on (safety/person_motion.py; docs/safety.md): Σ_H over
+# person_speed_window_s slower than person_stopped_speed_mps while the base is faster than
+# person_stopped_base_speed_mps, armed by person_walk_arm_s of walking (the start of a walk, where
+# the base goes first, is no stop); held until Σ_H walks faster than person_walking_speed_mps.
+# Walking Σ_H is 0.3-0.6 m/s; a person who stops (stop_walking) is below 0.12 m/s 0.35-0.45 s after
+# deciding to (the body's own braking plus the window), while the base is still at 0.2-0.3 m/s
+person_stopped: {policy: stop, on_s: 0.04, off_s: 0.2}
+person_stopped_speed_mps: 0.12
+person_walking_speed_mps: 0.2
+person_stopped_base_speed_mps: 0.2
+person_speed_window_s: 0.2
+person_walk_arm_s: 1.0
+# ... or until the base has stood for person_stopped_patience_s: a person who waits for the pull
+# (regrasped, standing) gets it, at the ramp; one who still stands trips the check again
+person_stopped_patience_s: 2.0
 # |hand force| above the limit (ISO/TS 15066: 140 N quasi-static on the hand): slow down,
 # released below hand_force_release_n for off_s
 hand_force: {policy: slow, on_s: 0.0, off_s: 1.0}

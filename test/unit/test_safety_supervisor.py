@@ -99,7 +99,8 @@ def test_diagnostics_have_one_status_per_check():
     out = walking().out
     names = [c.name for c in out.checks]
     expected = [s.name for s in P.sources]
-    expected += ["tracker_lost", "tracker_coasting", "grip_released", "hand_force", "e_stop"]
+    expected += ["tracker_lost", "tracker_coasting", "grip_released", "person_stopped"]
+    expected += ["hand_force", "e_stop"]
     assert names == expected
     assert all(c.level == Level.OK and c.message == "ok" for c in out.checks)
 

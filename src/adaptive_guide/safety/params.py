@@ -69,6 +69,18 @@ class SafetySupervisorParams:
     hand_force: CheckParams = param(CheckParams("slow", 0.0, 1.0))
     hand_force_limit_n: float = param(120.0, lo=0.0, hi=1000.0, lo_open=True)
     hand_force_release_n: float = param(100.0, lo=0.0, hi=1000.0)
+    # the person stands (safety/person_motion.py): armed after person_walk_arm_s of Σ_H faster
+    # than person_walking_speed_mps; on while Σ_H is slower than person_stopped_speed_mps and
+    # the base faster than person_stopped_base_speed_mps (speeds over person_speed_window_s);
+    # held until Σ_H is faster than person_walking_speed_mps again, then off_s
+    person_stopped: CheckParams = param(CheckParams("stop", 0.04, 0.2))
+    person_stopped_speed_mps: float = param(0.12, lo=0.0, hi=2.0)
+    person_walking_speed_mps: float = param(0.2, lo=0.0, hi=2.0, lo_open=True)
+    person_stopped_base_speed_mps: float = param(0.2, lo=0.0, hi=2.0)
+    person_speed_window_s: float = param(0.2, lo=0.0, hi=5.0, lo_open=True)
+    person_walk_arm_s: float = param(1.0, lo=0.0, hi=60.0)
+    # ... or until the base has stood this long [s] (then it tries again, still armed)
+    person_stopped_patience_s: float = param(2.0, lo=0.0, hi=600.0)
     # the values the content checks use are fresh for this long (silence: the sources' checks)
     input_timeout_s: float = param(0.5, lo=0.0, hi=60.0, lo_open=True)
     # a source is silent when its last message is timeout_s older than the newest message of any
@@ -85,6 +97,8 @@ class SafetySupervisorParams:
     def __post_init__(self) -> None:
         if self.hand_force_release_n > self.hand_force_limit_n:
             raise ValueError("hand_force_release_n must be <= hand_force_limit_n")
+        if self.person_stopped_speed_mps >= self.person_walking_speed_mps:
+            raise ValueError("person_stopped_speed_mps must be < person_walking_speed_mps")
         if len(self.nominal_handle_in_base_m) != 2:
             raise ValueError("nominal_handle_in_base_m needs 2 values (x, y)")
         names = [s.name for s in self.sources]

@@ -11,6 +11,8 @@ Checks (config/safety_supervisor.yaml; docs/safety.md):
 - ``tracker_coasting``: ``coasting`` for longer than its ``on_s``;
 - ``grip_released``: the hand force below ``grip_force_n`` while Σ_H is farther than
   ``grip_distance_m`` from the handle;
+- ``person_stopped``: the person stands while the base moves on (:mod:`.person_motion`: Σ_H
+  still in odom, the base not, armed by a second of walking; held until the person walks again);
 - ``hand_force``: |f| above ``hand_force_limit_n`` (released below ``hand_force_release_n``);
 - ``e_stop``: /e_stop true; released only by /e_stop false, never by a timeout.
 
@@ -31,6 +33,7 @@ from adaptive_guide.geometry import Pose2D
 from adaptive_guide.guidance.steps import Input
 from adaptive_guide.safety.checks import AlphaLimitRamp, CheckStatus, Hysteresis, Level
 from adaptive_guide.safety.params import CheckParams, SafetySupervisorParams, SourceParams
+from adaptive_guide.safety.person_motion import StanceCue
 
 # the topics whose content the core reads (a source naming one of them is fed by its handler)
 ODOM_TOPIC = "/odom"
@@ -95,11 +98,20 @@ class SafetySupervisor:
         self.odom = Input(to)  # X_B (odom)
         self.human = Input(to)  # Σ_H in base_link [m]
         self.handle = Input(to)  # the handle in base_link [m]
+        self.stance = StanceCue(
+            params.person_speed_window_s,
+            params.person_stopped_speed_mps,
+            params.person_walking_speed_mps,
+            params.person_stopped_base_speed_mps,
+            params.person_walk_arm_s,
+            params.person_stopped_patience_s,
+        )
         self.checks = [self._source_check(s) for s in params.sources]
         self.checks += [
             self._check("tracker_lost", params.tracker_lost, self._tracker_lost),
             self._check("tracker_coasting", params.tracker_coasting, self._coasting),
             self._check("grip_released", params.grip_released, self._grip_released),
+            self._check("person_stopped", params.person_stopped, self._person_stopped),
             self._check("hand_force", params.hand_force, self._hand_force),
         ]
 
@@ -142,6 +154,7 @@ class SafetySupervisor:
             return "non-finite /odom ignored (counts as silence)"
         if self.on_topic(ODOM_TOPIC, now_s, stamp_s):
             self.odom.set(pose, now_s)
+            self.stance.base.add(now_s, pose.x, pose.y)
         return None
 
     def on_human(
@@ -152,13 +165,16 @@ class SafetySupervisor:
             return "non-finite /human_pose ignored (counts as silence)"
         if not self.on_topic(HUMAN_TOPIC, now_s, stamp_s):
             return None  # not newer: the source's check judges the silence
+        base = self.odom.fresh(now_s)
         if frame_id in (self.p.base_frame, ""):
             self.human.set((xy[0], xy[1]), now_s)
+            if base is not None:  # the stance cue needs Σ_H in odom
+                self.stance.person.add(now_s, *base.transform_point(xy[0], xy[1]))
         elif frame_id == self.p.odom_frame:
-            base = self.odom.fresh(now_s)
             if base is None:
                 return "/human_pose in odom without a fresh /odom: grip check skipped"
             self.human.set(base.inverse().transform_point(xy[0], xy[1]), now_s)
+            self.stance.person.add(now_s, xy[0], xy[1])
         else:
             return f"/human_pose in {frame_id!r}: grip check skipped"
         return None
@@ -214,6 +230,9 @@ class SafetySupervisor:
         hx, hy = self.handle.fresh(now_s) or self.p.nominal_handle_in_base_m
         away = math.hypot(h[0] - hx, h[1] - hy) > self.p.grip_distance_m
         return "grip released" if f < self.p.grip_force_n and away else None
+
+    def _person_stopped(self, now_s: float, active: bool) -> str | None:
+        return "person stopped walking" if self.stance.condition(now_s, active) else None
 
     def _hand_force(self, now_s: float, active: bool) -> str | None:
         f = self.force.fresh(now_s)

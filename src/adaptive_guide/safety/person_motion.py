@@ -1,0 +1,127 @@
+"""The person's stance, from the motion of Σ_H against the base's (safety_supervisor's
+``person_stopped`` check; docs/safety.md "The person's own faults"). ROS-free.
+
+A person who stops walking while holding the handle plants their feet: Σ_H (the legs tracker's
+centre of the leg pair) stays still in odom while the base goes on. The cue is the speed of Σ_H
+over a short window against the base's over the same window:
+
+* armed once the person has walked (Σ_H faster than ``walking_speed_mps``) for ``arm_s``, so the
+  start of a walk, where the base moves first and the person follows a reaction time later, is
+  never read as a stop;
+* on: armed, Σ_H slower than ``stopped_speed_mps`` while the base is faster than
+  ``base_speed_mps`` (the base moves away from a person who stands);
+* held, once tripped, until Σ_H is faster than ``walking_speed_mps`` again (the person walks on:
+  released and disarmed until the next ``arm_s`` of walking), or until the base has stood for
+  ``patience_s`` (released, still armed). The patience is the resume path for a person who waits
+  for the guide's pull (as the paper's person follows the handle) while the guide waits for the
+  person: the base starts again at the supervisor's ramp, and if the person still stands the cue
+  trips again as soon as the base is faster than ``base_speed_mps`` (a nudge every few seconds,
+  never a drag).
+
+Speeds are finite differences over ``window_s`` of the samples as they arrived (odom for the
+base; Σ_H moved into odom with the latest base pose), None while the window holds less than
+half its length of samples (a fresh start or a gap: the cue says nothing).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+
+#: a base slower than this [m/s] stands (the patience counts from then)
+BASE_STILL_MPS = 0.05
+
+
+class SpeedWindow:
+    """Planar speed [m/s] of a point from its (t, x, y) samples over the last ``window_s``."""
+
+    def __init__(self, window_s: float):
+        self.window_s = window_s
+        self.samples: deque[tuple[float, float, float]] = deque()
+
+    def add(self, t_s: float, x_m: float, y_m: float) -> None:
+        if self.samples and t_s <= self.samples[-1][0]:
+            if t_s < self.samples[-1][0] - 1.0:  # time ran back (a sim restart): start again
+                self.samples.clear()
+            else:
+                return  # not newer: nothing to learn
+        self.samples.append((t_s, x_m, y_m))
+        while len(self.samples) > 2 and t_s - self.samples[1][0] >= self.window_s:
+            self.samples.popleft()
+
+    def speed(self, now_s: float) -> float | None:
+        """Speed over the window ending at the newest sample; None when the samples span less
+        than half the window or the newest is older than a window at ``now_s`` [s]."""
+        if len(self.samples) < 2:
+            return None
+        t0, x0, y0 = self.samples[0]
+        t1, x1, y1 = self.samples[-1]
+        if t1 - t0 < 0.5 * self.window_s or now_s - t1 > self.window_s:
+            return None
+        return math.hypot(x1 - x0, y1 - y0) / (t1 - t0)
+
+
+class StanceCue:
+    """The ``person_stopped`` condition (module docstring) with its arming."""
+
+    def __init__(
+        self,
+        window_s: float,
+        stopped_speed_mps: float,
+        walking_speed_mps: float,
+        base_speed_mps: float,
+        arm_s: float,
+        patience_s: float,
+    ):
+        self.person = SpeedWindow(window_s)
+        self.base = SpeedWindow(window_s)
+        self.stopped_speed_mps = stopped_speed_mps
+        self.walking_speed_mps = walking_speed_mps
+        self.base_speed_mps = base_speed_mps
+        self.arm_s = arm_s
+        self.patience_s = patience_s
+        self.walking_since_s: float | None = None  # Σ_H faster than walking_speed_mps since
+        self.armed = False
+        self.base_still_since_s: float | None = None  # held, the base slower than 0.05 m/s since
+        self.patience_out = False  # held past its patience: releasing
+
+    def condition(self, now_s: float, active: bool) -> bool:
+        """True while the person stands and the base would pull them along (or, ``active``,
+        until they walk again)."""
+        vp, vb = self.person.speed(now_s), self.base.speed(now_s)
+        if not active:
+            self.base_still_since_s, self.patience_out = None, False
+        elif self.patience_out or self._patience_over(now_s, vb):
+            return False
+        if vp is None:
+            self.walking_since_s = None
+            return active  # no cue: hold what is (the sources' checks judge the silence)
+        if vp > self.walking_speed_mps:
+            if self.walking_since_s is None or now_s < self.walking_since_s:
+                self.walking_since_s = now_s
+            if active:
+                self.armed = False  # released: armed again after arm_s of walking
+                self.walking_since_s = now_s
+                return False
+            if now_s - self.walking_since_s >= self.arm_s:
+                self.armed = True
+        else:
+            self.walking_since_s = None
+        if active:
+            return True
+        return bool(
+            self.armed
+            and vb is not None
+            and vp < self.stopped_speed_mps
+            and vb > self.base_speed_mps
+        )
+
+    def _patience_over(self, now_s: float, vb: float | None) -> bool:
+        """Held: has the base stood (slower than 0.05 m/s) for patience_s [s]?"""
+        if vb is None or vb > BASE_STILL_MPS:
+            self.base_still_since_s = None
+            return False
+        if self.base_still_since_s is None or now_s < self.base_still_since_s:
+            self.base_still_since_s = now_s
+        self.patience_out = now_s - self.base_still_since_s >= self.patience_s
+        return self.patience_out
