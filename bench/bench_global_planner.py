@@ -16,7 +16,12 @@ by the planner's own costmap. Figures, each beside its reference measured in the
   against a full re-inflation fed the same scans (and checked equal);
 - from a goal message to the first plan through the node's core (ObstacleAvoidanceCore:
   on_goal, then its timer cycles until a global plan comes out; the rospy shell adds the wait
-  for its next timer tick, <= 1 / controller_frequency_hz, and message conversion).
+  for its next timer tick, <= 1 / controller_frequency_hz, and message conversion);
+- the map-less window (issue 13 item 4) at its memory bound (costmap.window_max_cells, 4 M
+  cells): a grow to 2000 x 2000 cells and a roll of a 2000 x 2000 grid, each after 40 scan
+  pairs cast on the Willow walls, against a full re-inflation of the moved grid (and checked
+  equal); the next update and the KD-tree rebuild the planner then asks for; the per-cycle
+  check that nothing has to move; the layers' bytes per cell.
 
 Wall times on the shared 2-core machine depend on its load (printed at start and end); the
 CPU times and the ratios to the same-run references are the steadier figures.
@@ -24,6 +29,7 @@ CPU times and the ratios to the same-run references are the steadier figures.
 
 from __future__ import annotations
 
+import copy
 import json
 import math
 import os
@@ -216,6 +222,91 @@ def bench_scan_updates(m: OccupancyMap, path_xy: np.ndarray) -> None:
     emit("costmap_incremental_equals_full", float(equal), "bool")
 
 
+def _scanned_window(m: OccupancyMap, path_xy: np.ndarray, cols: int, rows: int) -> Costmap:
+    """A map-less costmap of cols x rows cells on the padded map's cells, fed 40 scan pairs
+    cast on its walls by a robot driving 0.1 m per cycle along ``path_xy``."""
+    p = CostmapParams()
+    cm = Costmap(p, GuidedFootprint().inscribed_radius_m, cols, rows, m.resolution_m,
+                 m.origin_x_m, m.origin_y_m, "odom")  # fmt: skip
+    static_lethal = np.zeros((rows, cols), dtype=bool)
+    w = min(cols, m.width)
+    static_lethal[:, :w] = m.data[:rows, :w] >= p.lethal_threshold
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path_xy, axis=0), axis=1))])
+    for k in range(40):
+        d = 0.1 * k
+        x, y = np.interp(d, s, path_xy[:, 0]), np.interp(d, s, path_xy[:, 1])
+        xa, ya = np.interp(d + 0.3, s, path_xy[:, 0]), np.interp(d + 0.3, s, path_xy[:, 1])
+        yaw = math.atan2(ya - y, xa - x)
+        for off in (math.pi / 4, -3 * math.pi / 4):
+            sxy, ends, hit = _cast(static_lethal, cm, (x, y, yaw + off), (1e9, 1e9))
+            cm.update_scan(sxy, ends, hit, 0.1 * k)
+        cm.update()
+    cm.obstacle_tree  # noqa: B018 (the planner asks for it every cycle: built before timing)
+    return cm
+
+
+def _window_move(base: Costmap, points_xy: np.ndarray, tag: str, rolled: bool) -> None:
+    """hold() on copies of ``base`` (3 times): its time, the next update and KD-tree rebuild,
+    against a full re-inflation of the same moved grid (checked equal)."""
+    p = base.p
+    move_t, move_cpu, after_t, full_t, equal, shape = [], [], [], [], True, None
+    for _ in range(3):
+        cm = copy.deepcopy(base)
+        t0, c0 = time.perf_counter(), time.process_time()
+        fit = cm.hold(points_xy, p.window_margin_m, p.window_grow_step_m, p.window_max_cells)
+        move_t.append(time.perf_counter() - t0), move_cpu.append(time.process_time() - c0)
+        assert fit.regridded and fit.rolled == rolled, fit
+        ref = copy.deepcopy(cm)
+        t0 = time.perf_counter()
+        cm.update()
+        cm.obstacle_tree  # noqa: B018
+        after_t.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        ref.update(full=True)
+        full_t.append(time.perf_counter() - t0)
+        equal &= bool(np.array_equal(cm.cost, ref.cost))
+        equal &= bool(np.array_equal(cm.distance_m, ref.distance_m))
+        shape = cm.cost.shape
+    full = "a full re-inflation of the moved grid"
+    emit(f"window_{tag}_ms", 1e3 * np.median(move_t), "ms", full, 1e3 * np.median(full_t))
+    emit(f"window_{tag}_cpu_ms", 1e3 * np.median(move_cpu), "ms")
+    emit(f"window_{tag}_then_update_and_tree_ms", 1e3 * np.median(after_t), "ms")
+    emit(f"window_{tag}_cells", shape[0] * shape[1], "cells")
+    emit(f"window_{tag}_equals_full", float(equal), "bool")
+
+
+def bench_window_moves(m: OccupancyMap, path_xy: np.ndarray) -> None:
+    """The map-less window at the bound (module doc): a grow of 2000 x 1880 cells by its
+    right side to 2000 x 2000, and a roll of 2000 x 2000 to the robot and a goal 70 m
+    apart on the diagonal."""
+    p = CostmapParams()
+    res = m.resolution_m
+    margin = p.window_margin_m
+    grow = _scanned_window(m, path_xy, SIZE - 120, SIZE)
+    assert grow.width * grow.height <= p.window_max_cells
+    # a point whose margin reaches 20 cells past the right edge: + 20 + the step = 120 cells
+    x = grow.origin_x_m + (grow.width + 19.5) * res - margin
+    y = grow.origin_y_m + 0.5 * grow.height * res
+    _window_move(grow, np.array([[x, y]]), "grow_to_2000x2000", rolled=False)
+    bpc = sum(
+        a.nbytes for a in vars(grow).values() if isinstance(a, np.ndarray) and a.ndim == 2
+    ) / (grow.width * grow.height)
+    emit("window_layer_bytes_per_cell", bpc, "B")
+    full = _scanned_window(m, path_xy, SIZE, SIZE)
+    o = np.array([full.origin_x_m, full.origin_y_m])
+    robot = o + (SIZE + 10) * res - margin  # 10 cells past the top right corner's margin
+    goal = robot - 70.0 / math.sqrt(2.0)  # 70 m behind it on the diagonal
+    _window_move(full, np.array([robot, goal]), "roll_2000x2000", rolled=True)
+    # each cycle without a move: the check alone
+    t = []
+    inside = np.array([o + 0.5 * SIZE * res])
+    for _ in range(200):
+        t0 = time.perf_counter()
+        full.hold(inside, margin, p.window_grow_step_m, p.window_max_cells)
+        t.append(time.perf_counter() - t0)
+    emit("window_hold_without_move_us", 1e6 * np.median(t), "us")
+
+
 def _lookup(poses: dict[str, Pose2D]):
     """A tf of fixed planar transforms into odom (base_link, the lasers) for the core."""
 
@@ -286,6 +377,7 @@ def main() -> None:
     path = GridPlanner().plan(cost, *pairs[0], res)
     bench_scan_updates(m, cm.cell_to_world(path.cells))
     bench_goal_to_plan(m, pairs)
+    bench_window_moves(m, cm.cell_to_world(path.cells))
     emit("load_average_1min_end", os.getloadavg()[0], "")
 
 

@@ -380,3 +380,19 @@ def test_window_params_are_validated_naming_the_key():
         )
     with pytest.raises(ParamError, match=r"costmap/window_max_cells: expected an integer"):
         from_mapping(CostmapParams, {"window_max_cells": 4e6}, namespace="costmap")
+
+
+def test_a_snapshot_keeps_its_grid_and_geometry_through_scans_and_regrids():
+    cm = Costmap.window(CostmapParams(**WINDOW), 0.34, 0.0, 0.0, "odom")
+    _scan_at(cm, np.zeros(2), [(2.0, 0.0)])
+    snap = cm.snapshot()
+    cost, values = snap.cost.copy(), snap.to_occupancy_values().copy()
+    geometry = (snap.width, snap.height, snap.origin_x_m, snap.origin_y_m)
+    _scan_at(cm, np.zeros(2), [(2.0, 1.5)], stamp=0.1)
+    cm.update()
+    cm.hold(np.array([[30.0, -20.0]]), 3.0, 1.0, 10**6)
+    cm.update()
+    assert cm.cost.shape != cost.shape  # the original moved
+    np.testing.assert_array_equal(snap.cost, cost)
+    np.testing.assert_array_equal(snap.to_occupancy_values(), values)
+    assert (snap.width, snap.height, snap.origin_x_m, snap.origin_y_m) == geometry

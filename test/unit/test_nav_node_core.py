@@ -112,7 +112,11 @@ def test_status_transitions_targets_and_the_throttled_costmap():
     assert np.all(np.diff(out.target_times_s) > 0)
     out = core.cycle(0.2)
     assert out.global_plan is None and out.costmap is None
-    assert core.cycle(1.0).costmap is core.planner.costmap  # 1 Hz
+    snap = core.cycle(1.0).costmap  # 1 Hz: a snapshot of the planner's costmap
+    np.testing.assert_array_equal(snap.cost, core.planner.costmap.cost)
+    assert (snap.width, snap.origin_x_m, snap.frame_id) == (
+        core.planner.costmap.width, core.planner.costmap.origin_x_m, "map",
+    )  # fmt: skip
     tf.edges["base_link"] = ("odom", Pose2D(2.9, 0.05, 0.0))
     out = core.cycle(1.1)
     assert out.status.status == SUCCEEDED and "reached" in out.status.text

@@ -34,6 +34,7 @@ extent's edges are re-inflated: bit for bit the full re-inflation of the moved g
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass
 
@@ -499,6 +500,15 @@ class Costmap:
         dist = ndimage.distance_transform_edt(~lethal) * self.resolution_m
         dist[dist > self.distance_range_m] = np.inf
         return dist
+
+    def snapshot(self) -> Costmap:
+        """The master grid now, with its geometry (size, origin, frame), for a reader outside
+        the owner's lock (the node publishes it while a goal may grow the window): later
+        scans, updates and regrids of this costmap do not change the snapshot's
+        :attr:`cost` or :meth:`to_occupancy_values` (the master grid is replaced on every
+        change, never written in place). Its other layers are shared: read only those two."""
+        self.update()
+        return copy.copy(self)
 
     @property
     def cost(self) -> np.ndarray:

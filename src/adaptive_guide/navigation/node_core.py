@@ -98,7 +98,9 @@ class CycleOutput:
     targets_frame: str
     global_plan: np.ndarray | None  # (M, 3) a new global plan in plan_frame, else None
     plan_frame: str
-    costmap: Costmap | None  # publish it now (throttled to costmap_publish_frequency_hz)
+    # publish it now (throttled to costmap_publish_frequency_hz): a Costmap.snapshot, read
+    # only its cost / to_occupancy_values and geometry
+    costmap: Costmap | None
     # the tracked people in plan_frame (the global frame), never the guided one
     people: list[PredictedPerson] = field(default_factory=list)
     people_horizon_s: float = 0.0  # predict their paths this far for the markers [s]
@@ -272,7 +274,8 @@ class ObstacleAvoidanceCore:
                 now_s - self._last_costmap_s >= 1.0 / p.costmap_publish_frequency_hz
             ):
                 self._last_costmap_s = now_s
-                costmap = self.planner.costmap
+                # a snapshot: the node publishes it outside the lock, while on_goal may regrid
+                costmap = self.planner.costmap.snapshot()
             status = self._status(res.text)
             people = self.planner.people(now_s)
             guard = self.planner.guard_decision
