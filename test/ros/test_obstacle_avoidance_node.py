@@ -1,9 +1,10 @@
 """nodes/obstacle_avoidance + nodes/map_publisher under a real roscore: a map and a goal in,
 collision-free X_B_targets and a global plan out, and the status transitions of move_base
 (ACTIVE -> SUCCEEDED; ABORTED with the reason for goals in an unknown frame, inside an
-obstacle, off the map). A bad map file: map_publisher exits with one clear line. A walking leg
-pair in a scan: one person on /obstacle_avoidance/people at its speed, the people guard on
-/diagnostics."""
+obstacle, off the map). Without a map: a goal 40 m away planned on the grown lasers-only
+costmap, one beyond its bound rejected with the reason. A bad map file: map_publisher exits
+with one clear line. A walking leg pair in a scan: one person on /obstacle_avoidance/people at
+its speed, the people guard on /diagnostics."""
 
 from __future__ import annotations
 
@@ -289,6 +290,124 @@ def test_scans_block_the_corridor_then_clear_it(ros_client, node_procs, tmp_path
         assert last_status().status == ACTIVE
         txy = np.array([[p.pose.position.x, p.pose.position.y] for p in got["targets"][-1].poses])
         assert txy[:, 0].max() > 2.2
+    finally:
+        stop.set()
+        th.join(timeout=2.0)
+        for s in subs:
+            s.unregister()
+
+
+def test_without_a_map_a_goal_40_m_away_and_one_beyond_the_bound(ros_client, node_procs, tmp_path):
+    """No /map (use_map off): a wall seen by the front laser at x = 5 m, |y| <= 1 m, and a
+    goal 40 m away in odom: ACTIVE, the lasers-only costmap grown to hold it (published in
+    odom, wider than the 20 m start window, the wall still in it), a global plan from the robot
+    to the goal around the wall; a goal 500 m away: ABORTED with the bound in the reason."""
+    rospy = ros_client
+    import tf2_ros
+    from actionlib_msgs.msg import GoalStatusArray
+    from geometry_msgs.msg import PoseStamped, TransformStamped
+    from nav_msgs.msg import OccupancyGrid, Odometry, Path
+    from sensor_msgs.msg import LaserScan
+
+    got = {"status": [], "plan": [], "costmap": []}
+    lock = threading.Lock()
+
+    def keep(key):
+        def cb(m):
+            with lock:
+                got[key].append(m)
+
+        return cb
+
+    subs = [
+        rospy.Subscriber("/obstacle_avoidance/status", GoalStatusArray, keep("status")),
+        rospy.Subscriber("/obstacle_avoidance/global_plan", Path, keep("plan")),
+        rospy.Subscriber("/obstacle_avoidance/costmap", OccupancyGrid, keep("costmap")),
+    ]
+    pub_goal = rospy.Publisher("/move_base_simple/goal", PoseStamped, queue_size=1)
+    pub_odom = rospy.Publisher("/odom", Odometry, queue_size=1)
+    pub_scan = rospy.Publisher("/scan_front", LaserScan, queue_size=1)
+    tfb = tf2_ros.TransformBroadcaster()
+    stop = threading.Event()
+    ang = np.linspace(-0.5, 0.5, 201)
+    r = 4.6 / np.cos(ang)  # the laser at x = 0.4: the wall 4.6 m ahead
+    r[np.abs(np.tan(ang) * 4.6) > 1.0] = np.inf
+
+    def publish():
+        while not stop.is_set():
+            now = rospy.Time.now()
+            for parent, child, x in (("odom", "base_link", 0.0), ("base_link", "front_laser", 0.4)):
+                t = TransformStamped()
+                t.header.stamp, t.header.frame_id, t.child_frame_id = now, parent, child
+                t.transform.translation.x = x
+                t.transform.rotation.w = 1.0
+                tfb.sendTransform(t)
+            o = Odometry()
+            o.header.stamp, o.header.frame_id, o.child_frame_id = now, "odom", "base_link"
+            o.pose.pose.orientation.w = 1.0
+            pub_odom.publish(o)
+            sc = LaserScan()
+            sc.header.stamp, sc.header.frame_id = now, "front_laser"
+            sc.angle_min, sc.angle_max = float(ang[0]), float(ang[-1])
+            sc.angle_increment = float(ang[1] - ang[0])
+            sc.range_min, sc.range_max = 0.05, 20.0
+            sc.ranges = r.tolist()
+            pub_scan.publish(sc)
+            time.sleep(0.1)
+
+    def last_status():
+        with lock:
+            for arr in reversed(got["status"]):
+                if arr.status_list:
+                    return arr.status_list[0]
+        return None
+
+    def goal(x, y):
+        m = PoseStamped()
+        m.header.frame_id = "odom"
+        m.header.stamp = rospy.Time.now()
+        m.pose.position.x, m.pose.position.y = x, y
+        m.pose.orientation.w = 1.0
+        with lock:
+            got["status"].clear()
+            got["plan"].clear()
+            got["costmap"].clear()
+        pub_goal.publish(m)
+
+    cfg = yaml.safe_load(_config(tmp_path).read_text())
+    cfg["use_map"] = False
+    path = tmp_path / "obstacle_avoidance_no_map.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    th = threading.Thread(target=publish, daemon=True)
+    th.start()
+    try:
+        node_procs("obstacle_avoidance", f"_config_file:={path}")
+        _wait(lambda: got["costmap"], 30.0, "the lasers-only costmap")
+        start = got["costmap"][-1]
+        assert start.header.frame_id == "odom" and start.info.width == 400
+        _wait(lambda: pub_goal.get_num_connections() > 0, 10.0, "the goal subscriber")
+        time.sleep(0.5)  # the wall marked
+        goal(40.0, 0.0)
+        _wait(lambda: (s := last_status()) is not None and s.status == ACTIVE, 10.0, "ACTIVE")
+        _wait(lambda: got["plan"], 10.0, "a global plan")
+        pxy = np.array([[p.pose.position.x, p.pose.position.y] for p in got["plan"][-1].poses])
+        assert np.linalg.norm(pxy[0]) < 0.1 and np.linalg.norm(pxy[-1] - [40.0, 0.0]) < 0.1
+        assert abs(pxy[np.argmin(np.abs(pxy[:, 0] - 5.0)), 1]) > 1.3  # around the wall
+        cm = _wait(lambda: got["costmap"] and got["costmap"][-1], 5.0, "the grown costmap")
+        info = cm.info
+        assert cm.header.frame_id == "odom" and info.width * info.resolution > 40.0 + 2 * 8.0
+        grid = np.array(cm.data, dtype=np.int8).reshape(info.height, info.width)
+        col = int((5.0 - info.origin.position.x) / info.resolution)
+        row = int((0.0 - info.origin.position.y) / info.resolution)
+        assert grid[row, col] == 100  # the wall, marked before the grow, at its place
+        goal(500.0, 300.0)
+        s = _wait(
+            lambda: (s := last_status()) is not None and s.status == ABORTED and s,
+            10.0,
+            "ABORTED beyond the bound",
+        )
+        assert "beyond the lasers-only costmap's bound" in s.text, s.text
+        assert s.text.endswith("costmap.window_max_cells (4000000)"), s.text
     finally:
         stop.set()
         th.join(timeout=2.0)
