@@ -370,8 +370,12 @@ def test_a_window_beyond_the_bound_is_refused_and_nothing_changes():
 
 
 def test_window_params_are_validated_naming_the_key():
-    with pytest.raises(ParamError, match=r"costmap: .*window_max_cells"):
-        from_mapping(CostmapParams, {"window_max_cells": 1000}, namespace="costmap")
+    with pytest.raises(
+        ParamError,
+        match=r"^/oa/costmap: window_max_cells 1000 is below the 160000 cells of size_x_m x "
+        r"size_y_m at resolution_m 0\.05$",
+    ):
+        from_mapping(CostmapParams, {"window_max_cells": 1000}, namespace="/oa/costmap")
     with pytest.raises(ParamError, match=r"window_margin_m.*robot alone"):
         from_mapping(
             CostmapParams,

@@ -88,16 +88,16 @@ class CostmapParams:
         r = self.resolution_m
         start = round(self.size_x_m / r) * round(self.size_y_m / r)
         if start > self.window_max_cells:
-            raise ValueError(
-                f"costmap: size_x_m x size_y_m ({start} cells at resolution_m {r}) is above "
-                f"window_max_cells ({self.window_max_cells})"
+            raise ValueError(  # (from_mapping prefixes the namespace: .../costmap)
+                f"window_max_cells {self.window_max_cells} is below the {start} cells of "
+                f"size_x_m x size_y_m at resolution_m {r}"
             )
         robot = (math.ceil(2.0 * self.window_margin_m / r) + 2) ** 2
         if robot > self.window_max_cells:
             raise ValueError(
-                f"costmap: a window of twice window_margin_m ({robot} cells at resolution_m "
-                f"{r}) is above window_max_cells ({self.window_max_cells}): the robot alone "
-                "would not fit"
+                f"window_max_cells {self.window_max_cells} is below the {robot} cells of a "
+                f"window of twice window_margin_m at resolution_m {r}: the robot alone would "
+                "not fit"
             )
 
 
