@@ -86,6 +86,21 @@ def test_sequence_goes_on_after_an_abort_and_a_timeout():
     assert s.outcome == ABORTED and s.reason == "patrol: 1 of 3 goals reached (missed: [1, 2])"
 
 
+def test_sequence_ends_at_a_stall():
+    goals = [(5.0, 0.0, 0.0), (5.0, 6.0, 0.0), (0.0, 6.0, 0.0)]
+    drv = _driver(goals, mode=SEQUENCE, stall_s=30.0, still_m=0.5, budgets_s=[100.0] * 3)
+    drv.step(0.0, (0.0, 0.0), (-1.2, 0.0))
+    drv.step(5.0, (5.0, 0.0), (3.8, 0.0), planner_succeeded=True)  # goal 1 reached at 5 s
+    # creeping 0.4 m back and forth for 40 s: less than 0.5 m from where it stopped
+    for i in range(1, 80):
+        s = drv.step(5.0 + 0.5 * i, (5.0, 0.4 * (i % 2)), None)
+        if s.outcome is not None:
+            break
+    assert s.outcome == ABORTED and drv.done and 35.0 < 5.0 + 0.5 * i <= 35.5
+    assert s.reason.startswith("patrol stalled at goal 2 of 3: the base moved less than 0.50 m")
+    assert [r.outcome for r in drv.records] == [REACHED, ABORTED]
+
+
 def test_loop_switches_near_the_goal_and_aborts_a_stall():
     goals = [(4.0, 0.0, 0.0), (4.0, 4.0, 0.0)]
     drv = _driver(goals, mode=LOOP, switch_m=1.5, stall_s=30.0)

@@ -10,7 +10,9 @@ Two modes, one driver (:class:`PatrolDriver`), called once per trace sample:
   SUCCEEDED and the person in the goal region); then the next is sent. A goal the planner
   aborts, or not reached within its budget ``budgets_s[i]`` (sim), is recorded as such and the
   patrol goes on with the next one; after the last goal the outcome is ``reached`` when every
-  goal was reached, else ``aborted`` naming how many were.
+  goal was reached, else ``aborted`` naming how many were. A base that has not moved
+  ``still_m`` for ``stall_s`` (a person lost for good leaves the base standing) ends the
+  patrol there (``aborted``, "patrol stalled ..."): the goals after it would only time out.
 
 Every goal gets a :class:`GoalRecord`: sent and end time (sim), outcome, the base's path length
 over the leg (summed sample to sample) and the straight line from where the base was when it was
@@ -74,6 +76,7 @@ class PatrolDriver:
         stall_s: float = 120.0,
         budgets_s: Sequence[float] | None = None,
         status_grace_s: float = 1.0,
+        still_m: float = 0.5,
     ):
         if mode not in MODES:
             raise ValueError(f"patrol mode must be one of {MODES}, got {mode!r}")
@@ -88,6 +91,8 @@ class PatrolDriver:
         self.stall_s = stall_s
         self.budgets_s = list(budgets_s) if budgets_s is not None else None
         self.status_grace_s = status_grace_s
+        self.still_m = still_m
+        self._anchor: tuple[float, float, float] | None = None  # (t, x, y) of the last move
         self.index = 0  # the goal being driven to
         self.goals_reached = 0
         self.records: list[GoalRecord] = []
@@ -168,8 +173,29 @@ class PatrolDriver:
             return PatrolStep(outcome=ABORTED, reason=why)
         return PatrolStep()
 
+    def _stalled(self, t: float, xy: tuple[float, float], person) -> PatrolStep | None:
+        """Sequence mode: the base within still_m of one point for stall_s ends the patrol."""
+        a = self._anchor
+        if a is None or math.hypot(xy[0] - a[1], xy[1] - a[2]) > self.still_m:
+            self._anchor = (t, xy[0], xy[1])
+            return None
+        if t - a[0] <= self.stall_s:
+            return None
+        self.done = True
+        h = "none" if person is None else f"({person[0]:.2f}, {person[1]:.2f})"
+        why = (
+            f"patrol stalled at goal {len(self.records)} of {len(self.goals)}: the base moved "
+            f"less than {self.still_m:.2f} m in {self.stall_s:.0f} s (at ({xy[0]:.2f}, "
+            f"{xy[1]:.2f}), person at {h}); {self.goals_reached} goals reached"
+        )
+        self._close(t, ABORTED, why)
+        return PatrolStep(outcome=ABORTED, reason=why)
+
     def _sequence_step(self, t, xy, person, aborted, succeeded, text) -> PatrolStep:
         rec = self.records[-1]
+        stalled = self._stalled(t, xy, person)
+        if stalled is not None:
+            return stalled
         fresh = t - rec.sent_s < self.status_grace_s
         verdict = self.judge.step(
             t, xy, person, planner_aborted=aborted and not fresh,
