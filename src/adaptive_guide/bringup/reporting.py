@@ -332,7 +332,10 @@ def _patrol_lines(report: dict) -> list[str]:
         return []
     total = report.get("goals_total") or len(goals)
     n_ok = sum(1 for g in goals if g.get("reached"))
-    lines = [f"  patrol         {n_ok} of {total} goals reached"]
+    if (report.get("patrol_plan") or {}).get("kind") == "loop":
+        lines = [f"  patrol         {n_ok} goals reached (a loop of {total})"]
+    else:
+        lines = [f"  patrol         {n_ok} of {total} goals reached"]
     for g in goals[:50]:
         x, y = g["goal"][0], g["goal"][1]
         dur = "n/a" if g.get("duration_s") is None else f"{g['duration_s']:.1f} s"
