@@ -286,3 +286,32 @@ def test_clearance_sees_the_map_walls_and_finds_the_nearest_exactly():
                 if v <= MAP_MEASURED_WITHIN_M:
                     assert c.pairs[part, name] == pytest.approx(v, abs=1e-12)
     assert c.min_m < 0.5  # the last pose is near a wall: a finite, measured clearance
+
+
+@needs_willow
+def test_social_pedestrians_on_a_map_use_only_the_near_walls_and_walk_the_same(monkeypatch):
+    from adaptive_guide.emulator import social_force as sf
+
+    boxes = map_boxes(load_scenario("willow_walk").grid)
+    assert len(boxes) > sf.MANY_RECTS
+
+    def walk() -> tuple[np.ndarray, int]:
+        # two social pedestrians along the corridor, one brushing its south wall
+        peds = [
+            sf.SocialPedestrian([(30.0, 17.5), (21.0, 17.5)], 1.2),
+            sf.SocialPedestrian([(22.0, 16.9), (31.0, 16.9)], 1.0),
+        ]
+        crowd = sf.SocialCrowd(peds, boxes)
+        used = len(crowd.rects)
+        for k in range(300):  # 3 s at the 10 ms step
+            crowd.step(0.01 * k, 0.01)
+            if crowd._near is not None:
+                used = min(used, len(crowd._near[2]))
+        return np.array([p.pos for p in peds]), used
+
+    culled, used = walk()
+    monkeypatch.setattr(sf, "MANY_RECTS", 10**9)  # every rectangle, every step
+    full, used_full = walk()
+    assert used_full == len(boxes) and used < len(boxes) // 5  # a few hundred of 6308
+    np.testing.assert_allclose(culled, full, atol=1e-6)
+    assert np.hypot(*(full[0] - (30.0, 17.5))) > 2.5  # they did walk

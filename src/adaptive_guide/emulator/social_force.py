@@ -85,6 +85,13 @@ CONTACT_MARGIN_M = 0.02
 STUCK_SPEED_MPS = 0.05
 #: below this speed [m/s] the heading is kept (a standing person does not turn)
 HEADING_MIN_SPEED_MPS = 0.05
+#: a world of more static rectangles than this (a map's walls: thousands) hands the force only
+#: those within NEAR_RECTS_M [m] of a moving pedestrian; the list is chosen again once one has
+#: moved RESELECT_M [m]. Beyond 4 m a border's U0/R exp(-d/R) is 1e-7 m/s^2 (Helbing's R 0.2
+#: m): what is dropped. Fewer rectangles are all used, always (the small worlds: unchanged)
+MANY_RECTS = 256
+NEAR_RECTS_M = 4.0
+RESELECT_M = 1.0
 
 
 class Robot(NamedTuple):
@@ -565,6 +572,24 @@ class SocialCrowd:
         self.peds = list(pedestrians)
         self.prm = params or SocialForceParams()
         self.rects = rect_table(boxes)
+        self._rect_r = np.hypot(self.rects[:, 4], self.rects[:, 5])  # circumradii [m]
+        self._near: tuple[tuple[int, ...], np.ndarray, np.ndarray] | None = None
+
+    def _rects_near(self, idx: list[int], pos: np.ndarray) -> np.ndarray:
+        """The static rectangles for the moving pedestrians ``idx`` at ``pos`` (N, 2): all of
+        them in a small world, else those within NEAR_RECTS_M + RESELECT_M of one of them when
+        last chosen (chosen again when the set changes or one has moved RESELECT_M)."""
+        if len(self.rects) <= MANY_RECTS:
+            return self.rects
+        key = tuple(idx)
+        if self._near is not None and self._near[0] == key:
+            moved = np.hypot(*(pos - self._near[1]).T)
+            if moved.max() <= RESELECT_M:
+                return self._near[2]
+        gap = np.hypot(*(self.rects[None, :, 0:2] - pos[:, None, :]).transpose(2, 0, 1))
+        keep = (gap.min(axis=0) - self._rect_r) <= NEAR_RECTS_M + RESELECT_M
+        self._near = (key, pos.copy(), self.rects[keep])
+        return self._near[2]
 
     def step(
         self, t_s: float, dt_s: float, robot: Robot | None = None, others: np.ndarray | None = None
@@ -614,7 +639,7 @@ class SocialCrowd:
         own = np.array(idx)
         acc = (v_des[:, None] * e - vel) / prm.relaxation_time_s  # driving term
         acc += pedestrian_repulsion(pos, e, bodies, own, prm)
-        near = obstacles_near(pos, self.rects, robot)
+        near = obstacles_near(pos, self._rects_near(idx, pos), robot)
         acc += obstacle_repulsion(near, prm) + robot_repulsion(near, e, robot, prm)
         vel = vel + acc * dt_s
         radius = np.array([p.body_radius_m for p in peds])
