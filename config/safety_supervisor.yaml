@@ -41,15 +41,17 @@ grip_released: {policy: stop, on_s: 0.2, off_s: 0.5}
 grip_force_n: 2.0
 grip_distance_m: 0.7        # walking: 0.30-0.56 m (lane, subjects 3 and 7); |f| < 2 N 5 % of the time
 # the person stands while the base moves on (safety/person_motion.py; docs/safety.md): Σ_H over
-# person_speed_window_s slower than person_stopped_speed_mps while the base is faster than
-# person_stopped_base_speed_mps, armed by person_walk_arm_s of walking (the start of a walk, where
+# person_speed_window_s slower than person_stopped_speed_mps and than person_stopped_ratio x the
+# base's speed while the base is faster than person_stopped_base_speed_mps, armed by
+# person_walk_arm_s of walking faster than person_walking_speed_mps (the start of a walk, where
 # the base goes first, is no stop); held until Σ_H walks faster than person_walking_speed_mps.
 # Walking Σ_H is 0.3-0.6 m/s; a person who stops (stop_walking) is below 0.12 m/s 0.35-0.45 s after
 # deciding to (the body's own braking plus the window), while the base is still at 0.2-0.3 m/s
 person_stopped: {policy: stop, on_s: 0.04, off_s: 0.2}
 person_stopped_speed_mps: 0.12
-person_walking_speed_mps: 0.2
-person_stopped_base_speed_mps: 0.2
+person_stopped_ratio: 0.5
+person_walking_speed_mps: 0.15
+person_stopped_base_speed_mps: 0.15
 person_speed_window_s: 0.2
 person_walk_arm_s: 1.0
 # ... or until the base has stood for person_stopped_patience_s: a person who waits for the pull

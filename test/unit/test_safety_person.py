@@ -150,3 +150,18 @@ def test_no_cue_holds_what_is():
     assert cue.condition(1.0, False) is False
     assert cue.condition(1.0, True) is True
     assert not math.isnan(cue.stopped_speed_mps)
+
+
+def test_walking_up_to_a_standing_base_does_not_arm_it():
+    w = walking_together()
+    w.vp = 0.0
+    w.run(0.5)
+    w.vb = 0.0
+    w.run(1.0)
+    w.run(P.person_stopped_patience_s + 0.5)  # the patience releases it, still armed ...
+    assert w.status().level == Level.OK
+    w.vp = 0.4  # ... but the person walks up to the handle while the base stands: disarmed
+    w.run(1.5)
+    w.vb, w.vp = 0.3, 0.05  # the base goes, the person slows at the handle until pulled
+    w.run(0.5)
+    assert w.status().level == Level.OK

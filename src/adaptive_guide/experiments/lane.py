@@ -62,6 +62,7 @@ from adaptive_guide.evaluation.judge import (
     load_goal_region,
 )
 from adaptive_guide.evaluation.report import compute_report
+from adaptive_guide.evaluation.safety_log import safety_stops
 from adaptive_guide.evaluation.trace import RunTrace
 from adaptive_guide.experiments.config import (
     ExperimentParams,
@@ -251,6 +252,7 @@ def run_trial(
     merge_scans: bool = False,
     human_pose: str = "legs_tracker",
     goal_region: GoalRegion | None = None,
+    safety: bool = False,
 ) -> TrialResult:
     """One guided walk in-process. ``condition``: "adaptive" or "baseline" (k_y = 0, no shift).
 
@@ -259,7 +261,8 @@ def run_trial(
     name (e.g. with an added pedestrian). goal_region: the end of the trial, as the ROS lane's
     (config/goal_region.yaml; default its "validation" radii; with the planner only the person
     radius matters: the base has arrived on SUCCEEDED). Returns the report, the trace and extras
-    (``wall_time_s``, ``sim_time_s``, ``scans``).
+    (``wall_time_s``, ``sim_time_s``, ``scans``). safety: the safety supervisor's core in the
+    loop (:mod:`.lane_safety`, config/safety_supervisor.yaml), report.json's ``safety_stops``.
     """
     import pybullet as p
 
@@ -287,6 +290,7 @@ def run_trial(
             on_tick=on_tick,
             wall0=wall0,
             goal_region=goal_region or load_goal_region("validation"),
+            safety=_lane_safety(nodes) if safety else None,
         )
         with threadpool_limits(1):  # sklearn's DBSCAN threads cost 7x on ~100 points
             res = _run(run)
@@ -294,6 +298,14 @@ def run_trial(
         return res
     finally:
         p.disconnect(cid)
+
+
+def _lane_safety(nodes: NodeParams):
+    from adaptive_guide.experiments.lane_safety import LaneSafety
+    from adaptive_guide.safety import SafetySupervisorParams
+
+    params = load_yaml(SafetySupervisorParams, CONFIG_DIR / "safety_supervisor.yaml")
+    return LaneSafety(params, nodes.base_admittance.sample_time_s)
 
 
 def _target_source(targets, params: ExperimentParams) -> TargetSource:
@@ -396,6 +408,7 @@ class LaneRun:
     on_tick: Callable[[float, dict], None] | None = None
     wall0: float = 0.0  # perf_counter at the trial's start
     goal_region: GoalRegion = field(default_factory=lambda: load_goal_region("validation"))
+    safety: object | None = None  # lane_safety.LaneSafety, or None (no supervisor)
 
 
 class ScanFeed:
@@ -409,6 +422,7 @@ class ScanFeed:
         self.merge_scans = merge_scans
         self.last_front = None  # the latest front scan, merged into the next rear scan
         self.n_scans = 0
+        self.safety = None  # lane_safety.LaneSafety: the scans and the tracker's outputs too
 
     def feed(
         self, scans: list, steps: LaneSteps, source: TargetSource, now_s: float, emu=None
@@ -420,6 +434,8 @@ class ScanFeed:
         base_in_odom, handle_xy = _moving_frames(self.tracker, emu)
         for s in scans:
             self.n_scans += 1
+            if self.safety is not None:
+                self.safety.on_scan(now_s, s.frame_id, s.stamp_s)
             if self.merge_scans and s.frame_id != rd.REAR_LASER:
                 self.last_front = s
                 continue
@@ -431,10 +447,13 @@ class ScanFeed:
                 base_in_odom,
                 handle_xy,
             )
+            xy = None
             if res.person_xy is not None:
                 xy = (float(res.person_xy[0]), float(res.person_xy[1]))
                 steps.ap.on_human(s.stamp_s, s.stamp_s, xy, steps.base_frame)
                 source.on_human(now_s, s.stamp_s, xy, steps.base_frame)
+            if self.safety is not None:
+                self.safety.on_tracker(now_s, res.status.value, xy, s.stamp_s)
 
 
 def _sensor_poses(emu) -> dict[str, Pose2D]:
@@ -567,6 +586,7 @@ def _run(run: LaneRun) -> TrialResult:
     emu, st, tp, src = run.emu, run.steps, run.trial, run.source
     rec = Recorder(emu, tp, st.ts)
     feed = ScanFeed(run.tracker, _sensor_poses(emu), run.meta.merge_scans)
+    feed.safety = run.safety
     ground_truth = run.meta.human_pose == "ground_truth"
     _settle(emu, st, tp)
     t0 = emu.time
@@ -590,6 +610,8 @@ def _run(run: LaneRun) -> TrialResult:
             if hp is not None:
                 src.on_human(t, t, hp[:2], st.odom_frame)
         h_fresh = st.ap.human.fresh(t)
+        if run.safety is not None:
+            run.safety.cycle(k, t, emu, st)
         st.tick(k, t, emu)
         rec.clearance(k, t - t0, base)
         rec.status.observe(t - t0, src.text)  # the holds (contract 2 of issue 11)
@@ -674,6 +696,9 @@ def _result(run: LaneRun, rec: Recorder, outcome: str, k: int, t0: float, n_scan
     }
     report["wall_time_s"] = extras["wall_time_s"]
     _fault_keys(report, run.emu.event_records, rec.trace, t0)
+    if run.safety is not None:
+        changes = [(t - t0, state) for t, state in run.safety.changes]
+        report["safety_stops"] = safety_stops(changes, 0.0)
     return TrialResult(report=report, trace=rec.trace, extras=extras)
 
 

@@ -228,10 +228,12 @@ def planner_trial(
     seed: int,
     timeout_s: float,
     params: ExperimentParams | None = None,
+    safety: bool = False,
 ):
     """One in-process trial of scenario ``scn`` (its name ``scenario_name`` in the report)
     with the obstacle_avoidance node's core (:class:`PlannerTargets`) driving the guidance to
-    the scenario's goal. Returns (lane.TrialResult, the PlannerTargets)."""
+    the scenario's goal (``safety``: the safety supervisor's core in the loop). Returns
+    (lane.TrialResult, the PlannerTargets)."""
     from adaptive_guide.evaluation.judge import load_goal_region
     from adaptive_guide.experiments.lane import run_trial
 
@@ -241,6 +243,7 @@ def planner_trial(
     res = run_trial(
         scenario_name, subject, condition, seed, targets=src, params=params,
         timeout_s=timeout_s, scenario_obj=scn, goal_region=load_goal_region("bringup"),
+        safety=safety,
     )  # fmt: skip
     return res, src
 

@@ -5,11 +5,13 @@ A person who stops walking while holding the handle plants their feet: Σ_H (the
 centre of the leg pair) stays still in odom while the base goes on. The cue is the speed of Σ_H
 over a short window against the base's over the same window:
 
-* armed once the person has walked (Σ_H faster than ``walking_speed_mps``) for ``arm_s``, so the
-  start of a walk, where the base moves first and the person follows a reaction time later, is
-  never read as a stop;
-* on: armed, Σ_H slower than ``stopped_speed_mps`` while the base is faster than
-  ``base_speed_mps`` (the base moves away from a person who stands);
+* armed once the person has walked with the base (Σ_H faster than ``walking_speed_mps``, the
+  base faster than ``base_speed_mps``) for ``arm_s``, so the start of a walk, where the base
+  moves first and the person follows a reaction time later, is never read as a stop, nor is a
+  person who walks up to the handle after a stop and slows there until the pull builds again;
+* on: armed, Σ_H slower than ``stopped_speed_mps`` and than ``stopped_ratio`` times the base's
+  speed while the base is faster than ``base_speed_mps`` (the base moves away from a person who
+  stands; the ratio keeps a slow walk behind a slow base from reading as a stop);
 * held, once tripped, until Σ_H is faster than ``walking_speed_mps`` again (the person walks on:
   released and disarmed until the next ``arm_s`` of walking), or until the base has stood for
   ``patience_s`` (released, still armed). The patience is the resume path for a person who waits
@@ -72,6 +74,7 @@ class StanceCue:
         base_speed_mps: float,
         arm_s: float,
         patience_s: float,
+        stopped_ratio: float = 0.5,
     ):
         self.person = SpeedWindow(window_s)
         self.base = SpeedWindow(window_s)
@@ -80,7 +83,8 @@ class StanceCue:
         self.base_speed_mps = base_speed_mps
         self.arm_s = arm_s
         self.patience_s = patience_s
-        self.walking_since_s: float | None = None  # Σ_H faster than walking_speed_mps since
+        self.stopped_ratio = stopped_ratio
+        self.walking_since_s: float | None = None  # walking with the base since [s]
         self.armed = False
         self.base_still_since_s: float | None = None  # held, the base slower than 0.05 m/s since
         self.patience_out = False  # held past its patience: releasing
@@ -96,15 +100,19 @@ class StanceCue:
         if vp is None:
             self.walking_since_s = None
             return active  # no cue: hold what is (the sources' checks judge the silence)
-        if vp > self.walking_speed_mps:
+        if vp > self.walking_speed_mps and active:
+            self.armed = False  # released: armed again after arm_s of walking with the base
+            self.walking_since_s = None
+            return False
+        if vp > self.walking_speed_mps and vb is not None and vb > self.base_speed_mps:
             if self.walking_since_s is None or now_s < self.walking_since_s:
                 self.walking_since_s = now_s
-            if active:
-                self.armed = False  # released: armed again after arm_s of walking
-                self.walking_since_s = now_s
-                return False
             if now_s - self.walking_since_s >= self.arm_s:
                 self.armed = True
+        elif vp > self.walking_speed_mps:
+            # walks while the base does not (up to the handle after a patience release): the
+            # next slowing at the handle is the wait for the pull, not a stop
+            self.armed, self.walking_since_s = False, None
         else:
             self.walking_since_s = None
         if active:
@@ -113,6 +121,7 @@ class StanceCue:
             self.armed
             and vb is not None
             and vp < self.stopped_speed_mps
+            and vp < self.stopped_ratio * vb
             and vb > self.base_speed_mps
         )
 

@@ -105,6 +105,7 @@ class SafetySupervisor:
             params.person_stopped_base_speed_mps,
             params.person_walk_arm_s,
             params.person_stopped_patience_s,
+            params.person_stopped_ratio,
         )
         self.checks = [self._source_check(s) for s in params.sources]
         self.checks += [

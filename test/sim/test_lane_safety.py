@@ -1,0 +1,54 @@
+"""The safety supervisor's core in the in-process lane (experiments/lane_safety.py): a guided
+walk whose person stops walking (the emulator's stance) is stopped by ``person_stopped``, not by
+the physics alone, and goes on once the person walks again; nothing trips before (the start of
+the walk included)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from adaptive_guide.emulator import load_scenario
+from adaptive_guide.emulator.scenario import parse_events
+from adaptive_guide.experiments.poc import planner_trial
+
+pytestmark = pytest.mark.sim
+
+STOP_AT_S, RESUME_AT_S = 7.0, 10.0
+
+
+@pytest.fixture(scope="module")
+def report() -> dict:
+    scn = dataclasses.replace(
+        load_scenario("corridor_two_turns"),
+        events=parse_events(
+            [
+                {"kind": "stop_walking", "at_s": STOP_AT_S},
+                {"kind": "resume_walking", "at_s": RESUME_AT_S},
+            ]
+        ),
+    )
+    res, _ = planner_trial("corridor_two_turns", scn, 6, "adaptive", 6, 15.0, safety=True)
+    return res.report
+
+
+def test_the_person_who_stops_stops_the_base_through_the_supervisor(report):
+    stop = next(e for e in report["events"] if e["kind"] == "stop_walking")
+    assert stop["speed_at_fault_mps"] > 0.25  # walking
+    # the person's own braking (~0.3 s) + the 0.2 s window + the brake: ~0.7 s; without the
+    # supervisor the base stops on the person's pull alone after 1.1-2.1 s (docs/safety.md)
+    assert stop["stopped_after_s"] is not None and stop["stopped_after_s"] <= 0.9, stop
+    assert stop["resumed_after_s"] is not None and stop["resumed_after_s"] <= 3.0, stop
+    trips = [s for s in report["safety_stops"] if "person stopped walking" in s["reason"]]
+    # the event's t_s and the stops' start_s both count from the walk's start
+    assert trips and stop["t_s"] < trips[0]["start_s"] <= stop["t_s"] + 0.7, trips
+    assert len(trips) == 1, trips  # the walk on after the resume trips nothing
+
+
+def test_nothing_trips_while_the_walk_is_normal(report):
+    walk = [s for s in report["safety_stops"] if "yet" not in s["reason"]]
+    walk = [s for s in walk if "searching" not in s["reason"]]  # the tracker's first lock
+    stop = next(e for e in report["events"] if e["kind"] == "stop_walking")
+    assert all(s["start_s"] > stop["t_s"] for s in walk), walk
+    assert report["collisions"] == 0 and report["max_hand_force_n"] <= 140.0
