@@ -61,5 +61,7 @@ random_patrol:
     arrival_chord_m: 1.2       # arrival heading = chord of the plan's last 1.2 m (D2 + D3)
     max_turn_rad: 1.75         # preferred: the plan leaves within 100 deg of the arrival heading
                                # (a 180 deg turn on the spot lost the person); else the least turn
+    min_path_clearance_m: 0.6  # every plan cell >= 0.6 m from occupied cells: no door or passage
+                               # narrower than 1.2 m on the way (Willow: scrapes, aborts there)
     room:
       min_clearance_m: 0.10    # base, arm and person (1.2 m behind) this far from obstacles

@@ -230,13 +230,29 @@ def test_picker_turns_round_only_at_a_dead_end():
     assert dead_end.check(g.pose) is None
 
 
+def test_picker_keeps_plans_out_of_narrow_doors():
+    data = np.full((160, 400), 100, dtype=np.int8)
+    _box(data, 0.5, 9.5, 0.5, 7.5, 0)  # two rooms, joined by a 0.9 m door at x = 9.5 .. 10.5
+    _box(data, 10.5, 19.5, 0.5, 7.5, 0)
+    _box(data, 9.5, 10.5, 3.5, 4.4, 0)
+    rooms = MapRoom(OccupancyMap(data, RES, 0.0, 0.0))
+    assert rooms.reachable((4.0, 4.0), (15.0, 4.0))  # the door is wider than the base
+    kw = {"max_path_length_m": 18.0}
+    wide = pick_goals(rooms, (4.0, 4.0, 0.0), 6, 4, GoalPickParams(**kw))  # clear by 0.6 m
+    assert all(g.pose.x < 9.5 and g.path_clearance_m >= 0.6 for g in wide)
+    # the plans' clearance is the distance field along them: 0.45 m in the door
+    anyway = pick_goals(rooms, (4.0, 4.0, 0.0), 6, 4, GoalPickParams(min_path_clearance_m=0, **kw))
+    through = [g for g in anyway if g.pose.x > 10.5]
+    assert through and min(g.path_clearance_m for g in through) == pytest.approx(0.45, abs=0.03)
+
+
 def test_picker_reasons(room):
     with pytest.raises(ValueError, match="not in the planner's free space"):
         pick_goals(room, (20.5, 4.0, 0.0), 3, 0)
     with pytest.raises(ValueError, match="at least one goal"):
         pick_goals(room, (4.0, 4.0, 0.0), 0, 0)
     # the main room is 19.5 m long: no goal 40 m away
-    with pytest.raises(ValueError, match="goal 1 of 2: no reachable cell with room"):
+    with pytest.raises(ValueError, match="goal 1 of 2: no cell with room 40"):
         _goals(
             room, 0, n=2, min_goal_distance_m=40.0, max_path_length_m=60.0, max_tries_per_goal=50
         )

@@ -27,7 +27,9 @@ ROS-free. Three things share one check, :class:`MapRoom`:
   room for the guided system arriving along the plan's last heading (:meth:`MapRoom.check`);
   preferably one whose plan leaves within ``max_turn_rad`` of the heading the system arrived
   with (a turn on the spot of ~180 deg swings the person round the base: in a ROS run the
-  legs tracker lost the person, who ended up at the base's rear, and the patrol stalled).
+  legs tracker lost the person, who ended up at the base's rear, and the patrol stalled);
+  optionally (``min_path_clearance_m``) only goals whose plan keeps that far from occupied
+  cells all the way (no squeeze through a door narrower than twice that).
 """
 
 from __future__ import annotations
@@ -81,6 +83,9 @@ class GoalPickParams:
     # (the chord of its first arrival_chord_m); a goal that needs more of a turn on the spot
     # is taken only when no other was found in max_tries_per_goal (a dead end)
     max_turn_rad: float = param(1.75, lo=0.0, hi=math.pi)
+    # every cell of the plan at least this far from an occupied cell's centre [m]: no goal
+    # whose plan squeezes through a passage narrower than twice this (0: any plan)
+    min_path_clearance_m: float = param(0.6, lo=0.0, hi=10.0)
     room: RoomParams = RoomParams()
 
 
@@ -93,6 +98,7 @@ class PickedGoal:
     path_length_m: float  # of the planned cell path [m]
     straight_m: float  # straight line from the previous goal [m]
     turn_rad: float = 0.0  # |departure heading - the previous arrival heading| [rad]
+    path_clearance_m: float = math.inf  # the plan's smallest distance to an occupied cell [m]
 
 
 def navigation_params(path: str | Path = NAVIGATION_CONFIG) -> NavigationParams:
@@ -124,6 +130,10 @@ class MapRoom:
         edge = ~self.free & ndimage.binary_dilation(self.free, structure=np.ones((3, 3)))
         rows, cols = np.nonzero(edge)
         self.obstacles = cKDTree(self.costmap.cell_to_world(np.column_stack([cols, rows])))
+        # distance [m] from each cell centre to the nearest occupied cell centre (the walls the
+        # emulator builds from the map; unknown cells are no walls there)
+        occupied = d >= self.nav.costmap.lethal_threshold
+        self.occupied_dist_m = ndimage.distance_transform_edt(~occupied) * occupancy.resolution_m
         # the planner's graph: an edge joins traversable 8-neighbours, so its components are
         # the 8-connected components of the traversable cells
         ok = self.cost < INSCRIBED
@@ -208,6 +218,11 @@ class MapRoom:
         if ca is None or cb is None:
             raise NoPathError("start or goal is off the map")
         return self.planner.plan(self.cost, ca, cb, self.map.resolution_m)
+
+    def path_clearance_m(self, path: GridPath) -> float:
+        """The smallest distance [m] from a cell of ``path`` to an occupied cell."""
+        c = path.cells
+        return float(self.occupied_dist_m[c[:, 1], c[:, 0]].min()) if len(c) else math.inf
 
     def path_xy(self, path: GridPath) -> np.ndarray:
         """A cell path's centres [m] (K, 2)."""
@@ -331,16 +346,26 @@ def pick_goals(
     if s_cell is None or room.component[s_cell[1], s_cell[0]] == 0:
         raise ValueError(f"the start ({sx:.2f}, {sy:.2f}) is not in the planner's free space")
     label = room.component[s_cell[1], s_cell[0]]
-    # candidates: known free cells of the start's component (unknown cells are no goals)
-    rows, cols = np.nonzero((room.component == label) & room.free)
+    # candidates: known free cells of the start's component (unknown cells are no goals) and,
+    # as every cell of the plan, clear of occupied cells by min_path_clearance_m
+    ok = (room.component == label) & room.free & (room.occupied_dist_m >= p.min_path_clearance_m)
+    rows, cols = np.nonzero(ok)
+    res = room.map.resolution_m
+    cx = room.map.origin_x_m + (cols + 0.5) * res
+    cy = room.map.origin_y_m + (rows + 0.5) * res
     goals: list[PickedGoal] = []
     prev = (sx, sy, float(start[2]))
     for k in range(n):
-        goal = _pick_one(checker, prev, rows, cols, rng, p)
+        # only cells at min_goal_distance_m .. max_path_length_m (the plan is never shorter
+        # than the straight line): the tries go where a goal can be
+        dist = np.hypot(cx - prev[0], cy - prev[1])
+        near = np.nonzero((dist >= p.min_goal_distance_m) & (dist <= p.max_path_length_m))[0]
+        goal = _pick_one(checker, prev, rows[near], cols[near], rng, p) if near.size else None
         if goal is None:
             raise ValueError(
-                f"goal {k + 1} of {n}: no reachable cell with room at {p.min_goal_distance_m} m "
-                f"or more from ({prev[0]:.2f}, {prev[1]:.2f}) in {p.max_tries_per_goal} tries"
+                f"goal {k + 1} of {n}: no cell with room {p.min_goal_distance_m} m or more from "
+                f"({prev[0]:.2f}, {prev[1]:.2f}) with a plan of at most {p.max_path_length_m} m "
+                f"clear by {p.min_path_clearance_m} m in {p.max_tries_per_goal} tries"
             )
         goals.append(goal)
         prev = tuple(goal.pose)
@@ -377,12 +402,15 @@ def _pick_one(room, prev, rows, cols, rng, p: GoalPickParams) -> PickedGoal | No
         length = path_length_m(xy)
         if length > p.max_path_length_m:
             continue
+        clearance = room.path_clearance_m(path)
+        if clearance < p.min_path_clearance_m:
+            continue
         yaw = arrival_heading(xy, p.arrival_chord_m)
         if room.check((x, y, yaw)) is not None:
             continue
         leave = arrival_heading(xy[::-1], p.arrival_chord_m) + math.pi  # the first chord
         turn = abs(wrap_angle(leave - prev[2]))
-        goal = PickedGoal(Pose2D(x, y, yaw), length, straight, turn)
+        goal = PickedGoal(Pose2D(x, y, yaw), length, straight, turn, clearance)
         if turn <= p.max_turn_rad:
             return goal
         if fallback is None or turn < fallback.turn_rad:
