@@ -46,6 +46,7 @@ class PatrolPlan:
             out["planned_path_length_m"] = [g.path_length_m for g in self.picked]
             out["straight_m"] = [g.straight_m for g in self.picked]
             out["turn_rad"] = [g.turn_rad for g in self.picked]
+            out["path_clearance_m"] = [g.path_clearance_m for g in self.picked]
             out["budgets_s"] = self.budgets_s
             out["map_file"] = self.map_file
         return out
