@@ -253,6 +253,7 @@ def run_trial(
     human_pose: str = "legs_tracker",
     goal_region: GoalRegion | None = None,
     safety: bool = False,
+    walker_subject: object | None = None,
 ) -> TrialResult:
     """One guided walk in-process. ``condition``: "adaptive" or "baseline" (k_y = 0, no shift).
 
@@ -263,6 +264,8 @@ def run_trial(
     radius matters: the base has arrived on SUCCEEDED). Returns the report, the trace and extras
     (``wall_time_s``, ``sim_time_s``, ``scans``). safety: the safety supervisor's core in the
     loop (:mod:`.lane_safety`, config/safety_supervisor.yaml), report.json's ``safety_stops``.
+    walker_subject: an emulator ``Subject`` to walk instead of ``subject`` scaled by
+    ``drift_scale`` (a parameter sweep's walker overrides).
     """
     import pybullet as p
 
@@ -276,7 +279,7 @@ def run_trial(
     source = _target_source(targets, params)
     cid = p.connect(p.DIRECT)
     try:
-        emu = _make_emulator(cid, nodes, params.trial, meta, scenario_obj)
+        emu = _make_emulator(cid, nodes, params.trial, meta, scenario_obj, walker_subject)
         source.bind(emu)  # e.g. the planner takes the lasers' mounts
         run = LaneRun(
             emu=emu,
@@ -316,7 +319,9 @@ def _target_source(targets, params: ExperimentParams) -> TargetSource:
     return targets if hasattr(targets, "update") else FixedTargets(targets)
 
 
-def _make_emulator(cid: int, nodes: NodeParams, tp: TrialParams, meta: TrialMeta, scenario_obj):
+def _make_emulator(
+    cid: int, nodes: NodeParams, tp: TrialParams, meta: TrialMeta, scenario_obj, walker=None
+):
     """The trial's emulator: scenario, subject (drift scaled), seed; the impedance axes."""
     from adaptive_guide.emulator import Emulator
 
@@ -326,7 +331,7 @@ def _make_emulator(cid: int, nodes: NodeParams, tp: TrialParams, meta: TrialMeta
         scenario=scenario_obj if scenario_obj is not None else meta.scenario,
         subject_id=meta.subject,
         seed=meta.seed,
-        walker_subject=drifted_subject(meta.subject, meta.drift_scale),
+        walker_subject=walker or drifted_subject(meta.subject, meta.drift_scale),
     )
     if tp.impedance_axes == "base":
         # U stays the initial identity basis of arm_link0: a_x along the base's x axis
