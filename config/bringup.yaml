@@ -51,6 +51,7 @@ stop_timeout_s: 5.0            # SIGINT -> SIGKILL grace per process group at sh
 # --patrol random (docs/bringup.md "Random patrols"): goals picked on the planner's map from the
 # scenario's start, seeded with --seed (adaptive_guide.navigation.places.pick_goals)
 patrol_goals: 10               # --goals N
+ros_ip: ""                     # --ros-ip ADDR: "" = every socket of the graph on 127.0.0.1
 random_patrol:
   goal_base_time_s: 60.0       # a goal not reached within this + its plan / goal_min_speed_mps
   goal_min_speed_mps: 0.15     # (sim) is a timeout; the patrol goes on with the next goal

@@ -27,6 +27,17 @@ add_library(adaptive_guide_planning STATIC src/grid_astar.cpp)
 target_include_directories(adaptive_guide_planning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_options(adaptive_guide_planning PRIVATE ${ADAPTIVE_GUIDE_WARNINGS})
 
+# LD_PRELOAD shim of the ROS graph's processes: wildcard binds go to loopback
+# (src/loopback_bind.cpp says why); at build/cpp/libadaptive_guide_loopback_bind.so, where
+# bringup/supervisor.py looks for it.
+if(NOT SKBUILD)
+  add_library(adaptive_guide_loopback_bind SHARED src/loopback_bind.cpp)
+  target_link_libraries(adaptive_guide_loopback_bind PRIVATE ${CMAKE_DL_LIBS})
+  target_compile_options(adaptive_guide_loopback_bind PRIVATE ${ADAPTIVE_GUIDE_WARNINGS})
+  set_target_properties(adaptive_guide_loopback_bind PROPERTIES
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+endif()
+
 if(SKBUILD)
   find_package(Python COMPONENTS Interpreter Development.Module REQUIRED)
   execute_process(COMMAND "${Python_EXECUTABLE}" -m pybind11 --cmakedir

@@ -59,6 +59,9 @@ class BringupParams:
     stop_timeout_s: float = param(5.0, lo=0.1, hi=60.0)
     # --patrol random: how many goals (--goals) and how they are picked and timed
     patrol_goals: int = param(10, lo=1, hi=10000)
+    # "" = every socket of the graph on loopback (127.0.0.1); an address = the graph advertises
+    # and listens on that network interface (--ros-ip)
+    ros_ip: str = ""
     random_patrol: RandomPatrolParams = field(default_factory=RandomPatrolParams)
 
     def __post_init__(self) -> None:

@@ -34,6 +34,8 @@ from adaptive_guide.bringup.reporting import (
 from adaptive_guide.bringup.resources import ResourceLog
 from adaptive_guide.bringup.run_folder import RunFolder, make_run_id
 from adaptive_guide.bringup.supervisor import (
+    LOOPBACK_IP,
+    LOOPBACK_SHIM,
     Supervisor,
     free_port,
     nodes_registered,
@@ -165,10 +167,14 @@ class Bringup:
 
     def _start_graph(self, specs: list[NodeSpec]) -> None:
         cfg, folder = self.cfg, self.folder
-        port = free_port()
-        env = ros_env(port, folder.ros_logs)
+        ros_ip = cfg.ros_ip or None  # "" = loopback only (every listening socket)
+        port = free_port(ros_ip or LOOPBACK_IP)
+        env = ros_env(port, folder.ros_logs, ros_ip=ros_ip)
         self.sup = Supervisor(env, folder.logs, cfg.stop_timeout_s, pids_path=folder.pids)
-        self.log(f"bringup: roscore on 127.0.0.1:{port}, run folder {folder.root}")
+        self.log(f"bringup: roscore on {ros_ip or LOOPBACK_IP}:{port}, run folder {folder.root}")
+        if ros_ip is None and "LD_PRELOAD" not in env:
+            self.log(f"bringup: WARNING: no {LOOPBACK_SHIM} (scripts/setup build): C++ nodes' "
+                     "XML-RPC servers will listen on every interface")  # fmt: skip
         start_roscore(self.sup, port, cfg.startup_timeout_s)
         uri = env["ROS_MASTER_URI"]
         set_params(uri, self._write_params(specs))

@@ -55,21 +55,44 @@ def free_port(host: str = "127.0.0.1") -> int:
             return port
 
 
-def ros_env(port: int, ros_log_dir: Path, base: Mapping[str, str] | None = None) -> dict[str, str]:
-    """Environment of every child: loopback master on ``port``, logs under ``ros_log_dir``,
-    the venv's python first on PATH, the checkout as ROS package path."""
+#: LD_PRELOAD shim built by scripts/setup (cpp_controller/src/loopback_bind.cpp): a wildcard
+#: bind() binds loopback. roscpp's XML-RPC server (rosout, robot_state_publisher, rviz) binds
+#: 0.0.0.0 whatever ROS_IP says; the Python nodes and roscpp's TCPROS follow ROS_IP already.
+LOOPBACK_SHIM = PACKAGE_ROOT / "build" / "cpp" / "libadaptive_guide_loopback_bind.so"
+LOOPBACK_IP = "127.0.0.1"
+
+
+def ros_env(
+    port: int,
+    ros_log_dir: Path,
+    base: Mapping[str, str] | None = None,
+    ros_ip: str | None = None,
+) -> dict[str, str]:
+    """Environment of every child: master on ``port``, logs under ``ros_log_dir``, the venv's
+    python first on PATH, the checkout as ROS package path. Without ``ros_ip`` every socket of
+    the graph listens on loopback only (ROS_IP/ROS_HOSTNAME 127.0.0.1 and the bind shim
+    :data:`LOOPBACK_SHIM` preloaded); with it the graph advertises and listens on that address
+    (a network interface, for a second machine), master included."""
     env = dict(os.environ if base is None else base)
     venv_bin = str(Path(sys.executable).parent)
+    host = ros_ip or LOOPBACK_IP
     env.update(
-        ROS_MASTER_URI=f"http://127.0.0.1:{port}",
-        ROS_IP="127.0.0.1",
-        ROS_HOSTNAME="127.0.0.1",
+        ROS_MASTER_URI=f"http://{host}:{port}",
+        ROS_IP=host,
+        ROS_HOSTNAME=host,
         ROS_PACKAGE_PATH=str(PACKAGE_ROOT),
         ROS_LOG_DIR=str(ros_log_dir),
         ROS_HOME=str(ros_log_dir),
         PATH=f"{venv_bin}:{env.get('PATH', '')}",
         PYTHONUNBUFFERED="1",
     )
+    preload = [p for p in env.get("LD_PRELOAD", "").split(":") if p and p != str(LOOPBACK_SHIM)]
+    if ros_ip is None and LOOPBACK_SHIM.exists():
+        preload.insert(0, str(LOOPBACK_SHIM))
+    if preload:
+        env["LD_PRELOAD"] = ":".join(preload)
+    else:
+        env.pop("LD_PRELOAD", None)
     return env
 
 
@@ -285,7 +308,7 @@ def nodes_registered(
 def start_roscore(sup: Supervisor, port: int, timeout_s: float) -> Managed:
     """``roscore -p port`` under ``sup``; returns once the master is ready."""
     core = sup.start("roscore", ["roscore", "-p", str(port)])
-    wait_for_master(f"http://127.0.0.1:{port}", timeout_s, core)
+    wait_for_master(sup.env.get("ROS_MASTER_URI", f"http://127.0.0.1:{port}"), timeout_s, core)
     return core
 
 
