@@ -26,9 +26,8 @@ pytestmark = pytest.mark.ros
 
 ROOT = Path(__file__).resolve().parents[2]
 BRINGUP = ROOT / "scripts" / "bringup"
-# seed 3: both goals leave within 0.9 rad of the arrival heading; seed 1's second goal needs a
-# 2.4 rad turn on the spot (open_lab is too short for another), which stalled one of two runs
-# (docs/bringup.md, "Random patrols")
+# seed 3: both goals leave within 1.4 rad of the arrival heading (a turn on the spot of
+# ~180 deg is a known way to lose the person: docs/bringup.md, "Random patrols")
 SEED = 3
 
 
