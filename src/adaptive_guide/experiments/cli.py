@@ -1,7 +1,8 @@
 """scripts/experiment: the paper's experiments in simulation (docs/experiments.md).
 
 The validation study (Sec. III-B) by default; ``--poc`` adds the proof of concept (Sec. III-C),
-``--drift-sweep`` the walker drift sweep. The last line printed is the run folder.
+``--drift-sweep`` the walker drift sweep. The last line printed is the run folder;
+``--sweep <file>``: a parameter sweep on Dask (:mod:`.sweep_cli`), its last line the store.
 """
 
 from __future__ import annotations
@@ -69,12 +70,36 @@ def parse(argv: list[str]) -> argparse.Namespace:
         "experiment.json / drift_sweep.json are kept and report.md rewritten",
     )
     ap.add_argument("--no-progress", action="store_true", help="no progress bar")
+    ap.add_argument(
+        "--sweep",
+        default=None,
+        metavar="YAML",
+        help="a parameter sweep instead (config/sweeps/<name>.yaml) on Dask; "
+        "--jobs local workers; the last line is the result store",
+    )
+    ap.add_argument(
+        "--scheduler",
+        default=None,
+        metavar="tcp://HOST:PORT",
+        help="--sweep on this Dask scheduler's workers (default: a LocalCluster)",
+    )
+    ap.add_argument(
+        "--store",
+        default=None,
+        metavar="PATH",
+        help="--sweep's result store, .jsonl or .parquet "
+        "(default runs/sweeps/<name>.jsonl, or under --out)",
+    )
     return ap.parse_args(argv)  # fmt: skip
 
 
 def main(argv: list[str] | None = None) -> int:
     args = parse(sys.argv[1:] if argv is None else argv)
     os.environ.setdefault("OMP_NUM_THREADS", "1")  # workers: sklearn/BLAS threads cost, not help
+    if args.sweep:
+        from adaptive_guide.experiments.sweep_cli import main_sweep
+
+        return main_sweep(args)
     from adaptive_guide.experiments import batch, figures
     from adaptive_guide.experiments.config import load_experiment_params
     from adaptive_guide.experiments.report import write_report
