@@ -1,0 +1,12 @@
+# Speech cues (issue 14; docs/speech.md): /safety/state, /obstacle_avoidance/status and
+# global_plan, tf -> /speech/say ("[priority] text").
+rate_hz: 5.0              # the turn check against the base's pose in the plan's frame
+base_frame: base_link
+repeat_window_s: 10.0     # the same cue is not said again within this time
+plan_spacing_m: 0.2       # turns: the plan resampled this finely
+turn_arm_m: 1.0           # heading change between the 1 m before and the 1 m after a point
+turn_min_rad: 0.8         # 46 deg: the grid planner's 45 deg steps are no turn
+turn_announce_m: 2.5      # said once the turn is this close along the plan (~5-8 s of walking)
+turn_merge_m: 1.0         # a replanned turn within 1 m of one said is the same turn
+max_plan_offset_m: 1.5    # the base farther from the plan: no turn cue (a new plan is coming)
+announce_goal_events: true  # arrival and failure (left to the destination node when it is up)
