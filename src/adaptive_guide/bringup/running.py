@@ -22,6 +22,7 @@ from typing import Any, Protocol
 import yaml
 
 from adaptive_guide.bringup.config import BringupParams
+from adaptive_guide.bringup.destination import DestinationPlan, with_destination_node
 from adaptive_guide.bringup.patrol import PATROL_LOOP, PATROL_RANDOM, PatrolPlan, plan_patrol
 from adaptive_guide.bringup.planning import NodeSpec, Target, goal_of, plan_nodes
 from adaptive_guide.bringup.reporting import (
@@ -134,9 +135,14 @@ class Bringup:
         make_plots: bool = True,
         log: Callable[[str], None] = print,
         patrol: bool | str | None = None,
+        destination: str | None = None,
     ):
         """``patrol``: None (one goal), "loop" (or True: the benchmarks' reference-path loop)
-        or "random" (cfg.patrol_goals random goals on the planner's map, bringup/patrol.py)."""
+        or "random" (cfg.patrol_goals random goals on the planner's map, bringup/patrol.py).
+        ``destination``: a place name of the planner's map, sent on /guide/destination
+        (bringup/destination.py)."""
+        self.destination = destination
+        self.destination_plan: DestinationPlan | None = None
         self.cfg = cfg
         self.monitor_factory = monitor_factory
         self.fault = fault
@@ -216,8 +222,10 @@ class Bringup:
             os.environ[k] = self.sup.env[k]
         plan = self.patrol_plan
         goals = plan.goals if plan is not None else None
-        goal = goals[0] if goals else goal_of(self.scenario, self.static_targets)
+        goal = goals[0] if goals else self._goal()
+        dest = self.destination_plan
         self.monitor = self.monitor_factory(
+            **({"destination": dest.asked} if dest is not None else {}),
             goal=goal,
             judge=GoalJudge(goal[:2], load_goal_region("bringup"), cfg.uses_planner_node),
             clearance=ClearanceModel(self.scenario, cfg.person_radius_m, cfg.arm_radius_m),
@@ -320,6 +328,12 @@ class Bringup:
         specs, self.static_targets = plan_nodes(
             self.cfg, self.scenario_file, self.scenario, self.folder.root
         )
+        if self.destination is not None and self.patrol is not None:
+            raise ValueError("--destination and --patrol do not go together")
+        specs, self.destination_plan = with_destination_node(specs, self.destination)
+        if self.destination_plan is not None:
+            d = self.destination_plan
+            self.log(f"bringup: destination {d.asked!r} = place {d.place} at {d.goal}")
         self._plan_patrol(specs)
         self._start_graph(specs)
         self._start_monitor()
@@ -392,7 +406,7 @@ class Bringup:
             run_id=folder.run_id,
             outcome=outcome,
             reason=reason,
-            goal=goal_of(self.scenario, self.static_targets),
+            goal=self._goal(),
             timing=timing,
             death=death,
             patrol=self.patrol is not None,
@@ -406,6 +420,12 @@ class Bringup:
             map_msg = getattr(mon, "map_msg", None)
             write_plots(folder, trace, self.scenario, extras, map_msg, self.log)
         return report
+
+    def _goal(self) -> Target:
+        """X_B_goal: the --destination place's pose, else the scenario's goal."""
+        if self.destination_plan is not None:
+            return self.destination_plan.goal
+        return goal_of(self.scenario, self.static_targets)
 
     # ------------------------------------------------------------------ stop
     def _shutdown(self) -> None:

@@ -75,11 +75,15 @@ class RunMonitor:
         patrol_stall_s: float = 120.0,
         patrol_mode: str = LOOP,
         patrol_budgets_s: Sequence[float] | None = None,
+        destination: str | None = None,
     ):
         """Watch the run that sends ``goal`` (x [m], y [m], yaw [rad] in ``goal_frame``) and
         ends by ``judge``; samples at ``sample_rate_hz`` (sim time) with ``clearance``, a
-        contact at a clearance <= ``contact_m`` [m]."""
+        contact at a clearance <= ``contact_m`` [m]. With ``destination`` (a place name,
+        ``goal`` its pose) the goal is sent as that name on /guide/destination, and
+        nodes/destination sends the planner its goal."""
         self.goal = goal
+        self.destination = destination
         self.judge = judge
         self.sample_period_s = 1.0 / sample_rate_hz
         # a patrol (evaluation.patrol): "loop" (benchmarks) cycles through the goals, the next
@@ -138,6 +142,10 @@ class RunMonitor:
         rospy.init_node("bringup_monitor", disable_signals=True)
         self.pub_goal = rospy.Publisher(
             "/move_base_simple/goal", PoseStamped, queue_size=1, latch=True
+        )
+        # latched: nodes/destination subscribes once it has read and checked its places
+        self.pub_destination = rospy.Publisher(
+            "/guide/destination", String, queue_size=1, latch=True
         )
         if relay_ground_truth:
             self._pub_human = rospy.Publisher("/human_pose", PoseStamped, queue_size=5)
@@ -424,7 +432,14 @@ class RunMonitor:
         return [t for t in topics if t in have]
 
     def send_goal(self, reset_clock: bool = True) -> None:
-        """X_B_goal on /move_base_simple/goal (latched, so a late planner gets it too)."""
+        """X_B_goal on /move_base_simple/goal (latched, so a late planner gets it too); with a
+        destination (and no patrol) its name on /guide/destination instead."""
+        if self.destination is not None and self.patrol is None:
+            if reset_clock or self.goal_sent_s is None:
+                self.goal_sent_s = self._now()
+            self.planner_status = None
+            self.pub_destination.publish(String(self.destination))
+            return
         gx, gy, gyaw = self.goal
         msg = PoseStamped()
         msg.header.frame_id, msg.header.stamp = self.goal_frame, rospy.Time.now()
