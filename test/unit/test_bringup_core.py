@@ -143,7 +143,8 @@ def test_plan_nodes_with_the_planner_and_with_a_predefined_trajectory(tmp_path):
     names = [n.name for n in specs]
     assert names == [
         "legs_tracker", "map_publisher", "obstacle_avoidance", "human_guidance",
-        "adaptive_pulling", "virtual_torques", "base_admittance", "emulator",
+        "adaptive_pulling", "virtual_torques", "base_admittance", "speech", "speech_cues",
+        "emulator",
     ]  # fmt: skip
     p = {n.name: n.params for n in specs}
     assert targets is None and p["human_guidance"]["targets_file"] == ""
@@ -151,6 +152,7 @@ def test_plan_nodes_with_the_planner_and_with_a_predefined_trajectory(tmp_path):
     assert p["map_publisher"]["map_file"].endswith("maps/corridor_two_turns.yaml")
     assert (p["emulator"]["subject_id"], p["emulator"]["seed"]) == (4, 7)
     assert p["emulator"]["scenario"] == str(tmp_path / "scn.yaml")
+    assert p["speech"]["output_dir"] == str(tmp_path)  # WAVs + speech.jsonl in the run
     # the reference trajectory, Σ_H from the ground truth: no tracker, no planner, no map
     cfg = BringupParams(planner="reference", human_pose_source="ground_truth")
     specs, targets = plan_nodes(cfg, tmp_path / "scn.yaml", s, tmp_path)
@@ -160,6 +162,8 @@ def test_plan_nodes_with_the_planner_and_with_a_predefined_trajectory(tmp_path):
         "adaptive_pulling",
         "virtual_torques",
         "base_admittance",
+        "speech",
+        "speech_cues",
         "emulator",
     ]
     hg = specs[0].params

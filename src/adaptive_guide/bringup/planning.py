@@ -115,6 +115,7 @@ def plan_nodes(
         ba["require_alpha_limit"] = True
     specs.append(NodeSpec("virtual_torques", vt))
     specs.append(NodeSpec("base_admittance", ba))
+    specs += speech_specs(run_dir)
     emu = node_yaml("emulator")
     emu.update(
         scenario=str(scenario_file),
@@ -124,6 +125,13 @@ def plan_nodes(
     )
     specs.append(NodeSpec("emulator", emu))
     return specs, static_targets
+
+
+def speech_specs(run_dir: Path) -> list[NodeSpec]:
+    """The speech node (one WAV per sentence in <run>/speech/, <run>/speech.jsonl) and the
+    cues node that feeds it (docs/speech.md)."""
+    sp = {**node_yaml("speech"), "output_dir": str(run_dir)}
+    return [NodeSpec("speech", sp), NodeSpec("speech_cues", node_yaml("speech_cues"))]
 
 
 def safety_supervisor_params(cfg: BringupParams) -> dict[str, Any]:
