@@ -11,13 +11,14 @@ ARGS ?=
 
 export ROS_PACKAGE_PATH := $(CURDIR)
 
-.PHONY: help setup demo demo-controller test test-cpp test-py test-people lint format bench experiment clean
+.PHONY: help setup demo demo-controller test test-cpp test-py test-people test-destination lint format bench experiment clean
 
 help:
 	@echo "make demo        run the default scenario headless and print a summary"
 	@echo "make demo-controller  the impedance controller alone in PyBullet"
 	@echo "make test        every test: lint, C++ (ctest) and pytest"
 	@echo "make test-people issue 11's moving-people runs through ROS (not in make test yet)"
+	@echo "make test-destination  a Willow walk started by --destination (issue 14, ~3 min)"
 	@echo "make bench       the benchmarks (JSON lines)"
 	@echo "make experiment  the paper's validation study (ARGS=... passes options)"
 
@@ -50,7 +51,7 @@ test-cpp: setup
 	ctest --test-dir build/cpp --output-on-failure --no-tests=error
 
 test-py: setup
-	$(VENV)/bin/pytest -q -m "not people_library"
+	$(VENV)/bin/pytest -q -m "not people_library and not long_walk"
 
 test: lint test-cpp test-py
 
@@ -60,6 +61,11 @@ test: lint test-cpp test-py
 # scripts/people_sweep.
 test-people: setup
 	$(VENV)/bin/pytest -q -m people_library test/ros/test_people_library.py
+
+# Issue 14: a walk on Willow started by a place name (scripts/bringup --destination), about
+# 3 minutes; out of `make test` for its length.
+test-destination: setup
+	$(VENV)/bin/pytest -q -m long_walk test/ros/test_destination_walk.py
 
 # The corridor with two 90 deg turns (paper Sec. III-C), one subject, through roscore and every
 # node; ARGS passes bringup options (scripts/bringup --help). The controller alone:
