@@ -144,6 +144,7 @@ def test_plan_nodes_with_the_planner_and_with_a_predefined_trajectory(tmp_path):
     assert names == [
         "legs_tracker", "map_publisher", "obstacle_avoidance", "human_guidance",
         "adaptive_pulling", "virtual_torques", "base_admittance", "speech", "speech_cues",
+        "robot_state_publisher",
         "emulator",
     ]  # fmt: skip
     p = {n.name: n.params for n in specs}
@@ -164,8 +165,10 @@ def test_plan_nodes_with_the_planner_and_with_a_predefined_trajectory(tmp_path):
         "base_admittance",
         "speech",
         "speech_cues",
+        "robot_state_publisher",
         "emulator",
     ]
+    assert specs[-2].executable.endswith("/robot_state_publisher")
     hg = specs[0].params
     assert hg["targets_file"] == str(tmp_path / "targets.csv")
     assert targets[0][:2] == pytest.approx(s.reference_path_m[0])

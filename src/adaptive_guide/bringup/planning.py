@@ -26,6 +26,10 @@ from adaptive_guide.robot_description import PACKAGE_ROOT
 CONFIG_DIR = PACKAGE_ROOT / "config"
 MAPS_DIR = CONFIG_DIR / "maps"
 
+#: Debian's ros-robot-state-publisher (launch/robot.launch starts the same, at the same rate)
+ROBOT_STATE_PUBLISHER = "/usr/lib/robot_state_publisher/robot_state_publisher"
+ROBOT_STATE_PUBLISHER_HZ = 20.0  # tf of the arm links [Hz]: the emulator's /joint_states is 50 Hz
+
 Target = tuple[float, float, float]  # x [m], y [m], yaw [rad] in odom
 
 
@@ -36,6 +40,8 @@ class NodeSpec:
     name: str
     params: dict[str, Any]
     args: tuple[str, ...] = ()
+    # a program that is not nodes/<name> (a Debian ROS node), run with the same env and args
+    executable: str = ""
 
 
 def node_yaml(name: str) -> dict[str, Any]:
@@ -116,6 +122,9 @@ def plan_nodes(
     specs.append(NodeSpec("virtual_torques", vt))
     specs.append(NodeSpec("base_admittance", ba))
     specs += speech_specs(run_dir)
+    # tf of every arm link from /joint_states and /robot_description (rviz, tools)
+    rsp = {"publish_frequency": ROBOT_STATE_PUBLISHER_HZ}
+    specs.append(NodeSpec("robot_state_publisher", rsp, executable=ROBOT_STATE_PUBLISHER))
     emu = node_yaml("emulator")
     emu.update(
         scenario=str(scenario_file),

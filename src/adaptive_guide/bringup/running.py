@@ -50,6 +50,7 @@ from adaptive_guide.evaluation.clearance import ClearanceModel
 from adaptive_guide.evaluation.judge import GoalJudge, load_goal_region
 from adaptive_guide.evaluation.patrol import LOOP, SEQUENCE
 from adaptive_guide.evaluation.trace import RunTrace
+from adaptive_guide.robot_description import URDF_PATH
 
 POLL_S = 0.02  # wall period of the supervision loop
 ROS_ENV_KEYS = ("ROS_MASTER_URI", "ROS_IP", "ROS_HOSTNAME", "ROS_LOG_DIR", "ROS_HOME")
@@ -162,7 +163,11 @@ class Bringup:
     # ------------------------------------------------------------------ start
     def _write_params(self, specs: list[NodeSpec]) -> dict[str, Any]:
         """Every node's parameters into params/ of the run folder; the master's values."""
-        params: dict[str, Any] = {"/use_sim_time": True}
+        # the URDF for robot_state_publisher and rviz, as launch/robot.launch sets it
+        params: dict[str, Any] = {
+            "/use_sim_time": True,
+            "/robot_description": URDF_PATH.read_text(),
+        }
         for s in specs:
             params[f"/{s.name}"] = s.params
             text = yaml.safe_dump(s.params, sort_keys=False)
@@ -186,7 +191,10 @@ class Bringup:
         set_params(uri, self._write_params(specs))
         listeners = [s for s in specs if s.name != "emulator"]
         for s in listeners:
-            self.sup.start_node(s.name, *s.args)
+            if s.executable:
+                self.sup.start(s.name, [s.executable, f"__name:={s.name}", *s.args])
+            else:
+                self.sup.start_node(s.name, *s.args)
         recorder = ["bringup_rosbag"] if cfg.record_bag else []
         if cfg.record_bag:  # before the clock starts, so the bag has the whole walk
             self.sup.start(
