@@ -3,6 +3,12 @@
 rate_hz: 5.0              # the turn check against the base's pose in the plan's frame
 base_frame: base_link
 repeat_window_s: 10.0     # the same cue is not said again within this time
+announce_after_s: 1.0     # stops, slow-downs and holds are said once they last this long (the
+                          # grip and the e-stop at once): on a loaded machine the supervisor's
+                          # "<source> silent" stops last 0.3-6 s, 29 of 48 under 1 s in one
+                          # corridor run; each would be a sentence and a "going on"
+odom_frame: odom
+map_equals_odom_fallback: true  # no tf map -> odom: the plan's map frame is read as odom
 plan_spacing_m: 0.2       # turns: the plan resampled this finely
 turn_arm_m: 1.0           # heading change between the 1 m before and the 1 m after a point
 turn_min_rad: 0.8         # 46 deg: the grid planner's 45 deg steps are no turn

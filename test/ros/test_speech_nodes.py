@@ -130,18 +130,18 @@ def test_cues_node_says_stops_holds_start_and_the_turn_ahead(ros_client, node_pr
     pub_status.publish(status("g1", GoalStatus.ACTIVE, "goal 1 active"))
     time.sleep(0.3)
     pub_plan.publish(plan_msg([(0.0, 0.0), (8.0, 0.0), (8.0, 6.0)]))
-    assert wait_for(lambda: "[info] starting, 14 metres to go" in said, 10.0)
+    assert wait_for(lambda: "[info] starting, 14 metres to go" in said, 10.0), said
     for x in np.arange(0.0, 6.5, 0.1):  # the base drives up to the corner
         base_at(float(x), 0.0)
         pub_status.publish(status("g1", GoalStatus.ACTIVE, "goal 1 active"))
-        time.sleep(0.05)
+        time.sleep(0.1)  # 1 m/s: the 5 Hz check sees every 0.2 m
         if "[guidance] turn left in 2 metres" in said:
             break
-    assert wait_for(lambda: "[guidance] turn left in 2 metres" in said, 5.0)
+    assert wait_for(lambda: "[guidance] turn left in 2 metres" in said, 5.0), said
     pub_status.publish(status("g1", GoalStatus.ACTIVE, "hold: yielding to person 4"))
-    assert wait_for(lambda: "[guidance] waiting: someone is crossing" in said, 5.0)
+    assert wait_for(lambda: "[guidance] waiting: someone is crossing" in said, 5.0), said
     pub_status.publish(status("g1", GoalStatus.SUCCEEDED, "goal 1 reached (0.05 m)"))
-    assert wait_for(lambda: "[info] you have arrived" in said, 5.0)
+    assert wait_for(lambda: "[info] you have arrived" in said, 5.0), said
     assert not any("no odom" in s for s in said)
     assert said.count("[guidance] turn left in 2 metres") == 1
     order = [s for s in said if not s.startswith("[safety]")]

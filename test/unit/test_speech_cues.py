@@ -197,26 +197,46 @@ def test_a_replanned_turn_is_not_said_again_and_a_far_base_hears_nothing():
     assert cues2.on_pose(1.0, 6.0, 3.0) == []  # 3 m off the plan (max_plan_offset_m 1.5)
 
 
-def test_holds_stops_and_going_on_with_the_repeat_window():
-    cues = SpeechCues(dataclasses.replace(P, repeat_window_s=10.0))
+def test_holds_are_said_once_they_last_and_going_on_when_they_end():
+    cues = SpeechCues(dataclasses.replace(P, announce_after_s=1.0))
     cues.on_status(0.0, "g1", ACTIVE, "goal 1 active")
     said = []
-    for t in np.arange(0.0, 12.0, 0.1):  # the planner says the hold every cycle
-        said += [
-            (round(t, 1), c.text)
-            for c in cues.on_status(t, "g1", ACTIVE, "hold: yielding to person 2")
-        ]
-    # once, then again after 10 s
-    assert said == [(0.0, "waiting: someone is crossing"), (10.0, "waiting: someone is crossing")]
+    for t in np.arange(0.0, 12.0, 0.1):  # the planner says the hold every cycle, 5 Hz ticks
+        t = round(float(t), 1)
+        said += [(t, c.text) for c in cues.on_status(t, "g1", ACTIVE, "hold: yielding to person 2")]
+        said += [(t, c.text) for c in cues.on_tick(t)]
+    assert said == [(1.0, "waiting: someone is crossing")]  # after 1 s, once per hold
     assert [c.text for c in cues.on_status(12.0, "g1", ACTIVE, "goal 1 active")] == ["going on"]
-    stop = cues.on_safety_state(13.0, "stop: grip released")
-    assert [c.message() for c in stop] == ["[safety] please take the handle"]
-    assert cues.on_safety_state(14.0, "stop: grip released") == []  # within 10 s
-    assert cues.on_safety_state(15.0, "ok") == []  # "going on" was said 3 s ago
-    assert [c.text for c in cues.on_safety_state(30.0, "stop: grip released")] == [
+    # a hold of 0.6 s: neither the hold nor "going on"
+    out = cues.on_status(13.0, "g1", ACTIVE, "hold: person 2 in the way")
+    out += cues.on_tick(13.4) + cues.on_status(13.6, "g1", ACTIVE, "goal 1 active")
+    assert out == []
+
+
+def test_stops_grip_at_once_others_once_they_last_with_the_repeat_window():
+    cues = SpeechCues(dataclasses.replace(P, announce_after_s=1.0, repeat_window_s=10.0))
+    stop = cues.on_safety_state(0.0, "stop: grip released")
+    assert [c.message() for c in stop] == ["[safety] please take the handle"]  # at once
+    assert cues.on_tick(2.0) == []  # once per stop
+    assert [c.text for c in cues.on_safety_state(3.0, "ok")] == ["going on"]
+    # a sensor dropout of 0.4 s: the base brakes, nothing is said
+    assert cues.on_safety_state(4.0, "stop: odom silent") == []
+    assert cues.on_tick(4.2) == [] and cues.on_safety_state(4.4, "ok") == []
+    # one of 1.5 s: said after 1 s, and the reason that follows in the same stop too
+    assert cues.on_safety_state(5.0, "stop: odom silent") == []
+    assert [c.text for c in cues.on_tick(6.0)] == ["stopping: a sensor is not answering"]
+    assert cues.on_tick(6.2) == []
+    got = cues.on_safety_state(6.3, "stop: tracker lost")
+    assert [c.text for c in got] == ["stopping: I cannot see you"]
+    assert cues.on_safety_state(6.5, "ok") == []  # "going on" was said 3.5 s ago
+    # the grip again within the repeat window: not said; after it: said
+    assert cues.on_safety_state(7.0, "stop: grip released") == []
+    cues.on_safety_state(8.0, "ok")
+    assert [c.text for c in cues.on_safety_state(20.0, "stop: grip released")] == [
         "please take the handle"
     ]
-    assert [c.text for c in cues.on_safety_state(31.0, "ok")] == ["going on"]
+    assert [c.text for c in cues.on_safety_state(21.0, "ok")] == ["going on"]
+    assert [c.text for c in cues.on_safety_state(40.0, "estop")] == ["emergency stop"]
 
 
 def test_goal_events_left_to_a_destination_node():

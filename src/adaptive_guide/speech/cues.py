@@ -130,6 +130,10 @@ _SAFETY_REASONS = (
 )
 
 
+#: said at once, without waiting ``announce_after_s``: the person can act on them now
+IMMEDIATE = frozenset({"safety:grip released", "safety:estop"})
+
+
 def safety_sentence(state: str) -> Cue | None:
     """A /safety/state text -> the cue for it (None for ``ok`` and the start-up's "no X yet")."""
     state = state.strip()
@@ -171,8 +175,18 @@ def hold_sentence(text: str) -> str | None:
 
 
 @dataclass
+class _Episode:
+    """A stop, slow-down or hold in progress: said once it has lasted ``announce_after_s``."""
+
+    cue: Cue | None = None  # what to say about it (the latest reason)
+    since_s: float = 0.0  # when it began [s]
+    said: str = ""  # the key of the cue said in this episode ("" = none yet)
+
+
+@dataclass
 class SpeechCues:
-    """The cue logic; each ``on_*`` returns the cues to say now (after the repetition rule)."""
+    """The cue logic; each ``on_*`` returns the cues to say now (after the repetition rule).
+    :meth:`on_tick` (the node's timer) says the stops and holds that have lasted long enough."""
 
     p: SpeechCuesParams
     destination_node: bool = False  # a /guide/places seen: it says the goal events
@@ -180,8 +194,8 @@ class SpeechCues:
     _goal: str = ""  # the goal id in progress
     _status: int | None = None
     _waiting_plan: bool = False  # a new goal's first plan gives "starting, N metres to go"
-    _holding: bool = False
-    _stopped: bool = False  # /safety/state not ok
+    _hold: _Episode = field(default_factory=_Episode)  # from /obstacle_avoidance/status
+    _stop: _Episode = field(default_factory=_Episode)  # from /safety/state
     _plan: np.ndarray | None = None  # resampled (M, 2) in the plan's frame
     _plan_s: np.ndarray | None = None
     _turns: list[Turn] = field(default_factory=list)
@@ -199,6 +213,32 @@ class SpeechCues:
             out.append(c)
         return out
 
+    def _begin(self, ep: _Episode, now_s: float, cue: Cue) -> None:
+        if ep.cue is None:
+            ep.since_s = now_s
+        ep.cue = cue
+
+    def _end(self, ep: _Episode, going_on: bool = True) -> list[Cue]:
+        """The episode is over: "going on" if anything was said about it."""
+        was_said = ep.said
+        ep.cue, ep.said = None, ""
+        return [Cue("going on", "guidance", "going on")] if was_said and going_on else []
+
+    def _due(self, ep: _Episode, now_s: float) -> list[Cue]:
+        c = ep.cue
+        if c is None or c.key == ep.said:
+            return []
+        if c.key not in IMMEDIATE and now_s - ep.since_s < self.p.announce_after_s:
+            return []
+        out = self._emit(now_s, [c])
+        if out:
+            ep.said = c.key
+        return out
+
+    def on_tick(self, now_s: float) -> list[Cue]:
+        """The stops and holds due now (they have lasted ``announce_after_s``)."""
+        return self._due(self._stop, now_s) + self._due(self._hold, now_s)
+
     def on_places(self) -> None:
         """A destination node is up (it published /guide/places)."""
         self.destination_node = True
@@ -208,7 +248,8 @@ class SpeechCues:
         cues: list[Cue] = []
         goal_events = self.p.announce_goal_events and not self.destination_node
         if goal_id != self._goal:  # a new goal: its first plan says the distance
-            self._goal, self._waiting_plan, self._holding = goal_id, status == ACTIVE, False
+            self._goal, self._waiting_plan = goal_id, status == ACTIVE
+            self._end(self._hold, going_on=False)
             self._announced, self._status = [], None
             recent = self._plan_s is not None and 0.0 <= now_s - self._plan_time_s < 1.0
             if self._waiting_plan and recent:
@@ -216,30 +257,27 @@ class SpeechCues:
         if status == ACTIVE:
             said = hold_sentence(text)
             if said is not None:
-                self._holding = True
-                cues.append(Cue(f"hold:{said}", "guidance", said))
-            elif self._holding:
-                self._holding = False
-                cues.append(Cue("going on", "guidance", "going on"))
-        elif status != self._status and goal_events:
-            if status == SUCCEEDED:
+                self._begin(self._hold, now_s, Cue(f"hold:{said}", "guidance", said))
+            else:
+                cues += self._end(self._hold)
+        else:
+            self._waiting_plan = False
+            self._end(self._hold, going_on=False)
+            if status != self._status and goal_events and status == SUCCEEDED:
                 cues.append(Cue(f"arrived:{goal_id}", "info", "you have arrived"))
-            elif status == ABORTED:
+            elif status != self._status and goal_events and status == ABORTED:
                 cues.append(Cue(f"aborted:{goal_id}", "info", "I cannot get there: stopping"))
-        if status != ACTIVE:
-            self._waiting_plan = self._holding = False
         self._status = status
-        return self._emit(now_s, cues)
+        return self._emit(now_s, cues) + self._due(self._hold, now_s)
 
     def on_safety_state(self, now_s: float, state: str) -> list[Cue]:
-        """A /safety/state text; "going on" once a stop or slow-down ends."""
+        """A /safety/state text; "going on" once a stop or slow-down that was said ends."""
         cue = safety_sentence(state)
         if cue is not None:
-            self._stopped = True
-            return self._emit(now_s, [cue])
-        if state.strip() == "ok" and self._stopped:
-            self._stopped = False
-            return self._emit(now_s, [Cue("going on", "guidance", "going on")])
+            self._begin(self._stop, now_s, cue)
+            return self._due(self._stop, now_s)
+        if state.strip() == "ok":
+            return self._emit(now_s, self._end(self._stop))
         return []
 
     def on_plan(self, now_s: float, xy: np.ndarray, frame: str) -> list[Cue]:

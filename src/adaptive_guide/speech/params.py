@@ -66,6 +66,12 @@ class SpeechCuesParams:
     rate_hz: float = param(5.0, lo=0.1, hi=100.0)  # the turn check against the base's pose
     base_frame: str = param("base_link")  # the robot's pose in the plan's frame (tf)
     repeat_window_s: float = param(10.0, lo=0.0, hi=3600.0)  # a cue is not said again sooner
+    # a stop, slow-down or hold is said once it has lasted this long [s]: a dropout of a few
+    # cycles brakes the base but is not worth a sentence (and its "going on")
+    announce_after_s: float = param(1.0, lo=0.0, hi=60.0)
+    odom_frame: str = param("odom")
+    # no tf map -> odom (no localisation; the emulator's odom is the map): map read as odom
+    map_equals_odom_fallback: bool = param(True)
     # turns ahead (speech/cues.py find_turns): the plan resampled every plan_spacing_m, the
     # heading change between the turn_arm_m before and after a point
     plan_spacing_m: float = param(0.2, lo=0.01, hi=5.0)
