@@ -152,3 +152,15 @@ def test_clock_going_back_drops_waiting_and_clears_busy():
     assert [why for _, why in s.drain_dropped()] == ["the clock went back"]
     s.offer("after", 1.0)
     assert s.pop_due(1.0).text == "after"  # not busy until t = 102
+
+
+def test_pop_waiting_ignores_busy_and_rate_but_not_staleness():
+    s = q(max_per_minute=1)
+    s.offer("first", 0.0)
+    s.started(s.pop_due(0.0), 0.0, 5.0)
+    s.offer("[guidance] old", 0.0)
+    s.offer("new", 4.5)
+    assert s.pop_due(4.5) is None  # busy and rate limited
+    assert s.pop_waiting(4.5).text == "new"  # the guidance one is 4.5 s old: stale
+    assert [d.text for d, _ in s.drain_dropped()] == ["old"]
+    assert s.pop_waiting(4.5) is None

@@ -144,3 +144,19 @@ def test_a_failing_engine_still_records_the_text(tmp_path):
     quiet.offer("hello")
     quiet.step()
     assert lines(tmp_path / "q" / "speech.jsonl")[0]["file"] is None
+
+
+def test_stop_writes_the_sentences_still_waiting(tmp_path):
+    clock = Clock()
+    w = SpeechWorker(P, tmp_path, clock, info=lambda _t: None)
+    w.offer("turn right now")
+    clock.t = 1.0
+    w.step()  # speaking for about 1 s of sim time
+    w.offer("you have arrived")  # queued behind it when the graph stops
+    w.offer("[guidance] going on")
+    clock.t = 1.1
+    assert w.step() is None
+    w.stop()
+    rec = lines(tmp_path / "speech.jsonl")
+    assert [r["text"] for r in rec] == ["turn right now", "going on", "you have arrived"]
+    assert all(wav_stats(tmp_path / r["file"]).rms > 0.02 for r in rec)

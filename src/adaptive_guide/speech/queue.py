@@ -151,6 +151,12 @@ class SpeechQueue:
             return None
         return heapq.heappop(self._heap)[3]
 
+    def pop_waiting(self, now_s: float) -> Sentence | None:
+        """The most urgent sentence still fresh, whether or not it is due (the last ones at
+        shutdown: written, not heard)."""
+        self._drop_stale(now_s)
+        return heapq.heappop(self._heap)[3] if self._heap else None
+
     def started(self, s: Sentence, now_s: float, duration_s: float) -> None:
         """``s`` started at ``now_s`` and lasts ``duration_s`` [s]: the next waits for it.
         Safety sentences do not count toward the rate limit."""

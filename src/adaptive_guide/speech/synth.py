@@ -92,6 +92,9 @@ def synthesize(p: SpeechParams, text: str, wav_path: Path) -> WavStats:
             text=True,
             timeout=p.synth_timeout_s,
             check=False,
+            # its own process group: the Ctrl-C that stops the graph (sent to the node's
+            # group) must not kill the last sentence, often the arrival, half written
+            start_new_session=True,
         )
     except (OSError, subprocess.TimeoutExpired) as e:
         raise RuntimeError(f"espeak-ng failed: {e}") from e

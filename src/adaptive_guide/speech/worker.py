@@ -56,12 +56,23 @@ class SpeechWorker:
     def start(self) -> None:
         self.thread.start()
 
-    def stop(self, timeout_s: float = 5.0) -> None:
-        """Stop the thread (a playing sentence is cut)."""
+    def stop(self, timeout_s: float = 3.0) -> None:
+        """Stop the thread (a playing sentence is cut), then write the sentences still waiting
+        (an arrival said as the graph stops) into WAVs and speech.jsonl, for up to
+        ``timeout_s`` in all (wall)."""
+        deadline = time.monotonic() + timeout_s
         self.stopping.set()
         self.wake.set()
         self._stop_player()
-        self.thread.join(timeout_s)
+        if self.thread.is_alive():
+            self.thread.join(timeout_s)
+        self.play = False
+        while not self.thread.is_alive() and time.monotonic() < deadline:
+            with self.lock:
+                s = self.queue.pop_waiting(self.clock())
+            if s is None:
+                break
+            self._speak(s)
 
     def offer(self, raw: object) -> Sentence | Refusal:
         """Queue a /speech/say text (returns at once); a refusal is logged here."""
@@ -93,6 +104,11 @@ class SpeechWorker:
         self._log_dropped(dropped)
         if s is None:
             return None
+        self._speak(s)
+        return s
+
+    def _speak(self, s: Sentence) -> None:
+        """Synthesise, record (and play) one sentence."""
         self.count += 1
         rel = Path("speech") / f"{self.count:04d}_{s.priority}.wav"
         stats, file = WavStats(0.0, 0.0, 0.0), None
@@ -108,7 +124,6 @@ class SpeechWorker:
         self.info(f"speech: [{s.priority}] {s.text}")
         if self.play and file is not None:
             self._play(self.out_dir / rel)
-        return s
 
     def _record(self, s: Sentence, start_s: float, file: str | None, stats: WavStats) -> None:
         line = {
