@@ -13,6 +13,7 @@ plan_spacing_m: 0.2       # turns: the plan resampled this finely
 turn_arm_m: 1.0           # heading change between the 1 m before and the 1 m after a point
 turn_min_rad: 0.8         # 46 deg: the grid planner's 45 deg steps are no turn
 turn_announce_m: 2.5      # said once the turn is this close along the plan (~5-8 s of walking)
-turn_merge_m: 1.0         # a replanned turn within 1 m of one said is the same turn
+turn_merge_m: 2.0         # a replanned turn within 2 m of one said is the same turn: in the
+                          # corridor run a replan inside the right turn put it 1.1 m further on
 max_plan_offset_m: 1.5    # the base farther from the plan: no turn cue (a new plan is coming)
 announce_goal_events: true  # arrival and failure (left to the destination node when it is up)

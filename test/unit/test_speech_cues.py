@@ -197,6 +197,19 @@ def test_a_replanned_turn_is_not_said_again_and_a_far_base_hears_nothing():
     assert cues2.on_pose(1.0, 6.0, 3.0) == []  # 3 m off the plan (max_plan_offset_m 1.5)
 
 
+def test_a_replan_inside_a_corner_is_not_a_new_turn():
+    # the corridor run: after "turn right in 2 metres" at (8, 6) a replan from the base inside
+    # the corner bent 1.1 m further on, and "turn right now" followed
+    cues = SpeechCues(P)
+    cues.on_status(0.0, "g1", ACTIVE, "goal 1 active")
+    cues.on_plan(0.0, polyline((0, 0), (8, 0), (8, 6), (14, 6)), "map")
+    assert [c.text for c in cues.on_pose(1.0, 8.0, 3.6)] == ["turn right in 2 metres"]
+    cues.on_plan(20.0, polyline((8.4, 5.0), (9.2, 6.0), (14, 6)), "map")  # bend at 1.3 m
+    assert cues.on_pose(20.0, 8.5, 5.1) == []
+    cues.on_plan(21.0, polyline((8.6, 5.5), (9.0, 6.0), (14, 6)), "map")  # bend at 0.6 m
+    assert cues._turns == [] and cues.on_pose(21.0, 8.6, 5.5) == []
+
+
 def test_holds_are_said_once_they_last_and_going_on_when_they_end():
     cues = SpeechCues(dataclasses.replace(P, announce_after_s=1.0))
     cues.on_status(0.0, "g1", ACTIVE, "goal 1 active")

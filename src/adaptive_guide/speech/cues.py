@@ -288,7 +288,10 @@ class SpeechCues:
             self._turns = []
             return []
         self._plan, self._plan_s = resample(xy, self.p.plan_spacing_m)
-        self._turns = find_turns(xy, self.p.plan_spacing_m, self.p.turn_arm_m, self.p.turn_min_rad)
+        turns = find_turns(xy, self.p.plan_spacing_m, self.p.turn_arm_m, self.p.turn_min_rad)
+        # a bend within an arm of the plan's start is the base inside a corner it is already
+        # taking (a replan mid-turn starts at its pose), said before from an earlier plan
+        self._turns = [t for t in turns if t.s_m >= self.p.turn_arm_m]
         self.plan_frame, self._plan_time_s = frame, now_s
         return self._emit(now_s, self._start_cue()) if self._waiting_plan else []
 

@@ -78,7 +78,7 @@ class SpeechCuesParams:
     turn_arm_m: float = param(1.0, lo=0.05, hi=20.0)
     turn_min_rad: float = param(0.8, lo=0.0, hi=3.2)  # 46 deg: a grid plan's 45 deg is no turn
     turn_announce_m: float = param(2.5, lo=0.1, hi=50.0)  # a turn is said once it is this close
-    turn_merge_m: float = param(1.0, lo=0.0, hi=20.0)  # a replanned turn this near: the same one
+    turn_merge_m: float = param(2.0, lo=0.0, hi=20.0)  # a replanned turn this near: the same one
     max_plan_offset_m: float = param(1.5, lo=0.0, hi=50.0, lo_open=True)  # robot off the plan
     # goal events (accepted, arrival, failure) are said here unless a destination node is up
     # (a /guide/places seen): it says them with the place's name
