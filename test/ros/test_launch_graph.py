@@ -9,6 +9,7 @@ reports on /diagnostics at 1 Hz, and no process of the graph listens on a non-lo
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import subprocess
@@ -129,3 +130,31 @@ def test_no_process_of_the_graph_listens_beyond_loopback(launch_graph):
     for name in launch_graph["names"]:
         assert sum(name in s.command for s in listeners) >= 2, name
     assert non_loopback(listeners) == [], non_loopback(listeners)
+
+
+# nodes of the graph that are not ours (no "<node>: health" status): Debian's C++ node
+NOT_OURS = {"robot_state_publisher"}
+# issue 14 is changing nodes/speech_cues at the same time: its health status joins after that
+PENDING = {"speech_cues"}
+
+
+def test_every_node_reports_its_health_on_diagnostics_at_1_hz(launch_graph, probe):
+    diags = probe["diagnostics"]
+    ours = [n for n in launch_graph["names"] if n not in NOT_OURS | PENDING]
+    missing = [n for n in ours if f"{n}: health" not in diags]
+    assert missing == [], sorted(diags)
+    for n in ours:
+        d = diags[f"{n}: health"]
+        times = d["times"]
+        assert len(times) >= 3, (n, times)
+        periods = sorted(b - a for a, b in itertools.pairwise(times))
+        assert abs(periods[len(periods) // 2] - 1.0) < 0.25, (n, periods)  # sim seconds
+        assert d["hardware_id"] == n and "stale_inputs" in d["values"]
+    # the scans are 25 Hz in sim time; the tracker counts them (rates are per sim second)
+    tracker = diags["legs_tracker: health"]["values"]
+    assert 15.0 < float(tracker["/scan_front rate_hz"]) < 30.0, tracker
+    assert 15.0 < float(tracker["/scan_rear rate_hz"]) < 30.0, tracker
+    # the emulator hears base_admittance's /cmd_vel, and no stream of it is stale
+    emu = diags["emulator: health"]
+    assert float(emu["values"]["/cmd_vel rate_hz"]) > 5.0, emu
+    assert emu["values"]["stale_inputs"] == "", emu

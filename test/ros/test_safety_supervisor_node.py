@@ -112,6 +112,11 @@ def ramped(values: list[float], ramp_per_s: float, rate_hz: float = 50.0) -> boo
     return sum(1 for v in values if 0.0 < v < 1.0) >= needed
 
 
+def checks_array(m: DiagnosticArray) -> bool:
+    """The supervisor's own checks (not its "safety_supervisor: health" status, issue 15)."""
+    return any(s.name == "safety_supervisor: e_stop" for s in m.status)
+
+
 def test_e_stop_silence_and_diagnostics(ros_client, node_procs, tmp_path):
     import yaml
 
@@ -131,7 +136,7 @@ def test_e_stop_silence_and_diagnostics(ros_client, node_procs, tmp_path):
         node_procs("safety_supervisor", f"_config_file:={tmp_path / 'ss.yaml'}")
         assert state.wait(lambda m: m.data == "ok", 30.0) is not None, state.msgs[-3:]
         assert limit.wait(lambda m: m.data == 1.0, 10.0) is not None
-        m = diag.wait(lambda m: True, 5.0)
+        m = diag.wait(checks_array, 5.0)
         assert [s.name for s in m.status] == [f"safety_supervisor: {c}" for c in CHECKS]
         assert all(s.level == DiagnosticStatus.OK for s in m.status)
 
@@ -142,7 +147,7 @@ def test_e_stop_silence_and_diagnostics(ros_client, node_procs, tmp_path):
         assert ramped([m.data for m in limit.since(n)], cfg["ramp_down_per_s"])
         time.sleep(1.0)  # no timeout releases an e-stop
         assert state.msgs[-1].data == "estop" and limit.msgs[-1].data == 0.0
-        m = diag.wait(lambda m: True, 5.0)
+        m = diag.wait(checks_array, 5.0)
         e = next(s for s in m.status if s.name.endswith("e_stop"))
         assert e.level == DiagnosticStatus.ERROR and e.message == "e_stop engaged"
 
