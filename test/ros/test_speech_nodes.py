@@ -114,7 +114,18 @@ def test_cues_node_says_stops_holds_start_and_the_turn_ahead(ros_client, node_pr
     tf = tf2_ros.TransformBroadcaster()
     connected(pub_status)
     connected(pub_plan)
-    assert wait_for(lambda: sub.get_num_connections() > 0, 15.0)
+    # every publisher of /speech/say (the node's, and this process's from the test before)
+    # connected to ``sub`` before the first cue: a cue is said once
+    import rosgraph
+
+    master = rosgraph.Master("/pytest_speech")
+
+    def publishers() -> list[str]:
+        pubs = master.getSystemState()[0]
+        return next((nodes for topic, nodes in pubs if topic == "/speech/say"), [])
+
+    assert wait_for(lambda: "/speech_cues" in publishers(), 15.0)
+    assert wait_for(lambda: sub.get_num_connections() >= len(publishers()), 15.0)
 
     def base_at(x: float, y: float) -> None:
         t = TransformStamped()

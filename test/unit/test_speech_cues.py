@@ -129,6 +129,19 @@ def test_safety_state_cue_texts(state, priority, text):
     assert c.message() == f"[{priority}] {text}"
 
 
+def test_stops_before_the_first_ok_are_the_start_up_except_grip_and_e_stop():
+    cues = SpeechCues(dataclasses.replace(P, announce_after_s=1.0))
+    assert cues.on_safety_state(0.0, "stop: no human_pose yet; tracker searching") == []
+    assert cues.on_tick(3.0) == []
+    assert cues.on_safety_state(3.5, "ok") == []  # nothing said: no "going on"
+    assert cues.on_safety_state(4.0, "stop: tracker lost") == []
+    assert [c.text for c in cues.on_tick(5.0)] == ["stopping: I cannot see you"]
+    fresh = SpeechCues(P)
+    assert [c.text for c in fresh.on_safety_state(0.0, "stop: grip released")] == [
+        "please take the handle"
+    ]
+
+
 def test_ok_and_start_up_states_say_nothing():
     assert safety_sentence("ok") is None
     assert safety_sentence("stop: no scan_front yet; no odom yet") is None

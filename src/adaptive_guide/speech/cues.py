@@ -196,6 +196,7 @@ class SpeechCues:
     _waiting_plan: bool = False  # a new goal's first plan gives "starting, N metres to go"
     _hold: _Episode = field(default_factory=_Episode)  # from /obstacle_avoidance/status
     _stop: _Episode = field(default_factory=_Episode)  # from /safety/state
+    _safety_ok_seen: bool = False  # /safety/state has been "ok" once: start-up is over
     _plan: np.ndarray | None = None  # resampled (M, 2) in the plan's frame
     _plan_s: np.ndarray | None = None
     _turns: list[Turn] = field(default_factory=list)
@@ -273,10 +274,13 @@ class SpeechCues:
     def on_safety_state(self, now_s: float, state: str) -> list[Cue]:
         """A /safety/state text; "going on" once a stop or slow-down that was said ends."""
         cue = safety_sentence(state)
-        if cue is not None:
+        if cue is not None and (self._safety_ok_seen or cue.key in IMMEDIATE):
             self._begin(self._stop, now_s, cue)
             return self._due(self._stop, now_s)
+        # before the first "ok" the graph is starting (the tracker still searching): only the
+        # grip and the e-stop are worth a sentence then
         if state.strip() == "ok":
+            self._safety_ok_seen = True
             return self._emit(now_s, self._end(self._stop))
         return []
 
