@@ -7,12 +7,12 @@ below 0.05 m/s within 0.5 s sim of a sensor dropout, an odom freeze and an e-sto
 deceleration bounded by base_admittance's brake; moving again within 3 s sim of every
 fault's end; the goal reached with no stall and the hand force under 140 N.
 
-Open (docs/safety.md): the person's own faults, ``stop_walking`` (the person stands, holding)
-and ``step_aside``, are not answered by a stop: the guidance slows and the person is pulled
-along at ~0.15 m/s; ``test_person_faults_stop_the_base`` shows it (strict xfail). A let-go while
-walking stops the base only once the person is 0.7 m behind the handle (~1 s; the hand force
-alone cannot tell it: walking with < 2 N for up to 1.9 s happens in the study); here it strikes
-as the base resumes after the e-stop, and is judged by its resume."""
+The person's own faults (docs/safety.md "The person's own faults"): ``stop_walking`` (the
+person stands, holding; the emulator's stance braces against the pull) is stopped by the
+supervisor's ``person_stopped`` within 1 s (the person's own braking, ~0.3 s, comes first);
+the issue's 0.5 s for it and any stop for ``step_aside`` stay open:
+``test_person_faults_stop_the_base`` shows it (strict xfail). Here the let-go strikes as the base
+resumes after the e-stop, and is judged by its resume."""
 
 from __future__ import annotations
 
@@ -78,8 +78,17 @@ def test_every_fault_that_ended_is_followed_by_the_walk_within_3_s(report):
     assert report["fault_response"]["late_resumes"] == []
 
 
-@pytest.mark.xfail(strict=True, reason="open (issue 12): a person who stops or steps aside "
-                   "is pulled along at reduced speed, the base does not stop")  # fmt: skip
+def test_a_person_who_stops_walking_stops_the_base_within_a_second(report):
+    brake = load_yaml(BaseAdmittanceParams, ROOT / "config" / "base_admittance.yaml")
+    e = next(e for e in report["events"] if e["kind"] == "stop_walking")
+    assert e["speed_at_fault_mps"] > 0.15, e  # walking when the person stops
+    assert e["stopped_after_s"] is not None and e["stopped_after_s"] <= 1.0, e
+    assert e["max_decel_mps2"] <= DECEL_READ_FACTOR * brake.stop_deceleration[0], e
+    assert any("person stopped walking" in s["reason"] for s in report["safety_stops"])
+
+
+@pytest.mark.xfail(strict=True, reason="open (issue 12): stop_walking stops in 0.6-0.9 s, not "
+                   "0.5 s; a step_aside is not told from the walk's own lateral moves")  # fmt: skip
 def test_person_faults_stop_the_base(report):
     for e in report["events"]:
         if e["kind"] in PERSON:
