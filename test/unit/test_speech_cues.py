@@ -269,9 +269,8 @@ def test_goal_events_left_to_a_destination_node():
     cues = SpeechCues(P)
     cues.on_places()
     cues.on_status(0.0, "g1", ACTIVE, "goal 1 active")
-    assert [c.text for c in cues.on_plan(0.5, polyline((0, 0), (3, 4)), "map")] == [
-        "starting, 5 metres to go"
-    ]
+    # it said the place and the distance: "starting" only
+    assert [c.text for c in cues.on_plan(0.5, polyline((0, 0), (3, 4)), "map")] == ["starting"]
     assert cues.on_status(9.0, "g1", SUCCEEDED, "goal 1 reached") == []
     alone = SpeechCues(P)
     alone.on_status(0.0, "g2", ACTIVE, "goal 2 active")

@@ -301,7 +301,10 @@ class SpeechCues:
 
     def _start_cue(self) -> list[Cue]:
         self._waiting_plan = False
-        text = f"starting, {metres(float(self._plan_s[-1]))} to go"
+        # a destination node has said the place and its distance ("Going to hall east, 24
+        # metres."): the distance is not said twice
+        dist = metres(float(self._plan_s[-1]))
+        text = "starting" if self.destination_node else f"starting, {dist} to go"
         return [Cue(f"start:{self._goal}", "info", text)]
 
     def _known(self, t: Turn) -> bool:
