@@ -43,6 +43,8 @@
     <visual>
       <origin xyz="0 0 0.331" rpy="0 0 0"/>
       <geometry><box size="0.978 0.615 0.40"/></geometry>
+      <!-- rviz draws the chassis in this colour (the snapshot test looks for it) -->
+      <material name="guide_orange"><color rgba="1.0 0.45 0.0 1.0"/></material>
     </visual>
     <collision>
       <origin xyz="0 0 0.331" rpy="0 0 0"/>

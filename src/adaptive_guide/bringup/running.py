@@ -44,6 +44,7 @@ from adaptive_guide.bringup.supervisor import (
     set_params,
     start_roscore,
 )
+from adaptive_guide.bringup.viewer import Viewer
 from adaptive_guide.emulator.scenario import load_scenario, scenario_path
 from adaptive_guide.evaluation import judge
 from adaptive_guide.evaluation.clearance import ClearanceModel
@@ -136,6 +137,8 @@ class Bringup:
         make_plots: bool = True,
         log: Callable[[str], None] = print,
         patrol: bool | str | None = None,
+        rviz: str | None = None,
+        rviz_snapshot_at_s: float = 5.0,
         destination: str | None = None,
     ):
         """``patrol``: None (one goal), "loop" (or True: the benchmarks' reference-path loop)
@@ -159,6 +162,9 @@ class Bringup:
         self.monitor: RunWatcher | None = None
         self.resources = ResourceLog(cfg.resource_period_s)
         self.static_targets: list[Target] | None = None
+        # rviz: None, "window" (--rviz) or "snapshot" (--rviz-snapshot: Xvfb, <run>/rviz.png)
+        self.rviz, self.rviz_snapshot_at_s = rviz, rviz_snapshot_at_s
+        self.viewer: Viewer | None = None
 
     # ------------------------------------------------------------------ start
     def _write_params(self, specs: list[NodeSpec]) -> dict[str, Any]:
@@ -189,6 +195,10 @@ class Bringup:
         start_roscore(self.sup, port, cfg.startup_timeout_s)
         uri = env["ROS_MASTER_URI"]
         set_params(uri, self._write_params(specs))
+        if self.rviz is not None:  # early (its first frames are slow), after /use_sim_time
+            self.viewer = Viewer(self.sup, self.rviz, folder.root / "rviz.png",
+                                 self.rviz_snapshot_at_s, log=self.log)  # fmt: skip
+            self.viewer.start()
         listeners = [s for s in specs if s.name != "emulator"]
         for s in listeners:
             if s.executable:
@@ -318,6 +328,8 @@ class Bringup:
             time.sleep(POLL_S)
             self._sample_resources(self.monitor.sim_now_s)
             self._inject_fault()
+            if self.viewer is not None and self.viewer.due(self.monitor.elapsed_since_goal_s()):
+                self.viewer.snapshot()
             self._note_deaths(deaths)
             if deaths.watch is not None:
                 verdict = self._death_verdict(deaths)
@@ -354,6 +366,8 @@ class Bringup:
             f"sim {timing.sim_goal_s:.2f} s"
         )
         verdict = self._supervise()
+        if self.viewer is not None:  # a run that ended before the snapshot's time
+            self.viewer.snapshot()
         timing.wall_end_s, timing.sim_end_s = time.monotonic(), self.monitor.sim_now_s
         self._sample_resources(timing.sim_end_s, True)
         return verdict
