@@ -134,13 +134,11 @@ def test_no_process_of_the_graph_listens_beyond_loopback(launch_graph):
 
 # nodes of the graph that are not ours (no "<node>: health" status): Debian's C++ node
 NOT_OURS = {"robot_state_publisher"}
-# issue 14 is changing nodes/speech_cues at the same time: its health status joins after that
-PENDING = {"speech_cues"}
 
 
 def test_every_node_reports_its_health_on_diagnostics_at_1_hz(launch_graph, probe):
     diags = probe["diagnostics"]
-    ours = [n for n in launch_graph["names"] if n not in NOT_OURS | PENDING]
+    ours = [n for n in launch_graph["names"] if n not in NOT_OURS]
     missing = [n for n in ours if f"{n}: health" not in diags]
     assert missing == [], sorted(diags)
     for n in ours:
