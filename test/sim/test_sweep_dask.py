@@ -36,7 +36,9 @@ axes:
 
 
 def _env() -> dict:
-    return dict(os.environ, OMP_NUM_THREADS="1", MPLBACKEND="Agg", PYTHONUNBUFFERED="1")
+    # as docs/experiments.md starts a cluster's workers (no statistical profiler)
+    return dict(os.environ, OMP_NUM_THREADS="1", MPLBACKEND="Agg", PYTHONUNBUFFERED="1",
+                DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED="False")  # fmt: skip
 
 
 def _stop(proc: subprocess.Popen) -> None:

@@ -50,6 +50,12 @@ FIGURES = (
 )
 #: report keys that measure the machine, not the trial (left out when comparing runs)
 MACHINE_KEYS = ("cpu_time_s", "wall_time_s")
+#: Dask settings of the sweep's workers. The statistical profiler's thread takes the GIL every
+#: 10 ms; on a loaded machine each hand-back waits for the OS to run the trial's thread again,
+#: and a trial took 2x the wall time of the multiprocessing runner for the same CPU time
+#: (docs/experiments.md, "Parameter sweeps"). Remote workers: the environment variable
+#: DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False.
+WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
 
 
 def run_config(cfg: TrialConfig) -> dict:
@@ -115,9 +121,11 @@ def pending(trials: Sequence[TrialConfig], done: set[str]) -> list[TrialConfig]:
 def local_cluster(workers: int):
     """A LocalCluster on this machine: ``workers`` processes of one thread each (PyBullet and
     the lane are single-threaded; BLAS/OpenMP pools to one thread), loopback only."""
+    import dask
     from dask.distributed import LocalCluster
 
     os.environ["OMP_NUM_THREADS"] = "1"  # the worker processes inherit it
+    dask.config.set(WORKER_CONFIG)  # the nannies hand this process's config to their workers
     return LocalCluster(
         n_workers=workers,
         threads_per_worker=1,
