@@ -90,3 +90,13 @@ def test_vector3_and_wrench_builders():
     assert w.header.frame_id == "base_link"
     assert (w.wrench.force.x, w.wrench.force.y, w.wrench.force.z) == (80.0, -5.0, 0.0)
     assert (w.wrench.torque.x, w.wrench.torque.y, w.wrench.torque.z) == (0.0, 0.0, 12.5)
+
+
+def test_pulling_marker_draws_p_sat_in_the_desired_pose_frame():
+    # Σ_H_des at (2, 1) heading +y: p_sat (x back 0.3 m, y 0.1 m) points to (1.9, 0.7)
+    d = Pose2D(2.0, 1.0, math.pi / 2)
+    m = gio.pulling_marker(d, (-0.3, 0.1), "odom", rospy.Time(5, 0), 1.0)
+    start, end = m.points
+    assert (start.x, start.y, start.z) == pytest.approx((2.0, 1.0, 1.0))
+    assert (end.x, end.y, end.z) == pytest.approx((2.0 - 0.1, 1.0 - 0.3, 1.0))
+    assert m.header.frame_id == "odom" and m.type == m.ARROW and m.lifetime.to_sec() == 1.0

@@ -9,8 +9,9 @@ import math
 from collections.abc import Sequence
 
 import rospy
-from geometry_msgs.msg import Pose, PoseStamped, Vector3Stamped, WrenchStamped
+from geometry_msgs.msg import Point, Pose, PoseStamped, Vector3Stamped, WrenchStamped
 from nav_msgs.msg import Odometry, Path
+from visualization_msgs.msg import Marker
 
 from adaptive_guide.geometry import Pose2D, quat_from_yaw
 from adaptive_guide.ros.geometry_msgs_io import pose2d_of_pose
@@ -24,6 +25,7 @@ __all__ = [
     "pose2d_of_pose",
     "poses_from_path",
     "position_xy",
+    "pulling_marker",
 ]
 
 
@@ -93,4 +95,25 @@ def make_wrench_stamped(
     m.header.frame_id = frame_id
     m.header.stamp = stamp
     m.wrench.force.x, m.wrench.force.y, m.wrench.torque.z = fx, fy, mz
+    return m
+
+
+def pulling_marker(
+    desired: Pose2D, p_sat: Sequence[float], frame_id: str, stamp: rospy.Time, height_m: float
+) -> Marker:
+    """p_sat (eq. 14, in X_H_des's frame: x along its heading) as an arrow from Σ_H_des
+    (``desired``, in ``frame_id``) at ``height_m``, for rviz (/adaptive_pulling/pulling_marker)."""
+    c, s = math.cos(desired.yaw), math.sin(desired.yaw)
+    px, py = float(p_sat[0]), float(p_sat[1])
+    m = Marker()
+    m.header.frame_id = frame_id
+    m.header.stamp = stamp
+    m.ns, m.id, m.type, m.action = "pulling_vector", 0, Marker.ARROW, Marker.ADD
+    start = (desired.x, desired.y)
+    end = (desired.x + c * px - s * py, desired.y + s * px + c * py)
+    m.points = [Point(start[0], start[1], height_m), Point(end[0], end[1], height_m)]
+    m.pose.orientation.w = 1.0
+    m.scale.x, m.scale.y, m.scale.z = 0.03, 0.06, 0.08  # shaft, head diameter, head length [m]
+    m.color.r, m.color.g, m.color.b, m.color.a = 0.0, 1.0, 1.0, 1.0
+    m.lifetime = rospy.Duration(1.0)  # a silent node's arrow fades
     return m
