@@ -81,6 +81,18 @@ def test_speech_node_writes_wavs_and_jsonl_and_refuses_bad_texts(
     assert "U+0000" in node_log and "U+0007" in node_log and "U+001B" in node_log
 
 
+def test_speech_node_stops_at_start_naming_a_voice_espeak_does_not_have(
+    ros_client, node_procs, ros_graph, tmp_path
+):
+    cfg = yaml.safe_load((PACKAGE_ROOT / "config" / "speech.yaml").read_text())
+    cfg.update(output_dir=str(tmp_path), language="xx-nowhere")
+    (tmp_path / "speech.yaml").write_text(yaml.safe_dump(cfg))
+    proc = node_procs("speech", f"_config_file:={tmp_path / 'speech.yaml'}", log_name="speech_b")
+    assert proc.wait(timeout=30.0) == 2
+    log = (ros_graph.log_dir / "speech_b.log").read_text()
+    assert "/speech/language: espeak-ng has no voice 'xx-nowhere'" in log
+
+
 def status(goal: str, code: int, text: str) -> GoalStatusArray:
     arr = GoalStatusArray()
     arr.status_list.append(GoalStatus(goal_id=GoalID(id=goal), status=code, text=text))
