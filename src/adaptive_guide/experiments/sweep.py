@@ -53,9 +53,17 @@ MACHINE_KEYS = ("cpu_time_s", "wall_time_s")
 #: Dask settings of the sweep's workers. The statistical profiler's thread takes the GIL every
 #: 10 ms; on a loaded machine each hand-back waits for the OS to run the trial's thread again,
 #: and a trial took 2x the wall time of the multiprocessing runner for the same CPU time
-#: (docs/experiments.md, "Parameter sweeps"). Remote workers: the environment variable
-#: DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False.
-WORKER_CONFIG = {"distributed.worker.profile.enabled": False}
+#: (docs/experiments.md, "Parameter sweeps"). The event loop's tick (20 ms), memory monitor
+#: (100 ms) and system monitor (500 ms) wake the worker's main thread the same way; a trial
+#: runs for seconds, so once a second is enough. Remote workers: the environment variables
+#: of docs/experiments.md (DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False, ...).
+WORKER_CONFIG = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.tick.limit": "30s",
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.admin.system-monitor.interval": "1s",
+}
 
 
 def run_config(cfg: TrialConfig) -> dict:
