@@ -1,7 +1,8 @@
 """Benchmark of parameter sweeps on Dask (issue 16 item 1): trials per second through a
 LocalCluster (scripts/experiment --sweep's default) against the validation study's
 multiprocessing runner (experiments.batch.run_trials), the same trials (the short trajectory,
-subjects 1..N x adaptive/baseline, the study's seeds), in the same run, in alternating rounds;
+subjects 1..N x adaptive/baseline, the study's seeds; N = 12: the study's 24 trials), in the
+same run, in alternating rounds;
 each side's best round counts (the machine is shared). The Dask figure includes starting the
 cluster (what a sweep pays); ``dask_trials_per_s_running`` leaves it out. Also checks that
 both give the same figures for every trial (``figures_equal`` = 1). Target ratio >= 0.9.
@@ -15,6 +16,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import statistics
 import sys
 import tempfile
 import time
@@ -85,8 +87,8 @@ def same_figures(a: dict, b: dict) -> bool:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--subjects", type=int, default=4)
-    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--subjects", type=int, default=12)
+    ap.add_argument("--rounds", type=int, default=2)
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 2)
     args = ap.parse_args()
     subjects = list(range(1, args.subjects + 1))
@@ -98,10 +100,14 @@ def main() -> None:
     n = len(trials)
     mp_best = dask_best = dask_run_best = float("inf")
     equal = True
+    cpu_mp: list[float] = []
+    cpu_dask: list[float] = []
     for r in range(args.rounds):
         wall_mp, rep_mp = run_multiprocessing(subjects, args.workers, base.experiment)
         wall_d, run_d, rep_d = run_dask(trials, args.workers)
         equal = equal and same_figures(rep_mp, rep_d)
+        cpu_mp += [rep["cpu_time_s"] for rep in rep_mp.values()]
+        cpu_dask += [rep["cpu_time_s"] for rep in rep_d.values()]
         print(f"round {r + 1}: multiprocessing {wall_mp:.1f} s, dask {wall_d:.1f} s "
               f"({run_d:.1f} s running) for {n} trials", file=sys.stderr)  # fmt: skip
         mp_best, dask_best = min(mp_best, wall_mp), min(dask_best, wall_d)
@@ -114,6 +120,11 @@ def main() -> None:
     emit("dask_trials_per_s_running", n / dask_run_best, "1/s",
          "multiprocessing_trials_per_s", mp_best / dask_run_best)  # fmt: skip
     emit("dask_cluster_overhead_s", dask_best - dask_run_best, "s")
+    # the trials' own CPU time (process_time of the worker): equal work on both sides
+    emit("multiprocessing_cpu_s_per_trial_median", statistics.median(cpu_mp), "s")
+    emit("dask_cpu_s_per_trial_median", statistics.median(cpu_dask), "s",
+         "multiprocessing_cpu_s_per_trial_median",
+         statistics.median(cpu_dask) / statistics.median(cpu_mp))  # fmt: skip
     emit("figures_equal", 1.0 if equal else 0.0, "bool")
 
 

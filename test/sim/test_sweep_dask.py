@@ -36,9 +36,14 @@ axes:
 
 
 def _env() -> dict:
-    # as docs/experiments.md starts a cluster's workers (no statistical profiler)
+    # as docs/experiments.md starts a cluster's workers (sweep.WORKER_CONFIG)
     return dict(os.environ, OMP_NUM_THREADS="1", MPLBACKEND="Agg", PYTHONUNBUFFERED="1",
-                DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED="False")  # fmt: skip
+                DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED="False",
+                DASK_DISTRIBUTED__ADMIN__TICK__INTERVAL="1s",
+                DASK_DISTRIBUTED__ADMIN__TICK__LIMIT="30s",
+                DASK_DISTRIBUTED__WORKER__MEMORY__MONITOR_INTERVAL="1s",
+                DASK_DISTRIBUTED__ADMIN__SYSTEM_MONITOR__INTERVAL="1s",
+                DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION="1.0")  # fmt: skip
 
 
 def _stop(proc: subprocess.Popen) -> None:

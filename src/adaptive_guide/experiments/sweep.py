@@ -56,8 +56,12 @@ MACHINE_KEYS = ("cpu_time_s", "wall_time_s")
 #: (docs/experiments.md, "Parameter sweeps"). The event loop's tick (20 ms), memory monitor
 #: (100 ms) and system monitor (500 ms) wake the worker's main thread the same way; a trial
 #: runs for seconds, so once a second is enough. Remote workers: the environment variables
-#: of docs/experiments.md (DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False, ...).
+#: of docs/experiments.md (DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False, ...). The
+#: scheduler hands a worker thread one trial at a time (worker-saturation 1.0; 1.1 queues a
+#: second one on it, which can leave the other worker idle at a sweep's end); a scheduler of
+#: its own: DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION=1.0.
 WORKER_CONFIG = {
+    "distributed.scheduler.worker-saturation": 1.0,
     "distributed.worker.profile.enabled": False,
     "distributed.admin.tick.interval": "1s",
     "distributed.admin.tick.limit": "30s",
