@@ -13,6 +13,8 @@ import os
 from collections.abc import Iterable
 from dataclasses import dataclass
 
+from adaptive_guide.bringup.supervisor import proc_stats
+
 TCP_LISTEN = "0A"  # the kernel's TCP_LISTEN state, hex, in /proc/net/tcp
 
 
@@ -101,16 +103,8 @@ def descendants(roots: Iterable[int]) -> set[int]:
     roslaunch starts rosmaster and rosout in sessions of their own, so a process group or a
     session would miss them."""
     children: dict[int, list[int]] = {}
-    for entry in os.listdir("/proc"):
-        if not entry.isdigit():
-            continue
-        try:
-            with open(f"/proc/{entry}/stat") as f:
-                fields = f.read().rsplit(")", 1)[1].split()
-        except (OSError, IndexError):
-            continue
-        if fields[0] != "Z":
-            children.setdefault(int(fields[1]), []).append(int(entry))
+    for pid, fields in proc_stats():
+        children.setdefault(int(fields[1]), []).append(pid)
     seen: set[int] = set()
     todo = [int(r) for r in roots]
     while todo:

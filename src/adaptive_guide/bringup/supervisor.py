@@ -17,7 +17,7 @@ import socket
 import subprocess
 import sys
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any
@@ -107,9 +107,9 @@ def _child_setup() -> None:  # pragma: no cover - runs in the child between fork
         pass
 
 
-def group_members(pgid: int) -> list[int]:
-    """Live (not zombie) processes of the process group ``pgid``, from /proc."""
-    out = []
+def proc_stats() -> Iterator[tuple[int, list[str]]]:
+    """(pid, the fields of /proc/<pid>/stat after the command name: state, ppid, pgrp, ...) of
+    every live (not zombie) process; one that ends while it is read is skipped."""
     for entry in os.listdir("/proc"):
         if not entry.isdigit():
             continue
@@ -118,8 +118,13 @@ def group_members(pgid: int) -> list[int]:
                 fields = f.read().rsplit(")", 1)[1].split()
         except (OSError, IndexError):
             continue
-        if int(fields[2]) == pgid and fields[0] != "Z":
-            out.append(int(entry))
+        if fields and fields[0] != "Z":
+            yield int(entry), fields
+
+
+def group_members(pgid: int) -> list[int]:
+    """Live (not zombie) processes of the process group ``pgid``, from /proc."""
+    out = [pid for pid, fields in proc_stats() if int(fields[2]) == pgid]
     return out
 
 
