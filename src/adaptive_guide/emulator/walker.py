@@ -206,17 +206,19 @@ class Walker:
         approach = self._approach_velocity(c, sn) if self._approach is not None else None
         if approach is not None:
             v_int = approach[0]
-        elif self._side_step is None and (not self.walking or self.stands_released):
-            self._stance_step(dt_s, f_long, f_lat, v_long, v_lat)
-            return
-        a_long = (f_long + s.longitudinal_damping_ns_per_m * (v_int - v_long)) / s.mass_kg
-        if self._side_step is None and approach is None:
-            a_lat = (f_lat - s.lateral_damping_ns_per_m * v_lat) / s.mass_kg
+        stance = approach is None and self._side_step is None
+        stance = stance and (not self.walking or self.stands_released)
+        if stance:
+            a_long, a_lat = self._stance_acceleration(dt_s, f_long, f_lat, v_long, v_lat)
         else:
-            v_lat_int = (0.0 if approach is None else approach[1]) + (
-                0.0 if self._side_step is None else self._side_lat(dt_s)
-            )
-            a_lat = (f_lat + s.lateral_damping_ns_per_m * (v_lat_int - v_lat)) / s.mass_kg
+            a_long = (f_long + s.longitudinal_damping_ns_per_m * (v_int - v_long)) / s.mass_kg
+            if self._side_step is None and approach is None:
+                a_lat = (f_lat - s.lateral_damping_ns_per_m * v_lat) / s.mass_kg
+            else:
+                v_lat_int = (0.0 if approach is None else approach[1]) + (
+                    0.0 if self._side_step is None else self._side_lat(dt_s)
+                )
+                a_lat = (f_lat + s.lateral_damping_ns_per_m * (v_lat_int - v_lat)) / s.mass_kg
         v_long += a_long * dt_s
         v_lat += a_lat * dt_s
         self.vx = c * v_long - sn * v_lat
@@ -224,20 +226,26 @@ class Walker:
         self.x += self.vx * dt_s
         self.y += self.vy * dt_s
         self.theta += self.theta_rate * dt_s
-        # gait: the phase advances at the step frequency of the forward speed
+        if not stance:  # a slide of the feet is no gait: standing, the phase (the legs) stays
+            self._advance_gait(dt_s, v_long)
+        self.theta = wrap_angle(self.theta)
+
+    def _advance_gait(self, dt_s: float, v_long: float) -> None:
+        """The phase advances at the step frequency of the forward speed; each new step turns
+        the heading by Kallie et al. 2007's sources 2 and 3 (bias and variable step error)."""
+        s = self.s
         new_phase = self.phase + step_frequency_hz(max(v_long, 0.0), s.walk_ratio_m_per_spm) * dt_s
         if math.floor(new_phase) > math.floor(self.phase):
-            # a new step: Kallie et al. 2007 sources 2 and 3, bias and variable step error
             self.steps += 1
             self.theta += s.step_bias_rad + self.rng.gauss(0.0, s.step_sigma_rad)
         self.phase = new_phase
-        self.theta = wrap_angle(self.theta)
 
-    def _stance_step(
+    def _stance_acceleration(
         self, dt_s: float, f_long: float, f_lat: float, v_long: float, v_lat: float
-    ) -> None:
-        """Standing (module docstring): the ground force that would hold the body still this
-        step, if within the brace (stick), else the brace along it (slip)."""
+    ) -> tuple[float, float]:
+        """Standing (module docstring): the body's (forward, leftward) acceleration [m/s^2] with
+        the ground force that would hold it still this step, if within the brace (stick), else
+        the brace along it (slip)."""
         m = self.s.mass_kg
         g_long, g_lat = -(f_long + m * v_long / dt_s), -(f_lat + m * v_lat / dt_s)
         g = math.hypot(g_long, g_lat)
@@ -245,15 +253,7 @@ class Walker:
             g_long, g_lat = g_long * self.brace_n / g, g_lat * self.brace_n / g
         else:
             self.theta_rate = 0.0  # stands firm: no turn toward the pull either
-        v_long += (f_long + g_long) / m * dt_s
-        v_lat += (f_lat + g_lat) / m * dt_s
-        c, sn = math.cos(self.theta), math.sin(self.theta)
-        self.vx = c * v_long - sn * v_lat
-        self.vy = sn * v_long + c * v_lat
-        self.x += self.vx * dt_s
-        self.y += self.vy * dt_s
-        # a slide of the feet is no gait: the phase (the legs) stays
-        self.theta = wrap_angle(self.theta + self.theta_rate * dt_s)
+        return (f_long + g_long) / m, (f_lat + g_lat) / m
 
     def _approach_velocity(self, c: float, sn: float) -> tuple[float, float] | None:
         """Regrasp: the intended (forward, leftward) velocity [m/s] toward the handle, None
