@@ -63,7 +63,7 @@ def test_override_of_a_list_item_and_post_init_errors_name_the_key():
 def test_plan_of_the_smoke_sweep(base):
     spec = load_sweep(SWEEP_DIR / "smoke.yaml")
     trials = plan_sweep(spec, base)
-    assert 1 <= len(trials) <= 8 and len(trials) == 8
+    assert len(trials) == 8  # the smoke sweep: at most 8 trials (issue 16), a 2 x 2 x 2 grid
     assert len({t.key for t in trials}) == 8  # every trial a configuration of its own
     assert [t.key for t in plan_sweep(spec, base)] == [t.key for t in trials]  # stable
     etas = {t.nodes.adaptive_pulling.ky_max_eta_n_per_m for t in trials}
