@@ -170,6 +170,17 @@ E_STOP_TOPIC = "/e_stop"
 SCAN_TOPIC = {"front": "/scan_front", "rear": "/scan_rear"}
 
 
+CTRL = "/cartesian_impedance_controller"
+#: the node's inputs: key of apply_inputs -> (topic, message type); each stale after
+#: INPUT_STALE_S [s] for the node's /diagnostics health
+INPUTS = {
+    "cmd_vel": ("/cmd_vel", Twist),
+    "eq": (CTRL + "/equilibrium_pose", PoseStamped),
+    "k": (CTRL + "/stiffness", Vector3Stamped),
+}
+INPUT_STALE_S = 0.5
+
+
 def apply_inputs(emu, pending: dict) -> list[str]:
     """The latest /cmd_vel ("cmd_vel"), equilibrium pose ("eq") and stiffness ("k") messages
     handed to the Emulator ``emu``; returns a warning line for each input it dropped or
