@@ -43,6 +43,11 @@ class Hysteresis:
         self.active = False
         self._since: float | None = None  # when the condition started to differ from active
 
+    def reset(self) -> None:
+        """Off at once, the wait forgotten."""
+        self.active = False
+        self._since = None
+
     def update(self, now_s: float, condition: bool) -> bool:
         if condition == self.active:
             self._since = None

@@ -30,6 +30,8 @@ from __future__ import annotations
 import math
 from collections import deque
 
+from adaptive_guide.safety.checks import Hysteresis
+
 #: a base slower than this [m/s] stands (the patience counts from then)
 BASE_STILL_MPS = 0.05
 
@@ -81,42 +83,42 @@ class StanceCue:
         self.stopped_speed_mps = stopped_speed_mps
         self.walking_speed_mps = walking_speed_mps
         self.base_speed_mps = base_speed_mps
-        self.arm_s = arm_s
-        self.patience_s = patience_s
         self.stopped_ratio = stopped_ratio
-        self.walking_since_s: float | None = None  # walking with the base since [s]
-        self.armed = False
-        self.base_still_since_s: float | None = None  # held, the base slower than 0.05 m/s since
+        # armed after arm_s of walking with the base; only a release or a walk alone disarms it
+        self._arm = Hysteresis(arm_s, math.inf)
+        # held: the base has stood (slower than BASE_STILL_MPS) for patience_s
+        self._patience = Hysteresis(patience_s, 0.0)
         self.patience_out = False  # held past its patience: releasing
+
+    @property
+    def armed(self) -> bool:
+        return self._arm.active
 
     def condition(self, now_s: float, active: bool) -> bool:
         """True while the person stands and the base would pull them along (or, ``active``,
         until they walk again)."""
         vp, vb = self.person.speed(now_s), self.base.speed(now_s)
         if not active:
-            self.base_still_since_s, self.patience_out = None, False
-        elif self.patience_out or self._patience_over(now_s, vb):
+            self._patience.reset()
+            self.patience_out = False
+        elif self.patience_out or self._patience.update(
+            now_s, vb is not None and vb <= BASE_STILL_MPS
+        ):
+            self.patience_out = True
             return False
-        if vp is None:
-            self.walking_since_s = None
-            return active  # no cue: hold what is (the sources' checks judge the silence)
-        if vp > self.walking_speed_mps and active:
-            self.armed = False  # released: armed again after arm_s of walking with the base
-            self.walking_since_s = None
+        walking = vp is not None and vp > self.walking_speed_mps
+        if walking and active:
+            self._arm.reset()  # released: armed again after arm_s of walking with the base
             return False
-        if vp > self.walking_speed_mps and vb is not None and vb > self.base_speed_mps:
-            if self.walking_since_s is None or now_s < self.walking_since_s:
-                self.walking_since_s = now_s
-            if now_s - self.walking_since_s >= self.arm_s:
-                self.armed = True
-        elif vp > self.walking_speed_mps:
+        with_base = walking and vb is not None and vb > self.base_speed_mps
+        if walking and not with_base:
             # walks while the base does not (up to the handle after a patience release): the
             # next slowing at the handle is the wait for the pull, not a stop
-            self.armed, self.walking_since_s = False, None
+            self._arm.reset()
         else:
-            self.walking_since_s = None
-        if active:
-            return True
+            self._arm.update(now_s, with_base)
+        if vp is None or active:
+            return active  # no cue: hold what is (the sources' checks judge the silence)
         return bool(
             self.armed
             and vb is not None
@@ -124,13 +126,3 @@ class StanceCue:
             and vp < self.stopped_ratio * vb
             and vb > self.base_speed_mps
         )
-
-    def _patience_over(self, now_s: float, vb: float | None) -> bool:
-        """Held: has the base stood (slower than 0.05 m/s) for patience_s [s]?"""
-        if vb is None or vb > BASE_STILL_MPS:
-            self.base_still_since_s = None
-            return False
-        if self.base_still_since_s is None or now_s < self.base_still_since_s:
-            self.base_still_since_s = now_s
-        self.patience_out = now_s - self.base_still_since_s >= self.patience_s
-        return self.patience_out
