@@ -70,15 +70,16 @@ class SafetySupervisorParams:
     hand_force_limit_n: float = param(120.0, lo=0.0, hi=1000.0, lo_open=True)
     hand_force_release_n: float = param(100.0, lo=0.0, hi=1000.0)
     # the person stands (safety/person_motion.py): armed after person_walk_arm_s of Σ_H faster
-    # than person_walking_speed_mps; on while Σ_H is slower than person_stopped_speed_mps and
-    # than person_stopped_ratio x the base's speed, the base faster than
-    # person_stopped_base_speed_mps (speeds over person_speed_window_s);
-    # held until Σ_H is faster than person_walking_speed_mps again, then off_s
+    # than person_walking_speed_mps with the base faster than person_stopped_base_speed_mps;
+    # on while Σ_H is slower than person_stopped_speed_mps and than person_stopped_ratio x the
+    # base's speed, the base faster than person_stopped_base_speed_mps (speeds over
+    # person_speed_window_s); held until Σ_H is faster than person_walking_speed_mps again, then
+    # off_s
     person_stopped: CheckParams = param(CheckParams("stop", 0.04, 0.2))
     person_stopped_speed_mps: float = param(0.12, lo=0.0, hi=2.0)
     person_stopped_ratio: float = param(0.5, lo=0.0, hi=1.0, lo_open=True)
-    person_walking_speed_mps: float = param(0.2, lo=0.0, hi=2.0, lo_open=True)
-    person_stopped_base_speed_mps: float = param(0.2, lo=0.0, hi=2.0)
+    person_walking_speed_mps: float = param(0.15, lo=0.0, hi=2.0, lo_open=True)
+    person_stopped_base_speed_mps: float = param(0.15, lo=0.0, hi=2.0)
     person_speed_window_s: float = param(0.2, lo=0.0, hi=5.0, lo_open=True)
     person_walk_arm_s: float = param(1.0, lo=0.0, hi=60.0)
     # ... or until the base has stood this long [s] (then it tries again, still armed)
