@@ -40,7 +40,6 @@ class LaneSafety:
         self.every = max(1, round(1.0 / (params.rate_hz * tick_s)))
         self.alive = [s.topic for s in params.sources if s.topic not in FED]
         self.changes: list[tuple[float, str]] = []  # (t [s] sim, /safety/state) on change
-        self.limit = 0.0
 
     def on_scan(self, now_s: float, frame_id: str, stamp_s: float) -> None:
         topic = SCAN_TOPICS.get(frame_id)
@@ -64,11 +63,9 @@ class LaneSafety:
         self.core.on_ee_pose(now_s, ee_a, rd.ARM_BASE_LINK)
         if k % self.every:
             return
-        self.core.on_e_stop(now_s, False)
         for topic in self.alive:
             self.core.on_topic(topic, now_s)
         out = self.core.step(now_s)
-        self.limit = out.alpha_limit
         steps.vt.on_alpha_limit(now_s, out.alpha_limit)
         steps.adm.on_alpha_limit(now_s, out.alpha_limit)
         if not self.changes or self.changes[-1][1] != out.state:
