@@ -237,8 +237,14 @@ def test_sensitivity_numbers_and_report_files(tmp_path):
     assert a["mean_abs_py_m"]["spearman_rho"] == pytest.approx(-1.0, abs=0.2)
     assert a["max_hand_force_n"]["spearman_rho"] == pytest.approx(1.0)
     assert a["mean_abs_py_m"]["mean_per_level"] == pytest.approx([0.415, 0.315, 0.215, 0.115])
+    # the spread across the two subjects of each level (0.01 * s: s = 1, 2)
+    assert a["mean_abs_py_m"]["min_per_level"] == pytest.approx([0.41, 0.31, 0.21, 0.11])
+    assert a["mean_abs_py_m"]["max_per_level"] == pytest.approx([0.42, 0.32, 0.22, 0.12])
     assert a["outside_footprint_walking_pct"]["spearman_rho"] is None  # constant
     assert a["time_to_goal_s"]["mean_per_level"] == [None] * 4
+    assert (
+        a["time_to_goal_s"]["min_per_level"] == a["time_to_goal_s"]["max_per_level"] == [None] * 4
+    )
     assert sens["mode"]["levels"] == ["a", "b"] and sens["mode"]["adaptive"]["mean_abs_py_m"][
         "spearman_rho"] is None  # fmt: skip
     write_sweep_report(rows, ["eta", "mode"], tmp_path / "rep")

@@ -2,8 +2,9 @@
 parameter (plots and numbers) and heatmaps for each pair of parameters.
 
 - ``trials.csv``: one line per stored trial of this sweep (identity, parameters, figures);
-- ``sensitivity.json``: per parameter, condition and figure, the mean at each value and the
-  Spearman rank correlation of the figure with the parameter (across trials);
+- ``sensitivity.json``: per parameter, condition and figure, the mean, smallest and largest
+  value at each level (across its trials: subjects x seeds) and the Spearman rank correlation
+  of the figure with the parameter (across trials);
 - ``sens_<param>.png``: outside-footprint % (walking), mean |p_y|, peak hand force and time
   to goal against the parameter, one colour per condition (each trial a dot, the mean per
   value a line);
@@ -69,9 +70,10 @@ def rows_varying(rows: Sequence[dict], param: str, nominal: dict | None = None) 
 
 
 def sensitivity(rows: Sequence[dict], params: Sequence[str], nominal: dict | None = None) -> dict:
-    """Per parameter, condition and figure: the level labels, the mean per level and the
-    Spearman rank correlation with the parameter (None where it is undefined). ``nominal``:
-    a one-at-a-time design's nominal point (:func:`rows_varying`)."""
+    """Per parameter, condition and figure: the level labels, the mean, min and max per level
+    (across the level's trials) and the Spearman rank correlation with the parameter (None
+    where it is undefined). ``nominal``: a one-at-a-time design's nominal point
+    (:func:`rows_varying`)."""
     from scipy.stats import spearmanr
 
     out: dict = {}
@@ -84,19 +86,23 @@ def sensitivity(rows: Sequence[dict], params: Sequence[str], nominal: dict | Non
         for cond in sorted({r["condition"] for r in rs}):
             per: dict = {}
             for fig, _ in PLOTTED:
-                means = []
+                means, lows, highs = [], [], []
                 for i in range(len(labels)):
                     v = [_num(r.get(fig)) for r, lev in zip(rs, lv, strict=True)
                          if lev == i and r["condition"] == cond]  # fmt: skip
                     v = [x for x in v if math.isfinite(x)]
                     means.append(float(np.mean(v)) if v else None)
+                    # the spread across the level's trials (subjects x seeds)
+                    lows.append(float(min(v)) if v else None)
+                    highs.append(float(max(v)) if v else None)
                 xy = [(_num(r[col]), _num(r.get(fig))) for r in rs if r["condition"] == cond]
                 xy = [(x, y) for x, y in xy if math.isfinite(x) and math.isfinite(y)]
                 rho = None
                 if numeric and len(xy) >= 3 and len({x for x, _ in xy}) > 1 and \
                         len({y for _, y in xy}) > 1:  # fmt: skip
                     rho = float(spearmanr(*zip(*xy, strict=True)).statistic)
-                per[fig] = {"mean_per_level": means, "spearman_rho": rho}
+                per[fig] = {"mean_per_level": means, "min_per_level": lows,
+                            "max_per_level": highs, "spearman_rho": rho}  # fmt: skip
             entry[cond] = per
         out[p] = entry
     return out
