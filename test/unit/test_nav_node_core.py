@@ -351,6 +351,28 @@ def test_a_walking_leg_pair_is_one_person_with_its_velocity_in_the_output():
     assert seen[0][2] == []
 
 
+def test_a_lagging_cycle_with_12_scans_keeps_the_person_and_logs_the_lag():
+    """The same pair walking at 0.8 m/s, scanned at 25 Hz, but the cycle runs once per 12
+    scans (0.48 s: a node lagging under load): one moving person with his velocity, and the
+    lag is logged (once per LOG_THROTTLE_S)."""
+    core, _, log = _core()
+    ang = np.linspace(-1.0, 1.0, 401)
+    v_mps = 0.8
+    for k in range(75):
+        t = k / 25.0
+        y = -1.0 + v_mps * t
+        r = leg_ranges(LASER, ang, [(3.0, y - 0.1), (3.0, y + 0.1)])
+        core.on_scan(t, "front_laser", t, t, r, ang[0], ang[1] - ang[0], 0.05, 20.0)
+        if (k + 1) % 12 == 0:
+            out = core.cycle(t)
+    (q,) = [q for q in out.people if not q.static]
+    assert q.speed_mps == pytest.approx(v_mps, abs=0.15) and q.vy > 0.0
+    qx, qy, _ = q.at(t - q.stamp_s)
+    assert (qx, qy) == pytest.approx((3.0, y), abs=0.15)
+    lag = log.having("scans in one cycle")
+    assert len(lag) == 1 and lag[0][1].startswith("12 scans in one cycle (stamps over 0.44 s")
+
+
 def test_guard_decision_and_diagnostics_due_at_1_hz_and_on_a_change():
     core, _, _ = _core()
     decisions = {}

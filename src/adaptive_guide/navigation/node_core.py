@@ -57,6 +57,10 @@ DIAGNOSTICS_PERIOD_S = 1.0
 #: detector's "still"): a target that moved with the base gave no virtual torque against the
 #: guided person's push, and the held base crept on at ~0.1 m/s into a crossing pedestrian
 HOLD_LATCH_SPEED_MPS = 0.05
+#: a cycle that takes more scans than this logs that it lags (two lasers at 25 Hz bring 5 per
+#: 10 Hz cycle; 10: the cycle came 0.2 s late). Each scan still feeds the people tracker at its
+#: own stamp (planner._process_scans), so this is a note for whoever reads the log
+LAGGING_CYCLE_SCANS = 10
 
 
 class NodeLog(Protocol):
@@ -275,6 +279,14 @@ class ObstacleAvoidanceCore:
             except Exception as e:  # a bug must not take the guidance down: log, hold
                 self._throttled("cycle", now_s, f"planning cycle failed: {e!r}", error=True)
                 return None
+            st = self.planner.scan_stats
+            if st.count > LAGGING_CYCLE_SCANS:
+                self._throttled(
+                    "lag",
+                    now_s,
+                    f"{st.count} scans in one cycle (stamps over {st.span_s:.2f} s, {st.late} "
+                    "out of sequence): the cycle lags",
+                )
             costmap = None
             if p.costmap_publish_frequency_hz > 0 and (
                 now_s - self._last_costmap_s >= 1.0 / p.costmap_publish_frequency_hz

@@ -166,17 +166,32 @@ class PeopleTracker:
         self.people_tracks = []
         self._last_stamp = -math.inf
 
+    @property
+    def last_stamp_s(self) -> float:
+        """The newest scan stamp used so far [s] (-inf before the first)."""
+        return self._last_stamp
+
     # ------------------------------------------------------------------ update
     def update(
         self, points: np.ndarray, stamp_s: float, sensor_xy: np.ndarray | None = None
     ) -> np.ndarray:
-        """Feed the candidate points (N, 2) [m] seen at ``stamp_s`` [s] from about
-        ``sensor_xy`` (the robot). Returns a mask (N,): the points of confirmed moving people
-        (not to be marked in the costmap). NaN points and a bad stamp are ignored."""
+        """Feed one scan's candidate points (N, 2) [m] seen at ``stamp_s`` [s] from
+        ``sensor_xy`` (the laser). Returns a mask (N,): the points of confirmed moving people
+        (not to be marked in the costmap). NaN points and a bad stamp are ignored.
+
+        One call per scan, each with its own stamp: the points of several scans merged under
+        one stamp smear a walking leg along its path (12 scans at 25 Hz: 0.48 m at 1 m/s,
+        wider than ``leg_max_width_m``), and the person is lost. A scan older than the last one
+        used (another laser's, delivered late) is an out-of-sequence measurement: its legs are
+        associated with the people moved back to its stamp at their velocity, each measurement
+        moved forward by the same amount (its noise grown by the velocity's uncertainty over
+        that time), and it starts no new people (their velocity is unknown; the next scan in
+        sequence does)."""
         pts = np.asarray(points, dtype=float).reshape(-1, 2)
         keep = np.zeros(len(pts), dtype=bool)
         if not math.isfinite(stamp_s):
             return keep
+        late_s = max(self._last_stamp - stamp_s, 0.0)
         stamp_s = max(stamp_s, self._last_stamp)  # never predict backwards
         self._last_stamp = stamp_s
         finite = np.isfinite(pts).all(axis=1)
@@ -185,8 +200,9 @@ class PeopleTracker:
         for t in self.people_tracks:
             t.kf.predict(stamp_s - t.stamp_s)
             t.stamp_s = stamp_s
-        free = self._associate(legs)
-        self._start_people(legs, free, stamp_s)
+        free = self._associate(legs, late_s)
+        if late_s == 0.0:
+            self._start_people(legs, free, stamp_s)
         self.people_tracks = [
             t for t in self.people_tracks if stamp_s - t.last_hit_s <= self.p.max_age_s
         ]
@@ -226,9 +242,10 @@ class PeopleTracker:
             width.append(w)
         return _Legs(np.array(xy).reshape(-1, 2), np.array(width), out_lab)
 
-    def _associate(self, legs: _Legs) -> list[int]:
+    def _associate(self, legs: _Legs, late_s: float = 0.0) -> list[int]:
         """Legs to the tracked people (two slots each, gated, one-to-one); measurement updates.
-        Returns the leg indices left over."""
+        ``late_s`` [s]: the legs were seen this long before the filters' stamp (each person is
+        compared where it was then). Returns the leg indices left over."""
         p = self.p
         tracks = self.people_tracks
         for t in tracks:
@@ -236,7 +253,7 @@ class PeopleTracker:
         K, M = len(legs.xy), len(tracks)
         if K == 0 or M == 0:
             return list(range(K))
-        pred = np.array([t.kf.position for t in tracks])
+        pred = np.array([t.kf.position - t.kf.velocity * late_s for t in tracks])
         d = np.hypot(*(legs.xy[:, None, :] - pred[None, :, :]).transpose(2, 0, 1))  # (K, M)
         # slot 2 of a person costs a little more: with enough people, one leg each first
         cost = np.hstack([d, d + 1e-3])
@@ -252,7 +269,8 @@ class PeopleTracker:
             if len(t.legs) == 2 and np.hypot(*(legs.xy[t.legs[0]] - legs.xy[t.legs[1]])) > (
                 p.person_radius_m
             ):
-                far = max(t.legs, key=lambda k: np.hypot(*(legs.xy[k] - t.kf.position)))
+                at = t.kf.position - t.kf.velocity * late_s
+                far = max(t.legs, key=lambda k: np.hypot(*(legs.xy[k] - at)))
                 t.legs.remove(far)
                 free.append(far)
             if len(t.legs) == 1:  # the other leg may have left the gate: within a person radius
@@ -266,14 +284,20 @@ class PeopleTracker:
                     t.legs.append(k)
                     free.remove(k)
             if t.legs:
-                self._measure(t, legs)
+                self._measure(t, legs, late_s)
         return sorted(free)
 
-    def _measure(self, t: TrackedPerson, legs: _Legs) -> None:
-        """Kalman update with the mean of the person's legs (Sigma_H-like, paper Sec. II-D)."""
-        z = legs.xy[t.legs].mean(axis=0)
+    def _measure(self, t: TrackedPerson, legs: _Legs, late_s: float = 0.0) -> None:
+        """Kalman update with the mean of the person's legs (Sigma_H-like, paper Sec. II-D);
+        legs seen ``late_s`` [s] before the filter's stamp are moved forward at its velocity,
+        their noise grown by the velocity's standard deviation times late_s."""
+        z = legs.xy[t.legs].mean(axis=0) + t.kf.velocity * late_s
         both = len(t.legs) == 2 or legs.width[t.legs[0]] >= self.p.merged_legs_min_width_m
-        t.kf.update(z, 1.0 if both else self.p.one_leg_meas_std_factor)
+        factor = 1.0 if both else self.p.one_leg_meas_std_factor
+        if late_s > 0.0:
+            sv = math.sqrt(max(float(np.linalg.eigvalsh(t.kf.P[2:, 2:]).max()), 0.0))
+            factor = math.hypot(factor, late_s * sv / self.p.meas_std_m)
+        t.kf.update(z, factor)
         t.last_hit_s = t.stamp_s
         t.hits += 1
 

@@ -135,6 +135,15 @@ class Scan:
     is_hit: np.ndarray
 
 
+@dataclass(frozen=True)
+class ScanStats:
+    """The last cycle's scans (for the node's log: a cycle lagging under load takes many)."""
+
+    count: int = 0
+    span_s: float = 0.0  # newest minus oldest stamp [s]
+    late: int = 0  # older than a scan the people tracker had already used (out of sequence)
+
+
 @dataclass
 class StepResult:
     status: int | None  # None: no goal yet
@@ -196,6 +205,7 @@ class NavigationPlanner:
         self._violated_since: float | None = None  # the band violates the people clearance
         self.costmap: Costmap | None = None
         self.scans: list[Scan] = []
+        self.scan_stats = ScanStats()
         self.goal: np.ndarray | None = None
         self.goal_id = 0
         self.status: int | None = None
@@ -358,38 +368,44 @@ class NavigationPlanner:
         return mask
 
     def _process_scans(self, now_s: float, robot: np.ndarray) -> None:
+        """The scans received since the last cycle, oldest first, one at a time: each feeds
+        the people tracker with its own stamp and laser position, then clears and marks the
+        costmap (the points of confirmed moving people unmarked). Merging a cycle's scans under
+        one stamp smeared a walking leg over the scans' time span (a node lagging under load
+        merges more of them), and the people vanished from the tracker."""
         cm = self.costmap
-        scans = [s for s in self.scans if now_s - s.stamp_s <= self.p.scan_timeout_s]
+        scans = sorted(
+            (s for s in self.scans if now_s - s.stamp_s <= self.p.scan_timeout_s),
+            key=lambda s: s.stamp_s,
+        )
         self.scans = []
         if cm is None:
             return
         cm.expire(now_s)
+        self.scan_stats = ScanStats(
+            len(scans),
+            scans[-1].stamp_s - scans[0].stamp_s if scans else 0.0,
+            sum(s.stamp_s < self.tracker.last_stamp_s for s in scans),
+        )
         if not scans:
             return
-        hits = [s.end_xy[s.is_hit] for s in scans]
-        pts = np.vstack(hits) if hits else np.zeros((0, 2))
-        own = self._person_mask(pts, robot) if len(pts) else np.zeros(0, bool)
         # candidates for moving obstacles: not on the static map (2 cells around it)
-        cells = cm.world_to_cell(pts)
-        inb = cm.in_bounds(cells) if len(pts) else np.zeros(0, bool)
-        near_static = np.zeros(len(pts), dtype=bool)
-        if len(pts):
-            static = cm.static == LETHAL
-            grown = _dilate(static, STATIC_NEIGHBOURHOOD_CELLS)
-            near_static[inb] = grown[cells[inb, 1], cells[inb, 0]]
-        cand = ~own & ~near_static
-        # people: the points of confirmed moving people are not marked (the band predicts
-        # them); standing still for people_patience_s they are marked again (people.py)
-        moving = np.zeros(len(pts), dtype=bool)
-        stamp = float(np.mean([s.stamp_s for s in scans]))
-        moving[cand] = self.tracker.update(pts[cand], stamp, robot[:2])
-        mark_all = ~own & ~moving
-        k = 0
+        near_static_grid = _dilate(cm.static == LETHAL, STATIC_NEIGHBOURHOOD_CELLS)
         for s in scans:
-            nh = int(s.is_hit.sum())
+            pts = s.end_xy[s.is_hit]
+            own = self._person_mask(pts, robot) if len(pts) else np.zeros(0, bool)
+            near_static = np.zeros(len(pts), dtype=bool)
+            if len(pts):
+                cells = cm.world_to_cell(pts)
+                inb = cm.in_bounds(cells)
+                near_static[inb] = near_static_grid[cells[inb, 1], cells[inb, 0]]
+            cand = ~own & ~near_static
+            # people: the points of confirmed moving people are not marked (the band predicts
+            # them); standing still for people_patience_s they are marked again (people.py)
+            moving = np.zeros(len(pts), dtype=bool)
+            moving[cand] = self.tracker.update(pts[cand], s.stamp_s, s.sensor_xy)
             mark = np.zeros(len(s.end_xy), dtype=bool)
-            mark[s.is_hit] = mark_all[k : k + nh]
-            k += nh
+            mark[s.is_hit] = ~own & ~moving
             cm.update_scan(s.sensor_xy, s.end_xy, s.is_hit, s.stamp_s, mark)
 
     def people(self, now_s: float) -> list[PredictedPerson]:
