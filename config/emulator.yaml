@@ -4,6 +4,7 @@ subject_id: 1                  # walker 1..12 (odd male, even female); 0 = no wa
 seed: 0                        # same seed -> same trajectory
 real_time_factor: 1.0          # 1.0 = throttled to wall time; 0 = as fast as possible
 walker_holds_handle: true
+publish_robot_tf: true         # tf of the lasers, arm_link0, ee_link; false where robot_state_publisher runs
 base:                          # SUMMIT-XL STEEL class omnidirectional base
   max_linear_speed_mps: 1.0    # data sheet 1.5 m/s (3 m/s^2 class); limited for guidance
   max_angular_speed_radps: 1.5 # data sheet class ~ 1.5-3 rad/s

@@ -9,6 +9,8 @@
   <arg name="seed" default="0"/>
   <arg name="real_time_factor" default="1.0" doc="1 = wall time, 0 = as fast as possible"/>
   <arg name="use_sim_time" default="true"/>
+  <arg name="publish_robot_tf" default="true"
+       doc="tf of the lasers, arm_link0, ee_link; false where robot_state_publisher publishes them"/>
   <param name="/use_sim_time" value="$(arg use_sim_time)"/>
 
   <node pkg="adaptive_guide" type="emulator" name="emulator" required="true" output="log">
@@ -17,5 +19,6 @@
     <param name="subject_id" type="int" value="$(arg subject)"/>
     <param name="seed" type="int" value="$(arg seed)"/>
     <param name="real_time_factor" type="double" value="$(arg real_time_factor)"/>
+    <param name="publish_robot_tf" type="bool" value="$(arg publish_robot_tf)"/>
   </node>
 </launch>

@@ -46,6 +46,8 @@
     <arg name="seed" value="$(arg seed)"/>
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
     <arg name="use_sim_time" value="$(arg use_sim_time)"/>
+    <!-- robot.launch's robot_state_publisher publishes the links (one parent per tf frame) -->
+    <arg name="publish_robot_tf" value="false"/>
   </include>
 
   <!-- the goal, once the guidance chain (and the planner's costmap, the supervisor's state)

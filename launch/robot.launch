@@ -29,7 +29,7 @@
   <!-- the URDF for robot_state_publisher (tf of every arm link from /joint_states) and rviz -->
   <param name="robot_description" textfile="$(find adaptive_guide)/urdf/adaptive_guide.urdf"/>
   <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher">
-    <param name="publish_frequency" type="double" value="20.0"/>
+    <param name="publish_frequency" type="double" value="50.0"/>
   </node>
 
   <node if="$(eval arg('human_pose_source') == 'legs_tracker')"

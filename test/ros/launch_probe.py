@@ -7,6 +7,9 @@ test process's rospy belongs to the session's master). Prints one JSON object:
   the links tf holds below ``base_link``;
 - ``diagnostics``: per status name, the sim times of its /diagnostics arrivals, its level, its
   message and its key/values (the last one), collected for ``--diag-s`` sim seconds;
+- ``tf_parents``: per child frame on /tf and /tf_static, the parents it was published under
+  (with the publishing node), over at least TF_LISTEN_S wall seconds: tf2 keeps one parent
+  per frame, so two mean the tree flips between them;
 - ``map_base``: tf ``map -> base_link`` (the map -> odom transform's publisher and the
   emulator's odom -> base_link) at an /odom stamp, beside that /odom pose;
 - with ``--displays``: ``displays``, per enabled topic display of config/rviz/guide.rviz
@@ -33,6 +36,40 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 
 CTRL = "/cartesian_impedance_controller"
+TF_LISTEN_S = 2.0  # [s] wall: every dynamic publisher of tf is heard (the slowest, 20 Hz)
+
+
+class TfParents:
+    """Every (parent, publisher) each child frame of /tf and /tf_static came with."""
+
+    def __init__(self) -> None:
+        from tf2_msgs.msg import TFMessage
+
+        self.parents: dict[str, set[tuple[str, str]]] = {}
+        self.t0 = time.monotonic()
+        for topic in ("/tf", "/tf_static"):
+            rospy.Subscriber(topic, TFMessage, self.on_tf, queue_size=200)
+
+    def on_tf(self, msg) -> None:
+        node = msg._connection_header.get("callerid", "?")
+        for t in msg.transforms:
+            child = t.child_frame_id.lstrip("/")
+            self.parents.setdefault(child, set()).add((t.header.frame_id.lstrip("/"), node))
+
+    def result(self) -> dict[str, list[list[str]]]:
+        time.sleep(max(0.0, TF_LISTEN_S - (time.monotonic() - self.t0)))
+        return {c: sorted(map(list, ps)) for c, ps in sorted(self.parents.items())}
+
+
+def assert_one_parent_per_tf_frame(tf_parents: dict) -> None:
+    """Every frame of /tf and /tf_static has one parent (tf2 keeps one: a second flips the
+    tree), the handle under arm_link8 as the URDF has it (robot_state_publisher's)."""
+    many = {c: ps for c, ps in tf_parents.items() if len({p for p, _n in ps}) > 1}
+    assert not many, many
+    assert {p for p, _n in tf_parents["ee_link"]} == {"arm_link8"}, tf_parents["ee_link"]
+    assert {n for _p, n in tf_parents["ee_link"]} == {"/robot_state_publisher"}
+    # the frames of every publisher were heard: the emulator's base, map_odom's map -> odom
+    assert tf_parents["base_link"][0][0] == "odom" and tf_parents["odom"][0][0] == "map"
 
 
 def main() -> int:
@@ -46,6 +83,7 @@ def main() -> int:
     rospy.init_node("launch_probe", anonymous=True, disable_signals=True)
     buf = tf2_ros.Buffer()
     tf2_ros.TransformListener(buf)
+    tf_parents = TfParents()
     diags: dict[str, dict] = {}
 
     def on_diag(msg: DiagnosticArray) -> None:
@@ -92,6 +130,7 @@ def main() -> int:
     }  # fmt: skip
     if a.displays:
         out["displays"], out["robot_model"] = displays(buf, a.timeout_s)
+    out["tf_parents"] = tf_parents.result()
     if a.no_diag:
         print(json.dumps(out), flush=True)
         return 0

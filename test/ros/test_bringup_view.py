@@ -12,6 +12,7 @@ its status needs and rviz logs no error."""
 
 from __future__ import annotations
 
+import ipaddress
 import json
 import math
 import os
@@ -25,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from launch_probe import assert_one_parent_per_tf_frame  # beside this file
 from PIL import Image
 
 from adaptive_guide.bringup.sockets import graph_listeners, non_loopback
@@ -203,7 +205,18 @@ def test_tf_holds_map_to_base_link_in_the_bringup_graph(view_run):
     assert_map_to_base_link(view_run["tf"], view_run["log"])
 
 
+def test_every_tf_frame_has_one_parent_in_the_bringup_graph(view_run):
+    assert view_run["tf"] is not None, view_run["log"][-3000:]
+    assert_one_parent_per_tf_frame(view_run["tf"]["tf_parents"])
+
+
 ADDR = local_ipv4()
+
+
+def _ipv4_text(address: str) -> str:
+    """``address``, an IPv6 socket's IPv4-mapped one (::ffff:a.b.c.d) as the IPv4 it takes."""
+    ip = ipaddress.ip_address(address)
+    return str(getattr(ip, "ipv4_mapped", None) or ip)
 
 
 @pytest.fixture(scope="module")
@@ -250,13 +263,13 @@ def test_ros_ip_puts_the_graph_on_that_address(ros_ip_run):
         assert name in uris, sorted(uris)
     hosts = {n: u.split("//", 1)[1].rsplit(":", 1)[0] for n, u in uris.items()}
     assert set(hosts.values()) == {ADDR}, hosts
-    # every listening socket is on that address (or every address): none is loopback-only,
-    # and each accepts a connection on ADDR
+    # every listening socket is on that address alone (the bind shim: not on every interface,
+    # none loopback-only), and each accepts a connection on ADDR
     socks = run["listeners"]
     commands = " ".join(s.command for s in socks)
     for name in ("rosmaster", "rosout", "robot_state_publisher", "scripts/bringup", "rviz"):
         assert name in commands, (name, commands)
-    assert {s.address for s in socks} <= {ADDR, "0.0.0.0", "::"}, [
+    assert {_ipv4_text(s.address) for s in socks} == {ADDR}, [
         (s.command[:40], s.address, s.port) for s in socks
     ]
     assert run["refused"] == [], [(s.command[:40], s.port) for s in run["refused"]]

@@ -23,6 +23,7 @@ import time
 from pathlib import Path
 
 import pytest
+from launch_probe import assert_one_parent_per_tf_frame  # beside this file
 
 from adaptive_guide.bringup.config import BringupParams
 from adaptive_guide.bringup.planning import plan_nodes
@@ -121,6 +122,10 @@ def test_tf_holds_every_arm_link_where_the_emulator_measures_the_handle(probe):
     err = math.dist(tf["tf_ee_m"], tf["measured_ee_m"])
     assert err < 0.01, (tf["tf_ee_m"], tf["measured_ee_m"])
     assert 0.5 < math.hypot(*tf["tf_ee_m"][:2]) < 1.2  # the handle is ~0.6-0.8 m from arm_link0
+
+
+def test_every_tf_frame_has_one_parent(probe):
+    assert_one_parent_per_tf_frame(probe["tf_parents"])
 
 
 def test_no_process_of_the_graph_listens_beyond_loopback(launch_graph):

@@ -153,6 +153,9 @@ def test_plan_nodes_with_the_planner_and_with_a_predefined_trajectory(tmp_path):
     assert p["map_publisher"]["map_file"].endswith("maps/corridor_two_turns.yaml")
     assert (p["emulator"]["subject_id"], p["emulator"]["seed"]) == (4, 7)
     assert p["emulator"]["scenario"] == str(tmp_path / "scn.yaml")
+    # robot_state_publisher publishes the links (ee_link under arm_link8): not the emulator
+    assert p["emulator"]["publish_robot_tf"] is False
+    assert p["robot_state_publisher"]["publish_frequency"] == 50.0  # = /joint_states' rate
     assert p["speech"]["output_dir"] == str(tmp_path)  # WAVs + speech.jsonl in the run
     # the reference trajectory, Σ_H from the ground truth: no tracker, no planner, no map
     cfg = BringupParams(planner="reference", human_pose_source="ground_truth")

@@ -91,3 +91,57 @@ def test_own_process_socket_is_listed():
         s.listen()
         port = s.getsockname()[1]
         assert ("127.0.0.1", port) in [(x.address, x.port) for x in graph_listeners([os.getpid()])]
+
+
+# a process that binds a TCP socket as ``sys.argv[1]`` asks and prints where it listens
+BIND_AND_SAY = """
+import socket, sys
+family = socket.AF_INET6 if ":" in sys.argv[1] else socket.AF_INET
+with socket.socket(family, socket.SOCK_STREAM) as s:
+    s.bind((sys.argv[1], 0))
+    s.listen(1)
+    print(s.getsockname()[0])
+"""
+
+
+def _bound_address(address: str, bind_ip: str | None) -> str:
+    import pytest
+
+    from adaptive_guide.bringup.supervisor import BIND_IP_ENV, LOOPBACK_SHIM
+
+    if not LOOPBACK_SHIM.exists():
+        pytest.fail(f"{LOOPBACK_SHIM} not built (make setup builds it)")
+    env = {k: v for k, v in os.environ.items() if k != BIND_IP_ENV}
+    env["LD_PRELOAD"] = str(LOOPBACK_SHIM)
+    if bind_ip is not None:
+        env[BIND_IP_ENV] = bind_ip
+    r = subprocess.run([sys.executable, "-c", BIND_AND_SAY, address], env=env,
+                       capture_output=True, text=True, timeout=30)  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    return r.stdout.strip()
+
+
+def _an_ipv4_of_this_machine() -> str | None:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        try:
+            s.connect(("192.0.2.1", 9))  # TEST-NET-1: no packet is sent by a UDP connect
+        except OSError:
+            return None
+        ip = s.getsockname()[0]
+    return None if ip.startswith("127.") else ip
+
+
+def test_bind_shim_puts_wildcard_binds_on_loopback_or_the_asked_address():
+    # without an address (the bringup's default) a wildcard bind listens on loopback only
+    assert _bound_address("0.0.0.0", None) == "127.0.0.1"
+    assert _bound_address("::", None) == "::1"
+    # an address that is not IPv4 falls back to loopback (the safe side), never the wildcard
+    assert _bound_address("0.0.0.0", "eth0") == "127.0.0.1"
+    # a bind to a given address is untouched
+    assert _bound_address("127.0.0.1", "127.0.0.2") == "127.0.0.1"
+    ip = _an_ipv4_of_this_machine()
+    if ip is not None:  # --ros-ip ADDR: that interface alone, not every one
+        assert _bound_address("0.0.0.0", ip) == ip
+        assert _bound_address("::", ip) == f"::ffff:{ip}"
+    # another loopback address stands in for an interface where the machine has none
+    assert _bound_address("0.0.0.0", "127.0.0.2") == "127.0.0.2"

@@ -155,3 +155,22 @@ def test_stop_process_group_stops_a_child_and_its_children():
     stop_process_group(proc, timeout_s=5.0)
     assert proc.poll() is not None
     stop_process_group(proc)  # already ended: nothing happens
+
+
+def test_ros_env_preloads_the_bind_shim_with_the_asked_address(tmp_path, monkeypatch):
+    from adaptive_guide.bringup import supervisor
+
+    shim = tmp_path / "libshim.so"
+    shim.write_bytes(b"")
+    monkeypatch.setattr(supervisor, "LOOPBACK_SHIM", shim)
+    base = {"PATH": "/usr/bin", "LD_PRELOAD": "/opt/other.so", supervisor.BIND_IP_ENV: "1.2.3.4"}
+    env = ros_env(11500, tmp_path, base=base)
+    # loopback: the shim first (the user's preload kept), no address (the shim's loopback)
+    assert env["LD_PRELOAD"] == f"{shim}:/opt/other.so"
+    assert supervisor.BIND_IP_ENV not in env
+    env = ros_env(11500, tmp_path, base=base, ros_ip="10.0.0.7")
+    assert env["ROS_IP"] == env["ROS_HOSTNAME"] == "10.0.0.7"
+    assert env["ROS_MASTER_URI"] == "http://10.0.0.7:11500"
+    # --ros-ip: still preloaded, every wildcard bind on that address alone
+    assert env["LD_PRELOAD"] == f"{shim}:/opt/other.so"
+    assert env[supervisor.BIND_IP_ENV] == "10.0.0.7"

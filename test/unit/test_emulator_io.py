@@ -249,15 +249,17 @@ def test_apply_inputs_hands_each_input_over_and_names_what_was_dropped():
     assert io.apply_inputs(emu, {}) == []
 
 
+@pytest.mark.parametrize("ee_tf", [True, False])
 @pytest.mark.parametrize("base_tf", [True, False])
-def test_ee_messages_pose_wrench_and_the_tf_at_sim_now(base_tf):
-    pose, wrench, tfs = io.ee_messages(_FakeEmulator(), base_tf)
+def test_ee_messages_pose_wrench_and_the_tf_at_sim_now(base_tf, ee_tf):
+    pose, wrench, tfs = io.ee_messages(_FakeEmulator(), base_tf, ee_tf)
     assert pose.header.stamp == wrench.header.stamp == io.stamp(2.5)
     assert pose.header.frame_id == "arm_link0" and pose.pose.position.z == 0.36
     assert wrench.wrench.force.y == -4.0
     pairs = [(t.header.frame_id, t.child_frame_id) for t in tfs.transforms]
-    ee = ("arm_link0", "ee_link")
-    assert pairs == ([("odom", "base_link"), ee] if base_tf else [ee])
+    # ee_link only where robot_state_publisher does not publish it (one parent per frame)
+    assert pairs == [("odom", "base_link")] * base_tf + [("arm_link0", "ee_link")] * ee_tf
+    assert all(t.header.stamp == io.stamp(2.5) for t in tfs.transforms)
     if base_tf:
         base = tfs.transforms[0].transform
         assert (base.translation.x, base.translation.y) == (1.0, 2.0)

@@ -28,7 +28,9 @@ MAPS_DIR = CONFIG_DIR / "maps"
 
 #: Debian's ros-robot-state-publisher (launch/robot.launch starts the same, at the same rate)
 ROBOT_STATE_PUBLISHER = "/usr/lib/robot_state_publisher/robot_state_publisher"
-ROBOT_STATE_PUBLISHER_HZ = 20.0  # tf of the arm links [Hz]: the emulator's /joint_states is 50 Hz
+#: tf of the arm links [Hz], as often as the emulator's /joint_states: ee_link (the legs
+#: tracker's handle, per scan) comes from this chain alone
+ROBOT_STATE_PUBLISHER_HZ = 50.0
 
 Target = tuple[float, float, float]  # x [m], y [m], yaw [rad] in odom
 
@@ -129,6 +131,7 @@ def plan_nodes(
     specs.append(NodeSpec("robot_state_publisher", rsp, executable=ROBOT_STATE_PUBLISHER))
     emu = node_yaml("emulator")
     emu.update(
+        publish_robot_tf=False,  # robot_state_publisher's links (one parent per tf frame)
         scenario=str(scenario_file),
         subject_id=cfg.subject_id,
         seed=cfg.seed,

@@ -189,7 +189,7 @@ class Bringup:
         env = ros_env(port, folder.ros_logs, ros_ip=ros_ip)
         self.sup = Supervisor(env, folder.logs, cfg.stop_timeout_s, pids_path=folder.pids)
         self.log(f"bringup: roscore on {ros_ip or LOOPBACK_IP}:{port}, run folder {folder.root}")
-        if ros_ip is None and "LD_PRELOAD" not in env:
+        if str(LOOPBACK_SHIM) not in env.get("LD_PRELOAD", ""):
             self.log(f"bringup: WARNING: no {LOOPBACK_SHIM} (scripts/setup build): C++ nodes' "
                      "XML-RPC servers will listen on every interface")  # fmt: skip
         start_roscore(self.sup, port, cfg.startup_timeout_s)

@@ -56,9 +56,11 @@ def free_port(host: str = "127.0.0.1") -> int:
 
 
 #: LD_PRELOAD shim built by scripts/setup (cpp_controller/src/loopback_bind.cpp): a wildcard
-#: bind() binds loopback. roscpp's XML-RPC server (rosout, robot_state_publisher, rviz) binds
-#: 0.0.0.0 whatever ROS_IP says; the Python nodes and roscpp's TCPROS follow ROS_IP already.
+#: bind() binds loopback, or the address in :data:`BIND_IP_ENV`. roscpp's XML-RPC server (rosout,
+#: robot_state_publisher, rviz) binds 0.0.0.0 whatever ROS_IP says, rospy binds 0.0.0.0 for any
+#: ROS_IP but loopback: without the shim a graph on --ros-ip would listen on every interface.
 LOOPBACK_SHIM = PACKAGE_ROOT / "build" / "cpp" / "libadaptive_guide_loopback_bind.so"
+BIND_IP_ENV = "ADAPTIVE_GUIDE_BIND_IP"
 LOOPBACK_IP = "127.0.0.1"
 
 
@@ -71,8 +73,9 @@ def ros_env(
     """Environment of every child: master on ``port``, logs under ``ros_log_dir``, the venv's
     python first on PATH, the checkout as ROS package path. Without ``ros_ip`` every socket of
     the graph listens on loopback only (ROS_IP/ROS_HOSTNAME 127.0.0.1 and the bind shim
-    :data:`LOOPBACK_SHIM` preloaded); with it the graph advertises and listens on that address
-    (a network interface, for a second machine), master included."""
+    :data:`LOOPBACK_SHIM` preloaded); with it the graph advertises and listens on that IPv4
+    address alone (a network interface, for a second machine), master included: the shim
+    turns wildcard binds into that address (:data:`BIND_IP_ENV`)."""
     env = dict(os.environ if base is None else base)
     venv_bin = str(Path(sys.executable).parent)
     host = ros_ip or LOOPBACK_IP
@@ -87,8 +90,11 @@ def ros_env(
         PYTHONUNBUFFERED="1",
     )
     preload = [p for p in env.get("LD_PRELOAD", "").split(":") if p and p != str(LOOPBACK_SHIM)]
-    if ros_ip is None and LOOPBACK_SHIM.exists():
+    env.pop(BIND_IP_ENV, None)
+    if LOOPBACK_SHIM.exists():
         preload.insert(0, str(LOOPBACK_SHIM))
+        if ros_ip is not None:
+            env[BIND_IP_ENV] = ros_ip
     if preload:
         env["LD_PRELOAD"] = ":".join(preload)
     else:

@@ -121,6 +121,13 @@ class EmulatorParams:
     seed: int = param(0, lo=0)
     real_time_factor: float = param(1.0, lo=0.0, hi=100.0)  # 1 = wall time, 0 = flat out
     walker_holds_handle: bool = True
+    # tf of the robot's own frames: static base_link -> arm_link0, front_laser, rear_laser
+    # (their URDF poses, composed) and arm_link0 -> ee_link with every ee_pose (ee_rate_hz), as
+    # an arm driver's EE frame. False where robot_state_publisher runs (the bringup,
+    # launch/guide.launch): it publishes every link from the URDF and /joint_states (ee_link
+    # under arm_link8, the lasers under base_body), and a tf frame must have one parent.
+    # odom -> base_link is the emulator's either way.
+    publish_robot_tf: bool = True
     base: BaseParams = field(default_factory=BaseParams)
     lidar: LidarParams = field(default_factory=LidarParams)
     arm: ArmParams = field(default_factory=ArmParams)

@@ -201,15 +201,20 @@ def apply_inputs(emu, pending: dict) -> list[str]:
     return warnings
 
 
-def ee_messages(emu, base_tf: bool = True) -> tuple[PoseStamped, WrenchStamped, TFMessage]:
-    """ee_pose, ee_wrench and one /tf message at the ee rate (odom -> base_link unless
-    ``base_tf`` is False, as during an odom freeze, and arm_link0 -> ee_link), at sim now."""
+def ee_messages(
+    emu, base_tf: bool = True, ee_tf: bool = True
+) -> tuple[PoseStamped, WrenchStamped, TFMessage]:
+    """ee_pose, ee_wrench and one /tf message at the ee rate, at sim now: odom -> base_link
+    unless ``base_tf`` is False (an odom freeze), arm_link0 -> ee_link unless ``ee_tf`` is
+    False (robot_state_publisher's then: ~publish_robot_tf). The message may be empty."""
     t = emu.time
     pos, quat = emu.ee_pose()
     x, y, yaw = emu.base_pose()
-    tfs = [transform(t, rd.ARM_BASE_LINK, rd.EE_LINK, pos, quat)]
+    tfs = []
     if base_tf:
-        tfs.insert(0, transform(t, ODOM, rd.BASE_LINK, (x, y, 0.0), quat_from_yaw(yaw)))
+        tfs.append(transform(t, ODOM, rd.BASE_LINK, (x, y, 0.0), quat_from_yaw(yaw)))
+    if ee_tf:
+        tfs.append(transform(t, rd.ARM_BASE_LINK, rd.EE_LINK, pos, quat))
     return (
         pose_msg(t, rd.ARM_BASE_LINK, pos, quat),
         wrench_msg(t, *emu.ee_wrench()),
@@ -262,3 +267,40 @@ class FaultOutputs:
     @property
     def base_tf_allowed(self) -> bool:
         return self.timeline is None or not self.timeline.odom_frozen
+
+
+GOAL_TOPIC = "/move_base_simple/goal"
+
+
+class FirstGoalClock:
+    """The scenario's clock for fault events (at_s) and pedestrians, started at the first
+    /move_base_simple/goal (the walk's start, as the bringup counts its faults) when
+    ``starts_at_goal`` (~events/clock_starts_at_goal) and the scenario has events or
+    pedestrians; until then the pedestrians stand at their first waypoints. ``callback`` is
+    the node's queueing subscriber callback: the goal is applied in the stepping thread by
+    :meth:`apply` (the emulator is not thread-safe)."""
+
+    KEY = "goal"
+
+    def __init__(self, emu, starts_at_goal: bool, callback) -> None:
+        from adaptive_guide.ros.health_io import subscribe
+
+        self.emu = emu
+        self._sub = None
+        timed = emu.faults is not None or bool(emu.pedestrians)
+        if timed and starts_at_goal:
+            emu.start_event_clock(None)  # events and pedestrians wait for the first goal
+            self._sub = subscribe(GOAL_TOPIC, PoseStamped, callback, queue_size=1)
+
+    def apply(self, pending: dict) -> None:
+        """Start the clock at sim now if ``pending`` holds the first goal; later goals are
+        ignored (the subscription ends with the first)."""
+        if self.KEY not in pending or self._sub is None:
+            return
+        self.emu.start_event_clock(self.emu.time)
+        self._sub.unregister()
+        self._sub = None
+        rospy.loginfo(
+            "emulator: goal heard, the events' and pedestrians' clock starts at %.3f s",
+            self.emu.time,
+        )

@@ -120,7 +120,8 @@ class LegsFrames:
     #: odom's tf comes every 10 ms: a latest transform more than this before the scan means
     #: odometry is gone (an odom freeze), not late [s]
     ODOM_MAX_AGE_S = 0.2
-    #: the handle's tf comes with ee_pose (100 Hz); older than this it is not used [s]
+    #: the handle's tf comes at 50 Hz (robot_state_publisher from /joint_states; the emulator
+    #: alone: with ee_pose, 100 Hz); older than this it is not used [s]
     HANDLE_MAX_AGE_S = 0.5
 
     def __init__(self, tf_buffer, base_frame: str, odom_frame: str, handle_frame: str,

@@ -45,6 +45,7 @@ from adaptive_guide.geometry import Pose2D
 from adaptive_guide.guidance.steps import Input
 from adaptive_guide.navigation.planner import ABORTED as ABORTED_CODE
 from adaptive_guide.navigation.planner import SUCCEEDED
+from adaptive_guide.ros.bind_address import bind_to_ros_ip
 from adaptive_guide.ros.geometry_msgs_io import pose2d_of_pose, quaternion_msg
 
 CTRL = "/cartesian_impedance_controller"
@@ -139,6 +140,7 @@ class RunMonitor:
         self._start_node(relay_ground_truth)
 
     def _start_node(self, relay_ground_truth: bool) -> None:
+        bind_to_ros_ip()  # the bringup's process has no bind shim: ROS_IP's address alone
         rospy.init_node("bringup_monitor", disable_signals=True)
         self.pub_goal = rospy.Publisher(
             "/move_base_simple/goal", PoseStamped, queue_size=1, latch=True
