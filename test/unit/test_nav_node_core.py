@@ -10,6 +10,7 @@ and logged failures; the people and the TTC guard's decision in each cycle's out
 from __future__ import annotations
 
 import math
+import threading
 
 import numpy as np
 import pytest
@@ -371,6 +372,23 @@ def test_a_lagging_cycle_with_12_scans_keeps_the_person_and_logs_the_lag():
     assert (qx, qy) == pytest.approx((3.0, y), abs=0.15)
     lag = log.having("scans in one cycle")
     assert len(lag) == 1 and lag[0][1].startswith("12 scans in one cycle (stamps over 0.44 s")
+
+
+def test_a_scan_is_taken_while_a_cycle_holds_the_core():
+    """A scan callback does not wait for a running cycle (it did: rospy's queue of the scan
+    topic then dropped the scans behind it, and a 0.7 s cycle under load got 2 of 35)."""
+    core, _, _ = _core()
+    core.cycle(0.0)
+    with core._lock:  # a long cycle
+        th = threading.Thread(target=_wall_scan, args=(core, 0.1, 0.1))
+        th.start()
+        th.join(timeout=10.0)
+        taken = not th.is_alive()
+        assert len(core.planner.scans) == (1 if taken else 0)
+    th.join()
+    assert taken
+    core.cycle(0.2)
+    assert _marked(core, (2.5, 0.0)) and core.planner.scans == []
 
 
 def test_guard_decision_and_diagnostics_due_at_1_hz_and_on_a_change():

@@ -7,7 +7,10 @@ publishers and subscribers and calls :meth:`ObstacleAvoidanceCore.cycle` from it
 node's tf lookup. The planning itself is :class:`~.planner.NavigationPlanner` (paper Sec. II-E).
 
 Callbacks arrive on several threads: every method is thread-safe (one lock around the planner;
-tf lookups of scans and of the human pose run outside it, as they may wait ``tf_timeout_s``).
+tf lookups of scans and of the human pose run outside it, as they may wait ``tf_timeout_s``;
+a scan is handed to the planner under the planner's own scan lock, never waiting for a cycle:
+under load a cycle took up to 0.7 s and the scan callbacks blocked behind it let rospy's queue
+drop the scans, 4-6 reached a cycle whatever its length, and tracked people aged out).
 Bad input (no map yet, unknown frame, non-finite numbers, empty scans) is logged and ignored or
 rejected; a planning cycle that raises is logged and skipped (the node keeps running).
 
@@ -201,16 +204,16 @@ class ObstacleAvoidanceCore:
         if not len(ranges) or not math.isfinite(angle_increment):
             self._throttled("scan_bad", now_s, f"empty/invalid scan on {frame_id} ignored")
             return
-        with self._lock:
-            self.planner.add_scan(
-                stamp_s,
-                sensor,
-                np.asarray(ranges, float),
-                angle_min,
-                angle_increment,
-                range_min,
-                range_max,
-            )
+        # not under self._lock: a cycle can hold it for long (planner.add_scan has its own)
+        self.planner.add_scan(
+            stamp_s,
+            sensor,
+            np.asarray(ranges, float),
+            angle_min,
+            angle_increment,
+            range_min,
+            range_max,
+        )
 
     def on_human(self, now_s: float, frame_id: str, stamp: Any, x: float, y: float) -> None:
         """/human_pose (Σ_H) at (x, y) [m] in ``frame_id`` (empty: base_frame): laser points

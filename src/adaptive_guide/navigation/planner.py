@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import logging
 import math
+import threading
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -205,6 +206,9 @@ class NavigationPlanner:
         self._violated_since: float | None = None  # the band violates the people clearance
         self.costmap: Costmap | None = None
         self.scans: list[Scan] = []
+        # add_scan (the node's scan callbacks) takes only this lock, never the node core's:
+        # a callback that waited for a long cycle let rospy drop the scans queued behind it
+        self._scans_lock = threading.Lock()
         self.scan_stats = ScanStats()
         self.goal: np.ndarray | None = None
         self.goal_id = 0
@@ -237,11 +241,15 @@ class NavigationPlanner:
     def add_scan(
         self, stamp_s: float, sensor_pose, ranges, angle_min, angle_increment, range_min, range_max
     ) -> None:
+        """A scan [m, rad] from the laser at ``sensor_pose`` (global frame) at ``stamp_s`` [s],
+        kept for the next cycle. Thread-safe without the caller's lock (see _scans_lock)."""
         far = self.p.costmap.raytrace_range_m + self.p.path_spacing_m
         ends, hit = scan_points(
             sensor_pose, ranges, angle_min, angle_increment, range_min, range_max, far
         )
-        self.scans.append(Scan(stamp_s, np.asarray(sensor_pose[:2], float), ends, hit))
+        scan = Scan(stamp_s, np.asarray(sensor_pose[:2], float), ends, hit)
+        with self._scans_lock:
+            self.scans.append(scan)
 
     def set_goal(
         self, now_s: float, x: float, y: float, yaw: float, frame_error: str | None = None
@@ -374,11 +382,12 @@ class NavigationPlanner:
         one stamp smeared a walking leg over the scans' time span (a node lagging under load
         merges more of them), and the people vanished from the tracker."""
         cm = self.costmap
+        with self._scans_lock:
+            pending, self.scans = self.scans, []
         scans = sorted(
-            (s for s in self.scans if now_s - s.stamp_s <= self.p.scan_timeout_s),
+            (s for s in pending if now_s - s.stamp_s <= self.p.scan_timeout_s),
             key=lambda s: s.stamp_s,
         )
-        self.scans = []
         if cm is None:
             return
         cm.expire(now_s)
