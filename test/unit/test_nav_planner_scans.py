@@ -3,8 +3,9 @@ the contact"): a node whose cycles lag under load receives many scans per cycle;
 one stamp, a walking leg's points smeared over the scans' time span (12 scans at 25 Hz: 0.48 m
 at 1 m/s, wider than a leg) and the person vanished. Per scan, a 1 m/s pedestrian with the
 emulator's gait stays one person with the right velocity whether 1, 5 or 12 scans arrive per
-cycle, and is not marked in the costmap; a scan delivered out of sequence (the other laser's,
-late) is used at its own stamp and starts nobody."""
+cycle, and is not marked in the costmap; the costmap traces each laser's newest scan; a scan
+delivered out of sequence (the other laser's, late) is used at its own stamp and starts
+nobody."""
 
 from __future__ import annotations
 
@@ -66,7 +67,7 @@ def _walk(scans_per_cycle: int, seed: int = 0, t_end_s: float = 5.5):
     for i in range(int(t_end_s * SCAN_RATE_HZ)):
         t = i / SCAN_RATE_HZ
         rng_m = _ranges(sensor, 0.0, ped.legs(t), rng)
-        p.add_scan(t, (*sensor, 0.0), rng_m, -FOV_RAD / 2, INC_RAD, 0.05, 30.0)
+        p.add_scan(t, (*sensor, 0.0), rng_m, -FOV_RAD / 2, INC_RAD, 0.05, 30.0, "front_laser")
         if (i + 1) % scans_per_cycle == 0:
             p.step(t, robot, np.zeros(3))
             people = [(q.id, q.x, q.y, q.vx, q.vy) for q in p.people(t) if not q.static]
@@ -101,6 +102,44 @@ def test_a_walking_person_stays_one_person_with_his_velocity_whatever_the_scans_
     track = np.array([ped.state(t)[:2] for t in np.arange(t_end - 3.0, t_end, 0.1)])
     near = np.hypot(*(cells[:, None, :] - track[None, :, :]).transpose(2, 0, 1)).min(axis=1)
     assert int((near < 0.3).sum()) == 0
+
+
+def test_the_costmap_traces_each_lasers_newest_scan_the_tracker_every_scan():
+    """12 scans of each of two lasers in one cycle: the tracker takes all 24, the costmap's
+    ray tracing (5-15 ms a scan) the newest of each laser; a box seen only in those is marked,
+    one seen only in an older scan is not (the newer rays clear its place anyway)."""
+    p = _hall_planner()
+    calls = {"trace": 0, "track": 0}
+    trace, track = p.costmap.update_scan, p.tracker.update
+
+    def counted_trace(*a, **k):
+        calls["trace"] += 1
+        return trace(*a, **k)
+
+    def counted_track(*a, **k):
+        calls["track"] += 1
+        return track(*a, **k)
+
+    p.costmap.update_scan, p.tracker.update = counted_trace, counted_track
+    rng = np.random.default_rng(7)
+    front, rear = np.array([0.4, 0.0]), np.array([-0.4, 0.0])
+    for i in range(12):
+        t = i / SCAN_RATE_HZ
+        old_box = [(3.0, 2.0)] if i == 0 else []  # a 0.11 m post seen in the first scan only
+        new_box = [(3.0, -2.0)] if i == 11 else []
+        r = _ranges(front, 0.0, old_box + new_box, rng)
+        p.add_scan(t, (*front, 0.0), r, -FOV_RAD / 2, INC_RAD, 0.05, 30.0, "front_laser")
+        r = _ranges(rear, math.pi, [], rng)
+        p.add_scan(t, (*rear, math.pi), r, -FOV_RAD / 2, INC_RAD, 0.05, 30.0, "rear_laser")
+    p.step(11 / SCAN_RATE_HZ, np.zeros(3), np.zeros(3))
+    assert calls == {"trace": 2, "track": 24}
+    cm = p.costmap
+
+    def marked(xy):
+        c = cm.world_to_cell(np.array([xy]))[0]
+        return bool(cm.marks[c[1], c[0]])
+
+    assert marked((3.0 - LEG_R, -2.0)) and not marked((3.0 - LEG_R, 2.0))
 
 
 def test_merged_scans_would_smear_the_legs_past_the_leg_width():

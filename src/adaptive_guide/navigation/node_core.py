@@ -213,6 +213,7 @@ class ObstacleAvoidanceCore:
             angle_increment,
             range_min,
             range_max,
+            frame_id,
         )
 
     def on_human(self, now_s: float, frame_id: str, stamp: Any, x: float, y: float) -> None:

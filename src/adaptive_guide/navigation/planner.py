@@ -134,6 +134,7 @@ class Scan:
     sensor_xy: np.ndarray
     end_xy: np.ndarray
     is_hit: np.ndarray
+    source: str | None = None  # the laser's frame (None: a source of its own)
 
 
 @dataclass(frozen=True)
@@ -239,15 +240,24 @@ class NavigationPlanner:
             self.costmap = Costmap.window(self.p.costmap, self.fp.inscribed_radius_m, x, y, frame)
 
     def add_scan(
-        self, stamp_s: float, sensor_pose, ranges, angle_min, angle_increment, range_min, range_max
+        self,
+        stamp_s: float,
+        sensor_pose,
+        ranges,
+        angle_min,
+        angle_increment,
+        range_min,
+        range_max,
+        source: str | None = None,
     ) -> None:
-        """A scan [m, rad] from the laser at ``sensor_pose`` (global frame) at ``stamp_s`` [s],
-        kept for the next cycle. Thread-safe without the caller's lock (see _scans_lock)."""
+        """A scan [m, rad] from the laser ``source`` (its frame; None: a laser of its own) at
+        ``sensor_pose`` (global frame) at ``stamp_s`` [s], kept for the next cycle. Thread-safe
+        without the caller's lock (see _scans_lock)."""
         far = self.p.costmap.raytrace_range_m + self.p.path_spacing_m
         ends, hit = scan_points(
             sensor_pose, ranges, angle_min, angle_increment, range_min, range_max, far
         )
-        scan = Scan(stamp_s, np.asarray(sensor_pose[:2], float), ends, hit)
+        scan = Scan(stamp_s, np.asarray(sensor_pose[:2], float), ends, hit, source)
         with self._scans_lock:
             self.scans.append(scan)
 
@@ -377,10 +387,14 @@ class NavigationPlanner:
 
     def _process_scans(self, now_s: float, robot: np.ndarray) -> None:
         """The scans received since the last cycle, oldest first, one at a time: each feeds
-        the people tracker with its own stamp and laser position, then clears and marks the
-        costmap (the points of confirmed moving people unmarked). Merging a cycle's scans under
-        one stamp smeared a walking leg over the scans' time span (a node lagging under load
-        merges more of them), and the people vanished from the tracker."""
+        the people tracker with its own stamp and laser position; the newest of each laser
+        then clears and marks the costmap (the points of confirmed moving people unmarked).
+
+        Merging a cycle's scans under one stamp smeared a walking leg over the scans' time
+        span (a node lagging under load merges more of them), and the people vanished from the
+        tracker. The costmap takes each laser's newest scan only (costmap_2d's observation
+        buffer with its default observation_keep_time 0): its ray tracing costs ~5-15 ms a
+        scan, so a lagging cycle that traced all of them (up to 25) lagged more."""
         cm = self.costmap
         with self._scans_lock:
             pending, self.scans = self.scans, []
@@ -400,7 +414,8 @@ class NavigationPlanner:
             return
         # candidates for moving obstacles: not on the static map (2 cells around it)
         near_static_grid = _dilate(cm.static == LETHAL, STATIC_NEIGHBOURHOOD_CELLS)
-        for s in scans:
+        newest = {s.source: i for i, s in enumerate(scans) if s.source is not None}
+        for i, s in enumerate(scans):
             pts = s.end_xy[s.is_hit]
             own = self._person_mask(pts, robot) if len(pts) else np.zeros(0, bool)
             near_static = np.zeros(len(pts), dtype=bool)
@@ -413,6 +428,8 @@ class NavigationPlanner:
             # them); standing still for people_patience_s they are marked again (people.py)
             moving = np.zeros(len(pts), dtype=bool)
             moving[cand] = self.tracker.update(pts[cand], s.stamp_s, s.sensor_xy)
+            if s.source is not None and newest[s.source] != i:
+                continue
             mark = np.zeros(len(s.end_xy), dtype=bool)
             mark[s.is_hit] = ~own & ~moving
             cm.update_scan(s.sensor_xy, s.end_xy, s.is_hit, s.stamp_s, mark)
