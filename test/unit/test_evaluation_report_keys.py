@@ -32,7 +32,7 @@ EXTRAS = {
     "planner_status": 3,
     "planner_text": "goal reached",
     "goals_reached": 0,
-    "tracking_error": {"n": 4, "sum_m": 0.2, "max_m": 0.09},
+    "tracking_error": {"n": 4, "sum_m": 0.2, "max_m": 0.09, "max_at": {"t_s": 3.0}},
     "tracker_status": [(0.0, "searching"), (1.5, "tracking")],
     "message_counts": {"targets": 12},
 }
@@ -73,6 +73,7 @@ def test_report_keeps_every_key_of_the_report_before():
     assert rep["achieved_real_time_factor"] == pytest.approx(1.0)  # 6 s sim in 6 s wall
     assert rep["startup_wall_s"] == 2.0 and rep["wall_s"] == 6.0
     assert rep["tracking_error_mean_m"] == pytest.approx(0.05)
+    assert rep["tracking_error_max_at"] == {"t_s": 3.0}  # when the largest error was
     assert rep["tracker_status"]["counts"] == {"searching": 1, "tracking": 1}
     assert (rep["min_clearance_base_m"], rep["min_clearance_arm_m"]) == (0.21, 0.49)
 

@@ -133,6 +133,8 @@ def _monitor_keys(extras: dict) -> dict:
         "goals_reached": extras.get("goals_reached"),
         "tracking_error_mean_m": (te["sum_m"] / te["n"]) if te.get("n") else None,
         "tracking_error_max_m": te.get("max_m") if te.get("n") else None,
+        # when and where the largest error was: a lock on something else shows here
+        "tracking_error_max_at": te.get("max_at") if te.get("n") else None,
         "tracker_status": summarize_status(extras.get("tracker_status") or []),
     }
 

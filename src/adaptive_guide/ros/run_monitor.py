@@ -107,7 +107,8 @@ class RunMonitor:
         if static_targets:
             self.trace.targets = [(t[0], t[1]) for t in static_targets]
         self.all_targets: dict[tuple[int, int], tuple[float, float]] = {}
-        self.tracking_error = {"n": 0, "sum_m": 0.0, "max_m": 0.0}  # /human_pose vs truth
+        # /human_pose vs truth; where the largest error was (sim time, both positions in odom)
+        self.tracking_error = {"n": 0, "sum_m": 0.0, "max_m": 0.0, "max_at": None}
         self.tracker_status: list[tuple[float, str]] = []  # (t, /legs_tracker/status) changes
         self.fault_events = FaultEventLog()  # the emulator's /emulator/events
         self.safety_state: list[tuple[float, str]] = []  # (t, /safety/state) changes
@@ -234,7 +235,11 @@ class RunMonitor:
                 te = self.tracking_error
                 te["n"] += 1
                 te["sum_m"] += e
-                te["max_m"] = max(te["max_m"], e)
+                if e > te["max_m"]:
+                    te["max_m"] = e
+                    te["max_at"] = {"t_s": now, "estimate_xy_m": [pose[0], pose[1]],
+                                    "truth_xy_m": [truth[0], truth[1]],
+                                    "stamp_s": msg.header.stamp.to_sec()}  # fmt: skip
 
     def _on_tracker_status(self, msg: String) -> None:
         with self.lock:
