@@ -96,6 +96,10 @@ def test_spot_kept_until_reached_then_released_once_per_goal():
     assert u.via(cm, cm.cost.copy(), ROBOT, PERSON, GOAL) is None
     u.reset()  # a new goal: again
     assert u.via(cm, cm.cost.copy(), ROBOT, PERSON, GOAL) is not None
+    # the planner found no clear path to it: dropped, and not made again for this goal
+    u.abandon()
+    assert u.spot is None
+    assert u.via(cm, cm.cost.copy(), ROBOT, PERSON, GOAL) is None
 
 
 def test_dead_end_without_room_changes_nothing():

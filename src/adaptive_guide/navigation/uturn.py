@@ -21,8 +21,9 @@ passing the person: the person's disc is closed to the base, and the path must l
 round the standing person fits; then it goes to the goal. Total detour is bounded by
 ``max_detour_m``; without such a spot nothing changes (the planner's plan as before).
 
-ROS-free; :class:`UTurnManoeuvre` is used by the planner's global plan (one via point per
-goal at most, kept until the base is within ``reached_m`` of it).
+ROS-free; :class:`UTurnManoeuvre` is meant for the planner's global plan (one via point per
+goal at most, kept until the base is within ``reached_m`` of it); it is not wired into
+planner.py yet (the lines it needs, and what it did on Willow's U-turns: docs/bringup.md).
 """
 
 from __future__ import annotations
@@ -126,6 +127,14 @@ class UTurnManoeuvre:
         self.used = False
         self.last_reason = ""
 
+    def abandon(self) -> None:
+        """No verified path to the spot (the planner's footprint check): drop it and plan to
+        the goal as before (no other spot for this goal)."""
+        if self.spot is not None:
+            log.warning("U-turn spot (%.2f, %.2f) abandoned: no clear path to it", *self.spot.xy)
+        self.spot = None
+        self.last_reason = "spot abandoned"
+
     def via(
         self,
         cm: Costmap,
@@ -137,8 +146,9 @@ class UTurnManoeuvre:
         """The point [m] the global plan should go to now instead of ``goal_xy``, or None.
 
         ``cost`` is the plan's copy of the costmap grid (uint8), ``robot`` (x, y, yaw) [m, rad],
-        ``person_xy`` the fresh tracked guided person (None: not known now). Bad input (non
-        finite) gives None: the plan as before."""
+        ``person_xy`` the guided person: the fresh Σ_H, else the trailing point on the base's
+        past path (at a leg's start the tracker has not locked yet); None: not known. Bad
+        input (non-finite) gives None: the plan as before."""
         if self.spot is not None:
             if (
                 math.hypot(robot[0] - self.spot.xy[0], robot[1] - self.spot.xy[1])
