@@ -13,7 +13,7 @@ import os
 import random
 import time
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from multiprocessing import get_context
 from pathlib import Path
@@ -25,6 +25,8 @@ from adaptive_guide.experiments.config import ExperimentParams, load_experiment_
 from adaptive_guide.robot_description import PACKAGE_ROOT
 
 RUNS_DIR = PACKAGE_ROOT / "runs"
+#: trials in parallel by default: one process per core (scripts/experiment --jobs' default too)
+DEFAULT_JOBS = os.cpu_count() or 1
 
 #: the paper's values (Sec. III-B, Fig. 4, Fig. 6a)
 PAPER = {
@@ -90,6 +92,16 @@ def plan_trials(
     ]
 
 
+def warm_imports() -> None:
+    """Import what a trial runs (the lane, the emulator, pybullet, the legs tracker with
+    scikit-learn) without running anything: no PyBullet client is opened, so a process may
+    fork after it."""
+    import pybullet  # noqa: F401
+
+    import adaptive_guide.experiments.lane
+    import adaptive_guide.legs  # noqa: F401
+
+
 def _run_spec(spec: TrialSpec, params: ExperimentParams) -> tuple[TrialSpec, dict, dict]:
     """Worker: one trial in this process (its own PyBullet client)."""
     os.environ.setdefault("OMP_NUM_THREADS", "1")
@@ -112,13 +124,15 @@ def _run_spec(spec: TrialSpec, params: ExperimentParams) -> tuple[TrialSpec, dic
 def run_trials(
     specs: Sequence[TrialSpec],
     out_dir: Path,
-    jobs: int = 2,
+    jobs: int = DEFAULT_JOBS,
     params: ExperimentParams | None = None,
     progress: bool = True,
     desc: str = "trials",
+    executor: Executor | None = None,
 ) -> list[dict]:
     """Run ``specs`` on ``jobs`` processes; writes trials/<name>/{report.json, trace.npz}.
-    Returns the reports in the trials' order."""
+    Returns the reports in the trials' order. ``executor``: a pool already started (e.g. by
+    bench/bench_sweep.py, warmed up as its Dask side is) instead of a new one of ``jobs``."""
     from tqdm import tqdm
 
     out_dir = Path(out_dir)
@@ -140,11 +154,18 @@ def run_trials(
         bar.update(1)
 
     try:
-        if jobs <= 1:
+        if executor is not None:
+            for f in as_completed([executor.submit(_run_spec, s, cfg) for s in specs]):
+                store(*f.result())
+        elif jobs <= 1:
             for spec in specs:
                 store(*_run_spec(spec, cfg))
         else:
-            # fork: the parent holds no PyBullet client; each worker opens its own
+            # fork: the parent holds no PyBullet client; each worker opens its own. The lane's
+            # modules (pybullet, scikit-learn, the cores: 1.1 CPU-s) are imported here once,
+            # before the fork, instead of once in every worker (the wall time stays: the
+            # workers imported in parallel)
+            warm_imports()
             with ProcessPoolExecutor(max_workers=jobs, mp_context=get_context("fork")) as ex:
                 futs = [ex.submit(_run_spec, s, cfg) for s in specs]
                 for f in as_completed(futs):
@@ -231,7 +252,7 @@ def run_validation(
     *,
     subjects: Sequence[int] | None = None,
     conditions: Sequence[str] | None = None,
-    jobs: int = 2,
+    jobs: int = DEFAULT_JOBS,
     short: bool = False,
     drift_scale: float | None = None,
     config_path: str | Path | None = None,
@@ -279,7 +300,7 @@ def run_drift_sweep(
     params: ExperimentParams | None = None,
     *,
     subjects: Sequence[int] | None = None,
-    jobs: int = 2,
+    jobs: int = DEFAULT_JOBS,
     short: bool = False,
     config_path: str | Path | None = None,
     progress: bool = True,
