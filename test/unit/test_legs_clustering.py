@@ -65,3 +65,37 @@ def test_two_legs_together_make_one_wide_cluster():
     (c,) = clusters_of(scene)
     assert c.width_m >= P.merged_legs_min_width_m
     assert abs(c.centroid[1]) < 0.01
+
+
+def test_dbscan_labels_equal_scikit_learns():
+    """legs.clustering.dbscan_labels is scikit-learn's DBSCAN (labels and their numbering,
+    border points to the lowest-numbered cluster) on scan-like and tie-prone point sets."""
+    from sklearn.cluster import DBSCAN
+
+    from adaptive_guide.legs.clustering import dbscan_labels
+
+    rng = np.random.default_rng(7)
+    cases = 0
+    for trial in range(400):
+        n = int(rng.integers(1, 300))
+        k = int(rng.integers(1, 8))
+        centres = rng.uniform(-5.0, 5.0, (k, 2))
+        pts = centres[rng.integers(0, k, n)] + rng.normal(0.0, rng.uniform(0.02, 0.3), (n, 2))
+        if trial % 4 == 0:  # on a 5 cm grid: duplicates and distances exactly eps
+            pts = np.round(pts / 0.05) * 0.05
+        for eps in (float(rng.uniform(0.03, 0.3)), 0.05, 0.1):
+            ms = int(rng.integers(1, 8))
+            ref = DBSCAN(eps=eps, min_samples=ms, algorithm="ball_tree").fit_predict(pts)
+            got = dbscan_labels(pts, eps, ms)
+            assert np.array_equal(got, ref), (trial, eps, ms)
+            cases += 1
+    assert cases == 1200
+    # a border point (x = 0.35 m, 2 neighbours) between two clusters joins the first one sklearn
+    # expands: the cluster of the lowest-index core point (here the right one, listed first)
+    right = [[0.5, 0.0], [0.55, 0.0], [0.6, 0.0], [0.65, 0.0], [0.7, 0.0]]
+    left = [[0.0, 0.0], [0.05, 0.0], [0.1, 0.0], [0.15, 0.0], [0.2, 0.0]]
+    pts = np.array(right + [[0.35, 0.0]] + left)
+    got = dbscan_labels(pts, 0.151, 4)
+    assert got.tolist() == DBSCAN(eps=0.151, min_samples=4).fit_predict(pts).tolist()
+    assert got.tolist() == [0] * 5 + [0] + [1] * 5
+    assert dbscan_labels(np.zeros((0, 2)), 0.1, 3).shape == (0,)

@@ -17,6 +17,7 @@ Both need odometry: without it (the real bag) nothing is rejected.
 
 from __future__ import annotations
 
+import math
 from collections import Counter, deque
 
 import numpy as np
@@ -50,7 +51,7 @@ class StaticMap:
     def reset(self) -> None:
         # per laser: the window's scans (stamp [s], base position in odom [m], cells hit) and
         # how many of them hit each cell
-        self._scans: dict[str, deque[tuple[float, np.ndarray, set]]] = {}
+        self._scans: dict[str, deque[tuple[float, tuple[float, float], set]]] = {}
         self._counts: dict[str, Counter] = {}
         self.memory: dict[tuple[int, int], float] = {}  # static cell -> last confirmed [s]
 
@@ -67,13 +68,16 @@ class StaticMap:
         hit = {(i + di, j + dj) for i, j in set(cells) for di, dj in self._NEIGHBOURS}
         scans = self._scans.setdefault(source, deque())
         counts = self._counts.setdefault(source, Counter())
-        scans.append((stamp_s, np.asarray(base_xy, dtype=float), hit))
+        bx, by = float(base_xy[0]), float(base_xy[1])
+        scans.append((stamp_s, (bx, by), hit))
         counts.update(hit)
         while len(scans) > 1 and stamp_s - scans[1][0] >= self.window_s:
             counts.subtract(scans.popleft()[2])  # keep one scan at least window_s old
         if len(self.memory) > 10000 or (self.memory and len(scans) == 1):
             self.memory = {c: t for c, t in self.memory.items() if stamp_s - t <= self.memory_s}
-        moved = max(float(np.hypot(*(b - base_xy))) for _, b, _ in scans)
+        # plain floats: a window of 25-50 scans per laser, every scan (numpy per pair: 3 % of
+        # a study trial's CPU)
+        moved = max(math.hypot(b[0] - bx, b[1] - by) for _, b, _ in scans)
         judged = stamp_s - scans[0][0] >= 0.9 * self.window_s and moved > self.base_motion_m
         need = self.presence * len(scans)
         static = np.zeros(len(cells), dtype=bool)
