@@ -79,7 +79,57 @@ def test_pedestrians_are_the_bodies_given_each_a_disc_of_its_radius():
     assert ped.body_radius_m == s.pedestrians[0].body_radius_m == 0.22
     assert c.base_m == pytest.approx(0.5 - 0.3075 - 0.22, abs=1e-9)
     assert c.pairs["base", "pedestrian_0"] == c.base_m == c.people_m
-    assert c.pairs["base", "wall_0"] == pytest.approx(alone.base_m, abs=1e-9)
+    # the wall, 1.14 m away, is measured when it is the nearest, not when the pedestrian is
+    assert alone.pairs["base", "wall_0"] == alone.base_m
+    assert ("base", "wall_0") not in c.pairs
+
+
+def test_walls_a_lower_bound_rules_out_are_not_measured_and_nothing_else_changes():
+    """Every part's smallest distance equals the one over all walls and boxes, and every pair
+    within MAP_MEASURED_WITHIN_M (all a contact log can see) is in ``pairs`` with its exact
+    value, on random poses in a walled scenario with boxes."""
+    from adaptive_guide.evaluation.clearance import ARM_BASE_IN_BASE, MAP_MEASURED_WITHIN_M
+    from adaptive_guide.evaluation.polygons import (
+        point_polygon_signed,
+        polygon_distance,
+        rectangle,
+        segment_polygon_distance,
+    )
+    from adaptive_guide.geometry import Pose2D
+
+    s = load_scenario("corridor_two_turns")
+    m = ClearanceModel(s)
+    assert m.named_polygons
+    rng = np.random.default_rng(3)
+    xs = [q[:, 0] for _n, q in m.named_polygons]
+    ys = [q[:, 1] for _n, q in m.named_polygons]
+    lo = (min(map(np.min, xs)), min(map(np.min, ys)))
+    hi = (max(map(np.max, xs)), max(map(np.max, ys)))
+    measured = skipped = 0
+    for _ in range(300):
+        base = (*rng.uniform(lo, hi), float(rng.uniform(-np.pi, np.pi)))
+        ee = tuple(rng.uniform(lo, hi))
+        h = np.array(rng.uniform(lo, hi))
+        c = m.evaluate(base, ee, h)
+        pose = Pose2D(*base)
+        foot = rectangle(base[0], base[1], base[2], *m.base_size)
+        a = np.array(pose.transform_point(ARM_BASE_IN_BASE.x, ARM_BASE_IN_BASE.y))
+        full = {}
+        for name, q in m.named_polygons:
+            full["base", name] = polygon_distance(foot, q)
+            full["arm", name] = segment_polygon_distance(a, np.array(ee), q) - m.arm_radius_m
+            full["person", name] = point_polygon_signed(h, q) - m.person_radius_m
+        for part, got in (("base", c.base_m), ("arm", c.arm_m), ("person", c.person_m)):
+            assert got == min(d for (pt, _n), d in full.items() if pt == part)
+        for key, d in full.items():
+            if d <= MAP_MEASURED_WITHIN_M:
+                assert c.pairs[key] == d, key
+            if key in c.pairs:
+                assert c.pairs[key] == d
+                measured += 1
+            else:
+                skipped += 1
+    assert skipped > measured  # most walls are ruled out by the bound
 
 
 def test_ee_in_odom_matches_the_arm_mount():

@@ -90,8 +90,10 @@ def kind_of(body: str) -> str:
 @dataclass(frozen=True)
 class Clearances:
     """Smallest distance [m] of each part to any obstacle (inf: no obstacle / no part);
-    ``pairs``: the distance [m] of each (part, body) pair, ``people_m``: the smallest distance
-    of any part to a pedestrian's body (inf: no pedestrian)."""
+    ``pairs``: the distance [m] of the (part, body) pairs measured - every pedestrian's, and
+    each wall's, box's or map box's that may be within MAP_MEASURED_WITHIN_M of the part or
+    is needed for its smallest distance (a lower bound rules the others out) - ``people_m``:
+    the smallest distance of any part to a pedestrian's body (inf: no pedestrian)."""
 
     base_m: float
     arm_m: float
@@ -143,6 +145,35 @@ def _segment_point_distances(a: np.ndarray, b: np.ndarray, pts: np.ndarray) -> n
     return np.hypot(*(pts - (a + u[:, None] * ab)).T)
 
 
+class _Rects(NamedTuple):
+    """Rectangles: centres (K, 2) [m], unit axes (K, 2) each, half sizes (K,) [m]."""
+
+    centre: np.ndarray
+    ux: np.ndarray
+    uy: np.ndarray
+    hx: np.ndarray
+    hy: np.ndarray
+
+
+def _rectangles(polys: Sequence[np.ndarray]) -> _Rects:
+    """The rectangles of :func:`~.polygons.rectangle` corner sets (4 x 2: the local corners
+    (+, +), (-, +), (-, -), (+, -))."""
+    q = np.array(polys, dtype=float).reshape(-1, 4, 2)
+    ex, ey = q[:, 0] - q[:, 1], q[:, 0] - q[:, 3]  # 2 hx along local x, 2 hy along local y
+    lx, ly = np.hypot(*ex.T), np.hypot(*ey.T)
+    ux = ex / np.maximum(lx, 1e-12)[:, None]
+    uy = ey / np.maximum(ly, 1e-12)[:, None]
+    return _Rects(q.mean(axis=1), ux, uy, 0.5 * lx, 0.5 * ly)
+
+
+def _point_rect_distances(r: _Rects, pt: np.ndarray) -> np.ndarray:
+    """Distances [m] of the point ``pt`` (2,) to each rectangle (0 inside)."""
+    rel = pt - r.centre
+    dx = np.maximum(np.abs((rel * r.ux).sum(axis=1)) - r.hx, 0.0)
+    dy = np.maximum(np.abs((rel * r.uy).sum(axis=1)) - r.hy, 0.0)
+    return np.hypot(dx, dy)
+
+
 class ClearanceModel:
     """Obstacles of one scenario; :meth:`evaluate` per sample, with the pedestrians' bodies of
     that instant."""
@@ -160,6 +191,12 @@ class ClearanceModel:
         self.base_size = (base_length_m, base_width_m)
         self.named_polygons = named_obstacle_polygons(scenario)
         self.polygons = [poly for _n, poly in self.named_polygons]
+        # the walls' and boxes' rectangles for the cheap lower bounds that pick the ones a
+        # sample measures exactly (as the map's boxes: every pair within
+        # MAP_MEASURED_WITHIN_M and the nearest; the polygon distances were a tenth of a study
+        # trial's CPU, measuring every wall at every sample)
+        self._rects = _rectangles([q for _n, q in self.named_polygons])
+        self._base_circumradius_m = 0.5 * math.hypot(base_length_m, base_width_m)
         # the map's boxes, with their centres and circumradii for the lower bounds
         self.map_polygons = map_obstacle_polygons(scenario)
         corners = np.array([q for _n, q in self.map_polygons]).reshape(-1, 4, 2)
@@ -202,13 +239,31 @@ class ClearanceModel:
             best = min(best, d)
         return best
 
+    def _named(self, part: str, bounds: np.ndarray, exact, disc_d: list, pairs: dict) -> float:
+        """``part``'s distances [m] to the walls and boxes and to the pedestrians' discs
+        (``disc_d``: (name, distance)) into ``pairs``, in scenario order, then the discs; a
+        wall or box is measured exactly (``exact(polygon)``) unless its lower bound
+        (``bounds`` [m]) exceeds both the best so far and MAP_MEASURED_WITHIN_M (the same
+        smallest distance and the same contacts as measuring all). Returns the smallest."""
+        best = min((d for _n, d in disc_d), default=math.inf)
+        got = {}
+        for i in np.argsort(bounds, kind="stable"):
+            if bounds[i] > max(best, MAP_MEASURED_WITHIN_M):
+                break
+            got[i] = d = exact(self.named_polygons[i][1])
+            best = min(best, d)
+        for i in sorted(got):
+            pairs[part, self.named_polygons[i][0]] = got[i]
+        for name, d in disc_d:
+            pairs[part, name] = d
+        return best
+
     def _base(self, base: Pose2D, discs, pairs: dict) -> float:
         foot = rectangle(base.x, base.y, base.yaw, *self.base_size)
-        for name, q in self.named_polygons:
-            pairs["base", name] = polygon_distance(foot, q)
-        for name, c, r in discs:
-            pairs["base", name] = point_polygon_signed(c, foot) - r
-        best = min((pairs["base", n] for n in self._names(discs)), default=math.inf)
+        disc_d = [(name, point_polygon_signed(c, foot) - r) for name, c, r in discs]
+        centre = np.array([base.x, base.y])
+        bounds = _point_rect_distances(self._rects, centre) - self._base_circumradius_m
+        best = self._named("base", bounds, lambda q: polygon_distance(foot, q), disc_d, pairs)
         if not self.map_polygons:
             return best
         # the box centres' distance to the footprint rectangle, less each box's circumradius
@@ -224,34 +279,28 @@ class ClearanceModel:
         a = np.array(base.transform_point(ARM_BASE_IN_BASE.x, ARM_BASE_IN_BASE.y))
         b = np.asarray(ee_xy, dtype=float)
         ra = self.arm_radius_m
-        for name, q in self.named_polygons:
-            pairs["arm", name] = segment_polygon_distance(a, b, q) - ra
-        for name, c, r in discs:
-            pairs["arm", name] = point_segment_distance(c, a, b) - r - ra
-        best = min((pairs["arm", n] for n in self._names(discs)), default=math.inf)
+        disc_d = [(name, point_segment_distance(c, a, b) - r - ra) for name, c, r in discs]
+        # every point of the capsule's axis is within half its length of its midpoint
+        half_m = 0.5 * float(np.hypot(*(b - a)))
+        bounds = _point_rect_distances(self._rects, 0.5 * (a + b)) - half_m - ra
+        exact = lambda q: segment_polygon_distance(a, b, q) - ra  # noqa: E731
+        best = self._named("arm", bounds, exact, disc_d, pairs)
         if not self.map_polygons:
             return best
         bounds = _segment_point_distances(a, b, self._map_c) - self._map_r - ra
-        exact = lambda q: segment_polygon_distance(a, b, q) - ra  # noqa: E731
         return self._nearest_map("arm", bounds, exact, best, pairs)
 
     def _person(self, person_xy: Sequence[float], discs, pairs: dict) -> float:
         h = np.asarray(person_xy, dtype=float)
         rp = self.person_radius_m
-        for name, q in self.named_polygons:
-            pairs["person", name] = point_polygon_signed(h, q) - rp
-        for name, c, r in discs:
-            d = float(np.linalg.norm(h - c)) - r - rp
-            pairs["person", name] = d
-        best = min((pairs["person", n] for n in self._names(discs)), default=math.inf)
+        disc_d = [(name, float(np.linalg.norm(h - c)) - r - rp) for name, c, r in discs]
+        bounds = _point_rect_distances(self._rects, h) - rp
+        exact = lambda q: point_polygon_signed(h, q) - rp  # noqa: E731
+        best = self._named("person", bounds, exact, disc_d, pairs)
         if not self.map_polygons:
             return best
         bounds = np.hypot(*(self._map_c - h).T) - self._map_r - rp
-        exact = lambda q: point_polygon_signed(h, q) - rp  # noqa: E731
         return self._nearest_map("person", bounds, exact, best, pairs)
-
-    def _names(self, discs) -> list[str]:
-        return [n for n, _p in self.named_polygons] + [n for n, _c, _r in discs]
 
     def evaluate(
         self,
