@@ -96,8 +96,11 @@ def wrench_to_base(
     axis adds r × f.
     """
     f = rotation @ np.asarray(force, float)
-    m = rotation @ np.asarray(torque, float) + np.cross(np.asarray(origin, float), f)
-    return (float(f[0]), float(f[1]), float(m[2]))
+    m = rotation @ np.asarray(torque, float)
+    # (r x f)_z on floats: np.cross costs ~50 us a call at 100 Hz (the same products)
+    ox, oy = float(origin[0]), float(origin[1])
+    fx, fy = float(f[0]), float(f[1])
+    return (fx, fy, float(m[2]) + (ox * fy - oy * fx))
 
 
 class BaseAdmittance:
