@@ -110,7 +110,7 @@ people:                          # people.py: legs -> people -> constant-velocit
   person_radius_m: 0.6           # two legs this close are one person (legs tracker's 0.6)
   body_radius_m: 0.25            # the predicted person's disc
   gate_m: 0.5                    # leg to a person's predicted position
-  confirm_hits: 3
+  confirm_hits: 8                # scans before a person is listed (25 Hz a laser: ~0.3 s)
   max_age_s: 0.6                 # dropped this long after the last measurement
   accel_std_mps2: 0.5            # Kalman filter: white-acceleration process noise
   meas_std_m: 0.05

@@ -13,7 +13,9 @@ import pytest
 from adaptive_guide.navigation.people import PeopleParams, PeopleTracker, PredictedPerson
 
 LEG_R = 0.055  # [m] the emulator's pedestrian leg radius
-RATE_S = 0.1  # the planner's control cycle [s]
+RATE_S = 0.1  # one update per 0.1 s [s] (the planner feeds one per scan, 25 Hz a laser)
+#: confirm_hits at this rate: 3 updates = 0.3 s, what the default 8 scans are at 25 Hz
+P10 = PeopleParams(confirm_hits=3)
 
 
 def _leg_points(centre, sensor, rng, n=7, noise=0.005):
@@ -55,7 +57,7 @@ def _ids_and_errors(tr, t, truth):
 
 def test_two_crossing_pedestrians_keep_their_ids_and_velocities():
     rng = np.random.default_rng(1)
-    tr = PeopleTracker()
+    tr = PeopleTracker(P10)
     owner: dict[int, int] = {}  # track id -> pedestrian index
     worst_v_after_1s = 0.0
     closest = np.inf
@@ -99,7 +101,7 @@ def test_prediction_uncertainty_grows_with_the_prediction_time():
 
 def test_a_pedestrian_who_stops_becomes_static_after_the_patience_time():
     rng = np.random.default_rng(3)
-    tr = PeopleTracker(PeopleParams(), patience_s=3.0)
+    tr = PeopleTracker(P10, patience_s=3.0)
     static_at, unmarked = None, []
     for k in range(80):  # walks at 0.8 m/s for 1 s, then stands at (2.8, 1.0)
         t = k * RATE_S
@@ -122,7 +124,7 @@ def test_a_pedestrian_who_stops_becomes_static_after_the_patience_time():
 
 def test_something_leg_sized_that_never_moved_is_static_at_once():
     rng = np.random.default_rng(5)
-    tr = PeopleTracker(PeopleParams(), patience_s=3.0)
+    tr = PeopleTracker(P10, patience_s=3.0)
     for k in range(4):  # a post (or someone standing): an obstacle from its confirmation on
         keep = tr.update(_leg_points((1.5, -0.6), (0, 0), rng), k * RATE_S, np.zeros(2))
         assert not keep.any()

@@ -105,7 +105,10 @@ class PeopleParams:
     person_radius_m: float = param(0.6, lo=0.0, lo_open=True, hi=2.0)
     body_radius_m: float = param(0.25, lo=0.0, hi=2.0)  # the predicted person's disc [m]
     gate_m: float = param(0.5, lo=0.0, lo_open=True, hi=5.0)  # leg to predicted person [m]
-    confirm_hits: int = param(3, lo=1, hi=100)
+    # measurements before a person is listed; one per scan (25 Hz per laser): 8 is ~0.3 s, as
+    # 3 cycles were at 10 Hz; 3 scans (0.1 s) confirmed a walker before his velocity settled,
+    # static at once (never moved) and marked: the sim corridor's pedestrian passed at 0.14 m
+    confirm_hits: int = param(8, lo=1, hi=100)
     max_age_s: float = param(0.6, lo=0.0, hi=10.0)  # dropped this long after the last hit
     # constant-velocity Kalman filter (legs/filter.py): white acceleration, position noise
     accel_std_mps2: float = param(0.5, lo=0.0, lo_open=True, hi=100.0)
