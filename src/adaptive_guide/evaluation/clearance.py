@@ -166,9 +166,10 @@ def _rectangles(polys: Sequence[np.ndarray]) -> _Rects:
     return _Rects(q.mean(axis=1), ux, uy, 0.5 * lx, 0.5 * ly)
 
 
-def _point_rect_distances(r: _Rects, pt: np.ndarray) -> np.ndarray:
-    """Distances [m] of the point ``pt`` (2,) to each rectangle (0 inside)."""
-    rel = pt - r.centre
+def _rect_distances(r: _Rects, pts: np.ndarray) -> np.ndarray:
+    """Distances [m] (0 inside) between rectangles and points, broadcast: each of K rectangles
+    to one point (2,), or one rectangle to each of K points (K, 2)."""
+    rel = pts - r.centre
     dx = np.maximum(np.abs((rel * r.ux).sum(axis=1)) - r.hx, 0.0)
     dy = np.maximum(np.abs((rel * r.uy).sum(axis=1)) - r.hy, 0.0)
     return np.hypot(dx, dy)
@@ -262,17 +263,12 @@ class ClearanceModel:
         foot = rectangle(base.x, base.y, base.yaw, *self.base_size)
         disc_d = [(name, point_polygon_signed(c, foot) - r) for name, c, r in discs]
         centre = np.array([base.x, base.y])
-        bounds = _point_rect_distances(self._rects, centre) - self._base_circumradius_m
+        bounds = _rect_distances(self._rects, centre) - self._base_circumradius_m
         best = self._named("base", bounds, lambda q: polygon_distance(foot, q), disc_d, pairs)
         if not self.map_polygons:
             return best
         # the box centres' distance to the footprint rectangle, less each box's circumradius
-        rel = self._map_c - (base.x, base.y)
-        c, s = math.cos(base.yaw), math.sin(base.yaw)
-        lx, ly = rel @ (c, s), rel @ (-s, c)
-        hx, hy = 0.5 * self.base_size[0], 0.5 * self.base_size[1]
-        out = np.hypot(np.maximum(np.abs(lx) - hx, 0.0), np.maximum(np.abs(ly) - hy, 0.0))
-        bounds = out - self._map_r
+        bounds = _rect_distances(_rectangles([foot]), self._map_c) - self._map_r
         return self._nearest_map("base", bounds, lambda q: polygon_distance(foot, q), best, pairs)
 
     def _arm(self, base: Pose2D, ee_xy: Sequence[float], discs, pairs: dict) -> float:
@@ -282,7 +278,7 @@ class ClearanceModel:
         disc_d = [(name, point_segment_distance(c, a, b) - r - ra) for name, c, r in discs]
         # every point of the capsule's axis is within half its length of its midpoint
         half_m = 0.5 * float(np.hypot(*(b - a)))
-        bounds = _point_rect_distances(self._rects, 0.5 * (a + b)) - half_m - ra
+        bounds = _rect_distances(self._rects, 0.5 * (a + b)) - half_m - ra
         exact = lambda q: segment_polygon_distance(a, b, q) - ra  # noqa: E731
         best = self._named("arm", bounds, exact, disc_d, pairs)
         if not self.map_polygons:
@@ -294,7 +290,7 @@ class ClearanceModel:
         h = np.asarray(person_xy, dtype=float)
         rp = self.person_radius_m
         disc_d = [(name, float(np.linalg.norm(h - c)) - r - rp) for name, c, r in discs]
-        bounds = _point_rect_distances(self._rects, h) - rp
+        bounds = _rect_distances(self._rects, h) - rp
         exact = lambda q: point_polygon_signed(h, q) - rp  # noqa: E731
         best = self._named("person", bounds, exact, disc_d, pairs)
         if not self.map_polygons:
