@@ -29,7 +29,7 @@ import pytest
 from launch_probe import assert_one_parent_per_tf_frame  # beside this file
 from PIL import Image
 
-from adaptive_guide.bringup.sockets import graph_listeners, non_loopback
+from adaptive_guide.bringup.sockets import graph_listeners, local_ipv4, non_loopback
 from adaptive_guide.bringup.viewer import (
     FIRST_DISPLAY,
     _display_free,
@@ -55,18 +55,6 @@ def orange_mask(rgb: np.ndarray) -> np.ndarray:
 def test_orange_mask_picks_the_chassis_colour_only():
     px = np.array([[[255, 115, 0], [230, 104, 0], [255, 255, 127], [255, 0, 0], [40, 40, 40]]])
     assert orange_mask(px).tolist() == [[True, True, False, False, False]]
-
-
-def local_ipv4() -> str | None:
-    """This machine's first non-loopback IPv4 address (``ip -4 -o addr``), None if it has none."""
-    try:
-        text = subprocess.run(["ip", "-4", "-o", "addr"], capture_output=True, text=True).stdout
-    except OSError:
-        return None
-    for addr in re.findall(r"inet (\d+\.\d+\.\d+\.\d+)/", text):
-        if not addr.startswith("127."):
-            return addr
-    return None
 
 
 def run_bringup(

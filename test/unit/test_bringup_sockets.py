@@ -13,6 +13,7 @@ from adaptive_guide.bringup.sockets import (
     Listener,
     descendants,
     graph_listeners,
+    local_ipv4,
     non_loopback,
     parse_proc_net_tcp,
 )
@@ -121,16 +122,6 @@ def _bound_address(address: str, bind_ip: str | None) -> str:
     return r.stdout.strip()
 
 
-def _an_ipv4_of_this_machine() -> str | None:
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
-        try:
-            s.connect(("192.0.2.1", 9))  # TEST-NET-1: no packet is sent by a UDP connect
-        except OSError:
-            return None
-        ip = s.getsockname()[0]
-    return None if ip.startswith("127.") else ip
-
-
 def test_bind_shim_puts_wildcard_binds_on_loopback_or_the_asked_address():
     # without an address (the bringup's default) a wildcard bind listens on loopback only
     assert _bound_address("0.0.0.0", None) == "127.0.0.1"
@@ -139,7 +130,7 @@ def test_bind_shim_puts_wildcard_binds_on_loopback_or_the_asked_address():
     assert _bound_address("0.0.0.0", "eth0") == "127.0.0.1"
     # a bind to a given address is untouched
     assert _bound_address("127.0.0.1", "127.0.0.2") == "127.0.0.1"
-    ip = _an_ipv4_of_this_machine()
+    ip = local_ipv4()
     if ip is not None:  # --ros-ip ADDR: that interface alone, not every one
         assert _bound_address("0.0.0.0", ip) == ip
         assert _bound_address("::", ip) == f"::ffff:{ip}"

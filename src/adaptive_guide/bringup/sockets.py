@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import ipaddress
 import os
+import re
+import subprocess
 from collections.abc import Iterable
 from dataclasses import dataclass
 
@@ -124,3 +126,16 @@ def graph_listeners(roots: Iterable[int]) -> list[Listener]:
 def non_loopback(listeners: Iterable[Listener]) -> list[Listener]:
     """The sockets that accept connections from outside this machine."""
     return [s for s in listeners if not s.loopback]
+
+
+def local_ipv4() -> str | None:
+    """This machine's first non-loopback IPv4 address (``ip -4 -o addr``), None if it has none
+    (an address for ``--ros-ip``)."""
+    try:
+        text = subprocess.run(["ip", "-4", "-o", "addr"], capture_output=True, text=True).stdout
+    except OSError:
+        return None
+    for addr in re.findall(r"inet (\d+\.\d+\.\d+\.\d+)/", text):
+        if not addr.startswith("127."):
+            return addr
+    return None
