@@ -27,6 +27,7 @@ from adaptive_guide.emulator.events import START, EventRecord, EventTimeline
 from adaptive_guide.emulator.pedestrian import PedestrianState
 from adaptive_guide.emulator.scan import ScanData
 from adaptive_guide.geometry import YawFrame, quat_from_yaw
+from adaptive_guide.ros.health_io import subscribe
 
 ODOM = "odom"
 
@@ -283,8 +284,6 @@ class FirstGoalClock:
     KEY = "goal"
 
     def __init__(self, emu, starts_at_goal: bool, callback) -> None:
-        from adaptive_guide.ros.health_io import subscribe
-
         self.emu = emu
         self._sub = None
         timed = emu.faults is not None or bool(emu.pedestrians)
