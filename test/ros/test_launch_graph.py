@@ -182,7 +182,7 @@ def test_the_launch_graph_walks_to_the_scenarios_goal(launch_graph, probe):
     codes = [c for c, _t in walk["status"]]
     assert codes and codes[-1] == 3, walk  # SUCCEEDED
     # ACTIVE before the first SUCCEEDED: goal_sender's goal was taken, then walked to
-    assert 1 in codes and codes.index(1) < codes.index(3), walk
+    assert 1 in codes[: codes.index(3)], walk
     # the true base is where the planner says it arrived
     d = math.dist(walk["true_base_xy_m"], GOAL_XY_M)
     assert d < load_goal_region("bringup").radius_base_m, walk
