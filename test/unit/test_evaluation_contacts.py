@@ -234,3 +234,32 @@ def test_the_report_has_the_contact_and_hold_keys():
     assert plain["contacts"] == [] and plain["people_min_clearance_m"] is None
     assert plain["contacts_by_part"] == {"base": 0, "arm": 0, "person": 0}
     assert (plain["holds"], plain["hold_time_s"]) == (0, 0.0)
+
+
+def test_the_guided_person_inside_the_base_footprint_is_an_avoidable_person_contact():
+    """The emulator has no contact between the walker and the robot: a base turning over the
+    person it guides shows only as the person's disc overlapping the footprint. That is a
+    contact (part ``person``, body ``robot_base``, kind ``robot``), never unavoidable (the
+    robot stood still, yet it is the robot's own person), and no obstacle clearance."""
+    model = ClearanceModel(_hall())
+    r = 0.22  # clearance.PERSON_RADIUS_M
+    half_l = 0.5 * rd.BASE_LENGTH_M
+    log = ContactLog()
+    for k in range(41):  # the person walks from 1.2 m behind the base to 0.1 m into its rear
+        t = k * DT
+        x = min(-1.2 + 0.5 * t, -(half_l + r - 0.1))
+        c = model.evaluate((0.0, 0.0, 0.0), person_xy=(x, 0.0))
+        assert c.person_m > 3.0  # the hall's wall, 4 m away: the base is not an obstacle
+        log.add(t, c, 0.0, 0.0, {})
+    s = log.summary()
+    assert [(e["part"], e["body"], e["kind"]) for e in s["contacts"]] == [
+        ("person", "robot_base", "robot")
+    ]
+    e = s["contacts"][0]
+    assert e["unavoidable"] is False and e["min_clearance_m"] == pytest.approx(-0.1, abs=1e-9)
+    # reached -(half_l + r) + 0 at t = (1.2 - half_l - r) / 0.5
+    assert e["start_s"] == pytest.approx(math.ceil((1.2 - half_l - r) / 0.5 / DT) * DT)
+    assert (s["contacts_by_part"]["person"], s["contacts_avoidable"]) == (1, 1)
+    # 1.2 m behind the base centre (the walk's place) is clear by 1.2 - half_l - r
+    far = model.evaluate((0.0, 0.0, 0.0), person_xy=(-1.2, 0.0)).pairs["person", "robot_base"]
+    assert far == pytest.approx(1.2 - half_l - r)

@@ -46,7 +46,12 @@ PERSON_RADIUS_M = 0.22
 ARM_RADIUS_M = 0.05
 #: the robot's and the person's parts, in the order of the report's ``contacts_by_part``
 PARTS = ("base", "arm", "person")
-PEDESTRIAN = "pedestrian"  # the kind of a pedestrian's body (the others: "wall", "box", "map")
+PEDESTRIAN = "pedestrian"  # a pedestrian's kind (the others: "wall", "box", "map", "robot")
+#: the guided person's contact with the robot's own base (kind "robot"): the emulator has no
+#: contact between the walker and the robot, so a base that drives over the person it guides
+#: (a U-turn swinging round them, a person pressed at its rear) shows only as their disc
+#: overlapping the footprint; measured as the pair ("person", ROBOT_BASE)
+ROBOT_BASE = "robot_base"
 #: besides the nearest, every map box that may be within this [m] of a part is measured into
 #: ``pairs`` (the contact log's pairs; contact_m is 0 by default): a larger margin costs a
 #: polygon distance per box (~1 ms) on a building map
@@ -307,7 +312,9 @@ class ClearanceModel:
     ) -> Clearances:
         """Clearances for the base pose (x, y, yaw) in odom, the handle's plan position in odom
         (None: no arm term), Σ_H (None: no person term) and the pedestrians' bodies of the same
-        instant (the emulator's states, each a disc of its ``body_radius_m``)."""
+        instant (the emulator's states, each a disc of its ``body_radius_m``). ``pairs`` also
+        holds the person's disc against the robot's own base (``ROBOT_BASE``; not an obstacle:
+        it is in no part's smallest clearance, only a contact pair)."""
         discs = [
             (p.name, np.array([float(p.x), float(p.y)]), float(p.body_radius_m))
             for p in pedestrians
@@ -317,6 +324,10 @@ class ClearanceModel:
         base_d = self._base(pose, discs, pairs)
         arm_d = math.inf if ee_xy is None else self._arm(pose, ee_xy, discs, pairs)
         person_d = math.inf if person_xy is None else self._person(person_xy, discs, pairs)
+        if person_xy is not None:
+            foot = rectangle(pose.x, pose.y, pose.yaw, *self.base_size)
+            h = np.asarray(person_xy, dtype=float)
+            pairs["person", ROBOT_BASE] = point_polygon_signed(h, foot) - self.person_radius_m
         people = min(
             (d for (_part, body), d in pairs.items() if kind_of(body) == PEDESTRIAN),
             default=math.inf,

@@ -5,7 +5,8 @@ Both lanes feed a :class:`ContactLog` with every clearance sample
 each (part, body) pair) and the base's and pedestrians' speeds of that instant. A contact
 *episode* is a run of contiguous samples with the clearance of one (part, body) pair at or below
 ``contact_m`` (part: ``base``, ``arm``, ``person``; body: ``wall_<i>``, ``box_<i>``,
-``pedestrian_<i>``). An episode is *unavoidable* only when the robot had been standing still
+``map_<i>``, ``pedestrian_<i>``, and ``robot_base`` for the guided person against the robot's
+own base). An episode is *unavoidable* only when the robot had been standing still
 (base speed below :data:`STILL_SPEED_MPS` and yaw rate below :data:`STILL_YAW_RATE_RADPS`, the
 stall detector's "still") for at least :data:`STILL_BEFORE_S` up to the sample the contact
 starts at, and the other body is a pedestrian walking (speed above :data:`WALKING_SPEED_MPS`)
