@@ -64,5 +64,8 @@ random_patrol:
                                # (a 180 deg turn on the spot lost the person); else the least turn
     min_path_clearance_m: 0.6  # every plan cell >= 0.6 m from occupied cells: no door or passage
                                # narrower than 1.2 m on the way (Willow: scrapes, aborts there)
+    turn_room_m: 1.5           # a goal with less room to occupied/unknown cells than this (no turn
+    exit_tries: 10             # on the spot) needs a next goal within max_turn_rad found in 10 tries
+                               # (Willow seeds 0-8: 32 -> 6 U-turns without room; 9-16: 32 -> 10)
     room:
       min_clearance_m: 0.10    # base, arm and person (1.2 m behind) this far from obstacles

@@ -230,6 +230,70 @@ def test_picker_turns_round_only_at_a_dead_end():
     assert dead_end.check(g.pose) is None
 
 
+def _room_and_dead_end() -> MapRoom:
+    """A 10 m x 8 m room (0.5..10.5 x 0.5..8.5) and, off its east wall, a dead-end corridor
+    1.6 m wide (10.5..18 x 3.7..5.3): in it the guided system cannot turn round (a turn on
+    the spot sweeps the person 1.2 m behind the base through a 1.45 m disc)."""
+    data = np.full((180, 500), 100, dtype=np.int8)
+    _box(data, 0.5, 10.5, 0.5, 8.5, 0)
+    _box(data, 10.5, 18.0, 3.7, 5.3, 0)
+    return MapRoom(OccupancyMap(data, RES, 0.0, 0.0))
+
+
+def _u_turns_without_room(room: MapRoom, start, goals, p: GoalPickParams) -> int:
+    """Goals whose plan leaves more than 2.3 rad off the arrival heading at a place nearer
+    than turn_room_m to an occupied cell (a U-turn the guided system has no room for)."""
+    n, prev = 0, start
+    for g in goals:
+        c = room.cell(prev[0], prev[1])
+        n += g.turn_rad > 2.3 and room.occupied_dist_m[c[1], c[0]] < p.turn_room_m
+        prev = tuple(g.pose)
+    return n
+
+
+def test_picker_leaves_no_goal_but_the_last_in_a_dead_end_it_cannot_turn_in():
+    """Without the look-ahead the picker sends the system deep into the dead end, and the
+    next goal (the way back) is a U-turn in 1.6 m; with it, a goal in the corridor must have
+    a next goal ahead (or room to turn), so U-turns without room are (nearly) gone. The last
+    goal needs no way out."""
+    room = _room_and_dead_end()
+    start = (3.0, 4.5, 0.0)
+    with_exit, without = GoalPickParams(), GoalPickParams(exit_tries=0)
+    a = b = 0
+    for seed in range(8):
+        a += _u_turns_without_room(
+            room, start, pick_goals(room, start, 4, seed, with_exit), with_exit
+        )
+        b += _u_turns_without_room(room, start, pick_goals(room, start, 4, seed, without), without)
+    assert b >= 6  # the bug: the dead end is most of the floor 5 m from the room
+    # with it: at most 2 in 8 patrols (one goal ahead only: a goal at the room's east wall has
+    # its way on only into the corridor, whose goals have none; then the least turn is taken)
+    assert a <= 2 and 3 * a <= b
+
+
+def test_a_goal_has_a_way_out_ahead_or_room_to_turn():
+    from adaptive_guide.navigation.places import PickedGoal, _Cells, _exit
+
+    room = _room_and_dead_end()
+    p = GoalPickParams()
+    cells = _Cells(room, *np.nonzero(room.free & (room.occupied_dist_m >= 0.6)))
+    rng = np.random.default_rng(0)
+
+    def way_out(x, y, yaw, **kw):
+        goal = PickedGoal(Pose2D(x, y, yaw), 5.0, 5.0)
+        return _exit(room, goal, cells, rng, GoalPickParams(**kw) if kw else p)
+
+    mid = way_out(5.5, 4.5, 0.0)  # the room's middle: 3.9 m to the walls, room to turn
+    assert mid is not None and mid.pose.x == 5.5
+    nxt = way_out(16.0, 4.5, math.pi)  # in the corridor facing the room: a goal ahead in it
+    assert nxt is not None and nxt.pose.x < 10.5 and nxt.turn_rad <= p.max_turn_rad
+    assert way_out(12.0, 4.5, 0.0) is None  # facing the dead end: nothing 5 m on ahead
+    assert way_out(16.0, 4.5, 0.0) is None
+    assert way_out(16.0, 4.5, math.pi, min_goal_distance_m=16.0) is None  # the room too near
+    # the corridor is 0.8 m from its walls: with 0.7 m of turn room it could turn anywhere
+    assert way_out(16.0, 4.5, 0.0, turn_room_m=0.7) is not None
+
+
 def test_picker_keeps_plans_out_of_narrow_doors():
     data = np.full((160, 400), 100, dtype=np.int8)
     _box(data, 0.5, 9.5, 0.5, 7.5, 0)  # two rooms, joined by a 0.9 m door at x = 9.5 .. 10.5

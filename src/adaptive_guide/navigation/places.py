@@ -29,7 +29,10 @@ ROS-free. Three things share one check, :class:`MapRoom`:
   with (a turn on the spot of ~180 deg swings the person round the base: in a ROS run the
   legs tracker lost the person, who ended up at the base's rear, and the patrol stalled);
   optionally (``min_path_clearance_m``) only goals whose plan keeps that far from occupied
-  cells all the way (no squeeze through a door narrower than twice that).
+  cells all the way (no squeeze through a door narrower than twice that); and, but for the
+  last, only goals with a way on: room to turn on the spot (``turn_room_m``) or a next goal
+  that leaves within ``max_turn_rad`` (found in ``exit_tries`` tries), so the patrol does not
+  end a leg at the end of a dead end it cannot turn in.
 """
 
 from __future__ import annotations
@@ -86,6 +89,16 @@ class GoalPickParams:
     # every cell of the plan at least this far from an occupied cell's centre [m]: no goal
     # whose plan squeezes through a passage narrower than twice this (0: any plan)
     min_path_clearance_m: float = param(0.6, lo=0.0, hi=10.0)
+    # a way out of every goal but the last: a goal the guided system cannot turn round at
+    # (nearer than turn_room_m to an occupied or unknown cell: a turn on the spot sweeps the
+    # person, D2 + D3 = 1.2 m behind the base, with their 0.25 m body) is taken only when
+    # exit_tries random candidates found a valid next goal from it that leaves within
+    # max_turn_rad (the next goal's last resort); else only when no other was found (Willow:
+    # goals at the end of 1.5 m dead ends left no way on but a U-turn through the walls and
+    # the person). One goal ahead: a dead end longer than min_goal_distance_m can still
+    # hold two goals in a row, the second with no way on
+    turn_room_m: float = param(1.5, lo=0.0, hi=10.0)
+    exit_tries: int = param(10, lo=0, hi=100000)  # 0: no look-ahead
     room: RoomParams = RoomParams()
 
 
@@ -140,6 +153,7 @@ class MapRoom:
         if self.nav.global_planner.allow_unknown:
             ok |= self.cost == UNKNOWN
         self.traversable = ok
+        self._nonfree_dist_m: np.ndarray | None = None  # room_m's, made on first use
         self.component, _ = ndimage.label(ok, structure=np.ones((3, 3)))
 
     @classmethod
@@ -218,6 +232,14 @@ class MapRoom:
         if ca is None or cb is None:
             raise NoPathError("start or goal is off the map")
         return self.planner.plan(self.cost, ca, cb, self.map.resolution_m)
+
+    @property
+    def room_m(self) -> np.ndarray:
+        """Distance [m] from each cell centre to the nearest occupied or unknown cell (unknown
+        cells are no room to turn in: nobody knows them); made on first use."""
+        if self._nonfree_dist_m is None:
+            self._nonfree_dist_m = ndimage.distance_transform_edt(self.free) * self.map.resolution_m
+        return self._nonfree_dist_m
 
     def path_clearance_m(self, path: GridPath) -> float:
         """The smallest distance [m] from a cell of ``path`` to an occupied cell."""
@@ -349,18 +371,17 @@ def pick_goals(
     # candidates: known free cells of the start's component (unknown cells are no goals) and,
     # as every cell of the plan, clear of occupied cells by min_path_clearance_m
     ok = (room.component == label) & room.free & (room.occupied_dist_m >= p.min_path_clearance_m)
-    rows, cols = np.nonzero(ok)
-    res = room.map.resolution_m
-    cx = room.map.origin_x_m + (cols + 0.5) * res
-    cy = room.map.origin_y_m + (rows + 0.5) * res
+    cells = _Cells(room, *np.nonzero(ok))
     goals: list[PickedGoal] = []
     prev = (sx, sy, float(start[2]))
+    exit_goal: PickedGoal | None = None  # the look-ahead's next goal from prev
     for k in range(n):
-        # only cells at min_goal_distance_m .. max_path_length_m (the plan is never shorter
-        # than the straight line): the tries go where a goal can be
-        dist = np.hypot(cx - prev[0], cy - prev[1])
-        near = np.nonzero((dist >= p.min_goal_distance_m) & (dist <= p.max_path_length_m))[0]
-        goal = _pick_one(checker, prev, rows[near], cols[near], rng, p) if near.size else None
+        rows, cols = cells.near(prev, p)
+        exits = cells if p.exit_tries > 0 and k < n - 1 else None
+        goal, found = _pick_one(checker, prev, rows, cols, rng, p, exits)
+        if exit_goal is not None and (goal is None or goal.turn_rad > p.max_turn_rad):
+            goal, found = exit_goal, None  # within the limit, with room: its exit is its room
+        exit_goal = found
         if goal is None:
             raise ValueError(
                 f"goal {k + 1} of {n}: no cell with room {p.min_goal_distance_m} m or more from "
@@ -372,6 +393,23 @@ def pick_goals(
     return goals
 
 
+class _Cells:
+    """The goal candidates (rows, cols of the map) and their centres [m]."""
+
+    def __init__(self, room: MapRoom, rows: np.ndarray, cols: np.ndarray):
+        res = room.map.resolution_m
+        self.rows, self.cols = rows, cols
+        self.cx = room.map.origin_x_m + (cols + 0.5) * res
+        self.cy = room.map.origin_y_m + (rows + 0.5) * res
+
+    def near(self, prev, p: GoalPickParams) -> tuple[np.ndarray, np.ndarray]:
+        """Only cells at min_goal_distance_m .. max_path_length_m from ``prev`` (the plan is
+        never shorter than the straight line): the tries go where a goal can be."""
+        dist = np.hypot(self.cx - prev[0], self.cy - prev[1])
+        i = np.nonzero((dist >= p.min_goal_distance_m) & (dist <= p.max_path_length_m))[0]
+        return self.rows[i], self.cols[i]
+
+
 def _with_room(room: MapRoom, rp: RoomParams) -> MapRoom:
     """``room`` with other room parameters (the costmap and components are shared)."""
     other = object.__new__(MapRoom)
@@ -380,39 +418,76 @@ def _with_room(room: MapRoom, rp: RoomParams) -> MapRoom:
     return other
 
 
-def _pick_one(room, prev, rows, cols, rng, p: GoalPickParams) -> PickedGoal | None:
+def _pick_one(
+    room, prev, rows, cols, rng, p: GoalPickParams, exits: _Cells | None = None
+) -> tuple[PickedGoal | None, PickedGoal | None]:
     """One goal from ``prev`` (x, y, arrival yaw): the first valid candidate within the turn
-    limit, else the valid one with the smallest turn (None: no valid candidate at all)."""
-    res = room.map.resolution_m
-    ox, oy = room.map.origin_x_m, room.map.origin_y_m
-    fallback: PickedGoal | None = None
-    for _ in range(p.max_tries_per_goal):
+    limit (with ``exits``: and a way out of it, :func:`_exit`), else the valid one with the
+    smallest turn, then one without a way out. Returns (goal or None, the next goal its way
+    out found, or None)."""
+    fallback: tuple[bool, float, PickedGoal] | None = None  # (stuck there, turn, goal)
+    for _ in range(p.max_tries_per_goal if len(rows) else 0):
         i = int(rng.integers(len(rows)))
-        x, y = ox + (cols[i] + 0.5) * res, oy + (rows[i] + 0.5) * res
-        straight = math.hypot(x - prev[0], y - prev[1])
-        if straight < p.min_goal_distance_m or straight > p.max_path_length_m:
-            continue  # the plan is never shorter than the straight line
-        if room.cost[rows[i], cols[i]] >= INSCRIBED:
+        goal = _candidate(room, prev, int(rows[i]), int(cols[i]), p)
+        if goal is None:
             continue
-        try:
-            path = room.plan(prev[:2], (x, y))
-        except NoPathError:
-            continue
-        xy = room.path_xy(path)
-        length = path_length_m(xy)
-        if length > p.max_path_length_m:
-            continue
-        clearance = room.path_clearance_m(path)
-        if clearance < p.min_path_clearance_m:
-            continue
-        yaw = arrival_heading(xy, p.arrival_chord_m)
-        if room.check((x, y, yaw)) is not None:
-            continue
-        leave = arrival_heading(xy[::-1], p.arrival_chord_m) + math.pi  # the first chord
-        turn = abs(wrap_angle(leave - prev[2]))
-        goal = PickedGoal(Pose2D(x, y, yaw), length, straight, turn, clearance)
-        if turn <= p.max_turn_rad:
-            return goal
-        if fallback is None or turn < fallback.turn_rad:
-            fallback = goal
-    return fallback
+        if goal.turn_rad > p.max_turn_rad:
+            rank = (False, goal.turn_rad, goal)
+        elif exits is None:
+            return goal, None
+        else:
+            found = _exit(room, goal, exits, rng, p)
+            if found is not None:
+                return goal, (None if found is goal else found)
+            rank = (True, goal.turn_rad, goal)  # arrives well, leaves by a turn it has no room for
+        if fallback is None or rank[:2] < fallback[:2]:
+            fallback = rank
+    return (None if fallback is None else fallback[2]), None
+
+
+def _candidate(room, prev, row: int, col: int, p: GoalPickParams) -> PickedGoal | None:
+    """The goal at cell (col, row) from ``prev`` when it is valid (module doc), else None."""
+    res = room.map.resolution_m
+    x, y = room.map.origin_x_m + (col + 0.5) * res, room.map.origin_y_m + (row + 0.5) * res
+    straight = math.hypot(x - prev[0], y - prev[1])
+    if straight < p.min_goal_distance_m or straight > p.max_path_length_m:
+        return None  # the plan is never shorter than the straight line
+    if room.cost[row, col] >= INSCRIBED:
+        return None
+    try:
+        path = room.plan(prev[:2], (x, y))
+    except NoPathError:
+        return None
+    xy = room.path_xy(path)
+    length = path_length_m(xy)
+    if length > p.max_path_length_m:
+        return None
+    clearance = room.path_clearance_m(path)
+    if clearance < p.min_path_clearance_m:
+        return None
+    yaw = arrival_heading(xy, p.arrival_chord_m)
+    if room.check((x, y, yaw)) is not None:
+        return None
+    leave = arrival_heading(xy[::-1], p.arrival_chord_m) + math.pi  # the first chord
+    turn = abs(wrap_angle(leave - prev[2]))
+    return PickedGoal(Pose2D(x, y, yaw), length, straight, turn, clearance)
+
+
+def _exit(room, goal: PickedGoal, cells: _Cells, rng, p: GoalPickParams) -> PickedGoal | None:
+    """The way out of ``goal``: ``goal`` itself when it has turn_room_m of room (to occupied
+    and unknown cells: it can turn there), else a valid next goal from it within max_turn_rad
+    among exit_tries random candidates (None: no way out found)."""
+    if _has_room(room, goal, p):
+        return goal
+    rows, cols = cells.near(tuple(goal.pose), p)
+    for _ in range(p.exit_tries if len(rows) else 0):
+        i = int(rng.integers(len(rows)))
+        nxt = _candidate(room, tuple(goal.pose), int(rows[i]), int(cols[i]), p)
+        if nxt is not None and nxt.turn_rad <= p.max_turn_rad:
+            return nxt
+    return None
+
+
+def _has_room(room, goal: PickedGoal, p: GoalPickParams) -> bool:
+    c = room.cell(goal.pose.x, goal.pose.y)
+    return c is not None and bool(room.room_m[c[1], c[0]] >= p.turn_room_m)
