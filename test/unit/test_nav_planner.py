@@ -421,33 +421,8 @@ def test_a_u_turn_plans_round_the_guided_person_where_there_is_room(width_m):
         assert np.max(np.abs(path[:, 1])) > reach - 0.1  # it went round, not through
     else:
         assert d.min() < 0.1  # through the person's place, as without the rule
-    # Σ_H stale (a leg's start: the tracker has not locked yet): the person is where the
-    # guidance puts them, D2 + D3 behind the base on its past path (here none yet: straight
-    # behind it, the person's place), so the path still goes round; before, it went through
+    # a stale Σ_H is no obstacle: the straight path through the person's old place
     p._now = 1.0 + p.p.human_pose_timeout_s + 0.1
     if width_m > 2.0:
         stale = p._plan_global(robot)
-        place = p.trailing_points(robot)[1]
-        assert np.hypot(*(place - person)) < 0.05
-        assert np.min(np.hypot(stale[:, 0] - place[0], stale[:, 1] - place[1])) >= (
-            reach - math.sqrt(2) * res
-        )
-
-
-def test_without_sigma_h_the_person_is_on_the_base_s_past_path():
-    """No Σ_H at all: the base came along y = 0 from the west and stands at (6, 0) facing
-    east; a goal back west is planned round the person's place on that path, 1.2 m behind,
-    not through it (the first plan of every U-turn leg before the tracker locks)."""
-    p = NavigationPlanner()
-    p.set_map(_hall_map(width_m=4.0))
-    for x in np.arange(3.0, 6.0001, 0.05):
-        p._update_history(np.array([x, 0.0, 0.0]))
-    robot = np.array([6.0, 0.0, 0.0])
-    assert p.set_goal(0.0, 0.0, 0.0, math.pi)[0] == ACTIVE
-    place = p.trailing_points(robot)[1]
-    assert place == pytest.approx([6.0 - 1.2, 0.0], abs=0.06)
-    path = p._plan_global(robot)
-    reach = p.fp.person_radius_m + p.fp.inscribed_radius_m
-    d = np.hypot(path[:, 0] - place[0], path[:, 1] - place[1])
-    assert d.min() >= reach - math.sqrt(2) * p.costmap.resolution_m
-    assert path[-1, 0] == pytest.approx(0.0)
+        assert np.min(np.hypot(stale[:, 0] - person[0], stale[:, 1] - person[1])) < 0.1

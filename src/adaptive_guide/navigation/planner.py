@@ -317,14 +317,6 @@ class NavigationPlanner:
         if math.isfinite(x) and math.isfinite(y):
             self.human = (stamp_s, np.array([x, y]))
 
-    def _fresh_human_xy(self, now_s: float | None = None) -> np.ndarray | None:
-        """Σ_H [m] when it is at most human_pose_timeout_s old at ``now_s`` (default: this
-        cycle's time), else None."""
-        now_s = self._now if now_s is None else now_s
-        if self.human is None or now_s - self.human[0] > self.p.human_pose_timeout_s:
-            return None
-        return self.human[1]
-
     def _update_history(self, robot: np.ndarray) -> None:
         """The base's past positions (every path_spacing_m, the last 3 m): where the handle and
         the person are (Algorithm 1 puts X_EE_des and X_H_des on this history)."""
@@ -368,8 +360,9 @@ class NavigationPlanner:
             n = float(np.hypot(*d))
             return (0.0, 0.0) if n < 1e-9 else (speed * d[0] / n, speed * d[1] / n)
 
-        fresh = self._fresh_human_xy()
-        person = ext[qi] if fresh is None else fresh
+        person = ext[qi]
+        if self.human is not None and self._now - self.human[0] <= self.p.human_pose_timeout_s:
+            person = self.human[1]
         return tuple(ext[hi]), vel(hi), tuple(person), vel(qi)
 
     def _person_mask(self, pts: np.ndarray, robot: np.ndarray) -> np.ndarray:
@@ -388,9 +381,8 @@ class NavigationPlanner:
         hx = -self.p.footprint.handle_distance_m - 0.5 * self.p.footprint.person_distance_m
         behind = (bx < -fp.half_length_m + BEHIND_MARGIN_M) & (np.hypot(bx - hx, by) <= r)
         mask = body | near | behind
-        fresh = self._fresh_human_xy()
-        if fresh is not None:
-            mask |= np.hypot(*(pts - fresh).T) <= self.p.human_filter_radius_m
+        if self.human is not None and self._now - self.human[0] <= self.p.human_pose_timeout_s:
+            mask |= np.hypot(*(pts - self.human[1]).T) <= self.p.human_filter_radius_m
         return mask
 
     def _process_scans(self, now_s: float, robot: np.ndarray) -> None:
@@ -447,9 +439,8 @@ class NavigationPlanner:
         never the guided person (her points are not candidates, see _person_mask, and no
         person within human_filter_radius_m of a fresh Σ_H is listed); static ones flagged."""
         out = self.tracker.people(now_s)
-        fresh = self._fresh_human_xy(now_s)
-        if fresh is not None:
-            hx, hy = fresh
+        if self.human is not None and now_s - self.human[0] <= self.p.human_pose_timeout_s:
+            hx, hy = self.human[1]
             r = self.p.human_filter_radius_m
             out = [q for q in out if math.hypot(q.x - hx, q.y - hy) > r]
         return out
@@ -514,24 +505,16 @@ class NavigationPlanner:
                 c[start[1], start[0]] = min(int(c[start[1], start[0]]), MAX_NON_OBSTACLE)
         raise NoPathError("no path keeps the whole guided system (base, arm, person) clear")
 
-    def _guided_person_xy(self, robot: np.ndarray) -> np.ndarray:
-        """Where the guided person is [m]: the fresh Σ_H, else their place on the base's own
-        past path at D2 + D3 (Algorithm 1 lines 16-22; straight behind the base where the
-        history is shorter: a leg's start, before the legs tracker has locked)."""
-        fresh = self._fresh_human_xy()
-        return self.trailing_points(robot)[1] if fresh is None else fresh
-
     def _with_guided_person(self, cost: np.ndarray, robot: np.ndarray) -> np.ndarray | None:
-        """A copy of ``cost`` (the global plan's) with the guided person's disc not traversable
-        for the base: cells within the person's radius + the base's inscribed radius of
-        :meth:`_guided_person_xy` at INSCRIBED (at least). Without a fresh Σ_H the person is
-        where the guidance put them (at a leg's start the tracker has not locked yet, and the
-        first plan of a goal behind the robot went straight through the person standing
-        there). None when the person stands within that distance of the robot (pressed
-        against the base: the robot's own disc is freed anyway, and a plan must leave from
-        where it is)."""
+        """A copy of ``cost`` (the global plan's) with the fresh guided person's disc not
+        traversable for the base: cells within the person's radius + the base's inscribed
+        radius of Σ_H at INSCRIBED (at least). None without a fresh Σ_H or when the person
+        stands within that distance of the robot (pressed against the base: the robot's own
+        disc is freed anyway, and a plan must leave from where it is)."""
+        if self.human is None or self._now - self.human[0] > self.p.human_pose_timeout_s:
+            return None
         cm = self.costmap
-        hx, hy = self._guided_person_xy(robot)
+        hx, hy = self.human[1]
         reach = self.fp.person_radius_m + self.fp.inscribed_radius_m  # [m]
         if math.hypot(hx - robot[0], hy - robot[1]) <= reach:
             return None
