@@ -264,8 +264,7 @@ class ClearanceModel:
             pairs[part, name] = d
         return best
 
-    def _base(self, base: Pose2D, discs, pairs: dict) -> float:
-        foot = rectangle(base.x, base.y, base.yaw, *self.base_size)
+    def _base(self, base: Pose2D, foot: np.ndarray, discs, pairs: dict) -> float:
         disc_d = [(name, point_polygon_signed(c, foot) - r) for name, c, r in discs]
         centre = np.array([base.x, base.y])
         bounds = _rect_distances(self._rects, centre) - self._base_circumradius_m
@@ -321,11 +320,11 @@ class ClearanceModel:
         ]
         pose = Pose2D(*(float(v) for v in base))
         pairs: dict[tuple[str, str], float] = {}
-        base_d = self._base(pose, discs, pairs)
+        foot = rectangle(pose.x, pose.y, pose.yaw, *self.base_size)  # the base's footprint
+        base_d = self._base(pose, foot, discs, pairs)
         arm_d = math.inf if ee_xy is None else self._arm(pose, ee_xy, discs, pairs)
         person_d = math.inf if person_xy is None else self._person(person_xy, discs, pairs)
         if person_xy is not None:
-            foot = rectangle(pose.x, pose.y, pose.yaw, *self.base_size)
             h = np.asarray(person_xy, dtype=float)
             pairs["person", ROBOT_BASE] = point_polygon_signed(h, foot) - self.person_radius_m
         people = min(

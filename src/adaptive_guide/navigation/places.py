@@ -380,7 +380,9 @@ def pick_goals(
         exits = cells if p.exit_tries > 0 and k < n - 1 else None
         goal, found = _pick_one(checker, prev, rows, cols, rng, p, exits)
         if exit_goal is not None and (goal is None or goal.turn_rad > p.max_turn_rad):
-            goal, found = exit_goal, None  # within the limit, with room: its exit is its room
+            # the look-ahead's next goal: valid and within the turn limit from prev (its own
+            # way on was not looked for)
+            goal, found = exit_goal, None
         exit_goal = found
         if goal is None:
             raise ValueError(
@@ -489,5 +491,6 @@ def _exit(room, goal: PickedGoal, cells: _Cells, rng, p: GoalPickParams) -> Pick
 
 
 def _has_room(room, goal: PickedGoal, p: GoalPickParams) -> bool:
+    """Can the guided system turn on the spot at ``goal`` (turn_room_m of room there)?"""
     c = room.cell(goal.pose.x, goal.pose.y)
     return c is not None and bool(room.room_m[c[1], c[0]] >= p.turn_room_m)
