@@ -17,3 +17,8 @@ stop_deceleration: [1.5, 1.5, 3.0]       # [m/s^2, m/s^2, rad/s^2]
 stop_alpha_limit: 0.0
 alpha_limit_timeout_s: 0.5               # /safety/alpha_limit older than this is missing
 require_alpha_limit: false               # true (graph with the supervisor): missing limit = brake
+# planner hold (issue 11, docs/obstacle_avoidance.md): while /obstacle_avoidance/hold is true,
+# eq. 12 is suspended and the base ramps to rest at hold_deceleration, the person's push ignored
+brake_on_hold: true
+hold_deceleration: [1.0, 1.0, 2.0]       # [m/s^2, m/s^2, rad/s^2] (= max_acceleration: no yank)
+hold_timeout_s: 0.5                      # /obstacle_avoidance/hold older than this: no hold

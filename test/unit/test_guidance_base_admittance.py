@@ -124,3 +124,62 @@ def test_the_step_brakes_on_a_zero_or_bad_limit_and_when_a_required_limit_is_mis
     assert req.brake(0.0)  # required and never seen
     req.on_alpha_limit(0.0, 1.0)
     assert not req.brake(0.4) and req.brake(0.6)  # stale after alpha_limit_timeout_s = 0.5 s
+
+
+def test_a_planner_hold_ramps_to_rest_at_the_hold_deceleration_and_ignores_the_push():
+    """/obstacle_avoidance/hold (issue 11): from 0.5 m/s the base ramps down at
+    hold_deceleration (1 m/s^2: as eq. 12's own bound, no yank) and stands while the guided
+    person pushes the handle with 40 N (eq. 12 without the hold: that push drives the base at
+    0.25 m/s, into the pedestrian it yields to)."""
+    p = BaseAdmittanceParams()
+    push = (40.0, 0.0, 0.0)
+    held, free = BaseAdmittance(p), BaseAdmittance(p)
+    held.v[:] = free.v[:] = [0.5, 0.0, 0.3]
+    vs = np.array([held.step((0.0, 0.0, 0.0), push, hold=True) for _ in range(300)])
+    a = np.array(p.hold_deceleration)
+    steps = np.abs(np.diff(np.vstack([[0.5, 0.0, 0.3], vs]), axis=0))
+    assert np.all(steps <= a * p.sample_time_s + 1e-12)  # never faster than the bound
+    k = next(i for i, v in enumerate(vs) if v[0] == 0.0)
+    assert (k + 1) * p.sample_time_s == pytest.approx(0.5 / a[0], abs=0.011)  # 0.5 s
+    assert np.all(vs[k + 1 :] == 0.0)  # stands for 2.5 s against the push
+    for _ in range(300):
+        v = free.step((0.0, 0.0, 0.0), push)
+    assert v[0] == pytest.approx(40.0 / p.virtual_damping[0], abs=1e-3)  # 0.25 m/s: pushed on
+    # the hold ends: eq. 12 goes on from rest, bounded by max_acceleration
+    v1 = held.step((80.0, 0.0, 0.0), push)
+    assert 0.0 < v1[0] <= p.max_acceleration[0] * p.sample_time_s + 1e-12
+
+
+def test_the_step_holds_on_a_fresh_true_hold_only_and_the_safety_brake_wins():
+    from adaptive_guide.guidance.steps import BaseAdmittanceStep
+
+    step = BaseAdmittanceStep(BaseAdmittanceParams())
+    assert not step.hold(0.0)  # never heard of a planner: no hold
+    step.on_hold(0.0, True)
+    assert step.hold(0.4) and not step.hold(0.6)  # stale after hold_timeout_s = 0.5 s
+    step.on_hold(1.0, False)
+    assert not step.hold(1.1)
+    step.on_hold(2.0, True)
+    step.on_virtual_torques(2.0, (80.0, 0.0, 0.0))
+    step.core.v[:] = [0.5, 0.0, 0.0]
+    v = step.step(2.0)
+    assert step.holding and not step.braking
+    assert v[0] == pytest.approx(0.5 - 1.0 * 0.01)  # hold_deceleration, τ_vir ignored
+    step.on_alpha_limit(2.0, 0.0)
+    v = step.step(2.01)
+    assert step.braking and not step.holding
+    assert v[0] == pytest.approx(0.49 - 1.5 * 0.01)  # the safety stop's stop_deceleration
+    off = BaseAdmittanceStep(replace(BaseAdmittanceParams(), brake_on_hold=False))
+    off.on_hold(0.0, True)
+    assert not off.hold(0.1)
+
+
+def test_hold_deceleration_needs_three_positive_values():
+    with pytest.raises(ValueError, match="hold_deceleration"):
+        replace(P, hold_deceleration=[1.0, 1.0])
+    from adaptive_guide.params import ParamError, from_mapping
+
+    with pytest.raises(ParamError, match=r"base_admittance/hold_deceleration\[1\]: 0.0 is below"):
+        from_mapping(
+            BaseAdmittanceParams, {"hold_deceleration": [1.0, 0.0, 1.0]}, "base_admittance"
+        )

@@ -479,3 +479,20 @@ def test_a_hold_follows_the_braking_base_then_stays_where_it_came_to_rest():
     state["hold"] = True
     out = core.cycle(2.1)  # a new hold latches at once (the base is slow) at the base's pose
     assert out.targets[0, 0] == pytest.approx(x, abs=1e-9)
+
+
+def test_the_hold_flag_is_true_only_while_an_active_goal_holds():
+    """/obstacle_avoidance/hold: no goal -> false; an active goal with a band -> false; the
+    guard's hold (a person walking head-on at the robot) -> true; the goal ended -> false."""
+    core, _, _ = _core()
+    out = core.cycle(0.0)
+    assert out is None or not out.hold  # no goal: the base is idle, not held
+    assert core.on_goal(0.0, "map", 0.0, Pose2D(6.0, 0.0, 0.0)).status == ACTIVE
+    out = core.cycle(0.1)
+    assert len(out.targets) >= 3 and not out.hold
+    core.planner.people = lambda now_s: [PredictedPerson(7, 2.5, 0.0, -1.2, 0.0, 0.25, 0.1)]
+    out = core.cycle(0.2)
+    assert out.guard.stop and out.hold
+    core.planner.status = ABORTED
+    core.planner.goal = None
+    assert not core.cycle(0.3).hold

@@ -144,6 +144,11 @@ class TargetSource(Protocol):
     def text(self) -> str:
         """The planner's status text (why it aborted)."""
 
+    @property
+    def hold_published(self) -> bool | None:
+        """What the last ``update`` published on /obstacle_avoidance/hold (None: nothing, as
+        a cycle between the node's timer ticks or one without a pose)."""
+
     def bind(self, emu) -> None:
         """The trial's emulator exists (before the first tick)."""
 
@@ -172,6 +177,7 @@ class FixedTargets:
     aborted = False
     succeeded = False
     text = ""
+    hold_published = None  # no planner: no /obstacle_avoidance/hold
 
     def __init__(self, targets: Sequence[Pose2D]):
         self.targets = list(targets)
@@ -607,6 +613,8 @@ def _run(run: LaneRun) -> TrialResult:
             st.hg.set_targets(tg)
             # every target ever sent (the predefined list once; the planner's bands over time)
             rec.trace.targets.extend((q.x, q.y) for q in tg)
+        if src.hold_published is not None:  # /obstacle_avoidance/hold -> base_admittance
+            st.adm.on_hold(t, src.hold_published)
         if src.aborted:  # the planner gave up: nothing will move
             outcome = _verdict(judge, t, emu, src) or ABORTED
             break

@@ -137,6 +137,7 @@ class PlannerTargets:
         self._next_s = -np.inf
         self.status: int | None = None  # the last /obstacle_avoidance/status (GoalStatus)
         self.text = ""
+        self.hold_published: bool | None = None  # this update's /obstacle_avoidance/hold
         self.cycles = 0
         self.plan_time_s = 0.0  # wall time in the core's cycles [s]
 
@@ -181,6 +182,7 @@ class PlannerTargets:
             report = self.core.on_goal(t_s, GOAL_FRAME, t_s, self._goal)
             self.status, self.text = report.status, report.text
             self._goal_sent = True
+        self.hold_published = None
         if t_s + 1e-9 < self._next_s:
             return None
         self._next_s = t_s + self.period_s
@@ -191,6 +193,7 @@ class PlannerTargets:
         if out is None:
             return None
         self.status, self.text = out.status.status, out.status.text
+        self.hold_published = out.hold
         if out.targets is None:
             return None
         return [Pose2D(float(x), float(y), float(a)) for x, y, a in out.targets]

@@ -22,6 +22,16 @@ suspended and every axis brakes linearly at ``stop_deceleration`` to zero, τ_vi
 ignored (the person's push must not move a stopped base). α_B = 0 alone only removes the virtual
 torque, and eq. 10's tail (M / D = 0.25 s) under the 1 m/s² bound takes 0.66 s from 0.5 m/s; at
 1.5 m/s² the brake takes 0.30 s, so a fault stops the base within the 0.5 s budget.
+
+Planner hold (``hold``, /obstacle_avoidance/hold true: the planner yields to a person, its TTC
+guard stops, or its band is in collision; issue 11): eq. 12 is suspended the same way, every
+axis ramps to zero at ``hold_deceleration`` (the bound of eq. 12's own deceleration,
+max_acceleration, so the person on the handle is not yanked more than by a normal stop) and
+stays there. Why not eq. 12 toward a held target: τ_ext (x gain 1) is the person's push, and a
+held target gives τ_vir = 0 against it, so a guided person stepping into the handle moved the
+held base on at 0.04-0.05 m/s, and turned it 0.5 rad, into the pedestrian it yielded to
+(people_headon_hall_4m and people_group_three, oblivious, through ROS). The safety stop wins
+over the hold (its deceleration).
 """
 
 from __future__ import annotations
@@ -58,6 +68,12 @@ class BaseAdmittanceParams:
     stop_alpha_limit: float = param(0.0, lo=0.0, hi=1.0)
     alpha_limit_timeout_s: float = param(0.5, lo=0.0, lo_open=True)
     require_alpha_limit: bool = param(False)
+    # planner hold: ramp to zero at this bound per axis [m/s^2, m/s^2, rad/s^2] while
+    # /obstacle_avoidance/hold is true and younger than hold_timeout_s (older: no hold; the
+    # planner's targets then go stale too and the virtual torques' stale stop takes over)
+    brake_on_hold: bool = param(True)
+    hold_deceleration: list[float] = param([1.0, 1.0, 2.0], lo=0.0, hi=50.0, lo_open=True)
+    hold_timeout_s: float = param(0.5, lo=0.0, lo_open=True)
     base_frame: str = param("base_link")
     # where a wrench given in base_link or arm_link0 axes acts (Franka O_F_ext_hat_K style: at
     # the handle, in the arm base's axes): ee_link in the default posture, refreshed from
@@ -75,6 +91,7 @@ class BaseAdmittanceParams:
             "external_wrench_gain",
             "wrench_point_in_base_m",
             "stop_deceleration",
+            "hold_deceleration",
         ):
             if len(getattr(self, name)) != 3:
                 raise ValueError(f"{name} needs 3 values (x, y, yaw)")
@@ -114,6 +131,7 @@ class BaseAdmittance:
         self.vmax = np.array(params.max_velocity, float)
         self.amax = np.array(params.max_acceleration, float)
         self.astop = np.array(params.stop_deceleration, float)
+        self.ahold = np.array(params.hold_deceleration, float)
         self.gain = np.array(params.external_wrench_gain, float)
         if not params.use_external_wrench:
             self.gain[:] = 0.0
@@ -130,19 +148,17 @@ class BaseAdmittance:
         tau_vir: Sequence[float] | None,
         tau_ext: Sequence[float] | None = None,
         brake: bool = False,
+        hold: bool = False,
     ) -> np.ndarray:
         """One period: the commanded (v_x [m/s], v_y [m/s], ω_z [rad/s]) in base_link.
 
         tau_vir None (stale or invalid input) starts/continues the stop; tau_ext None = zero.
         Non-finite components count as stale (virtual) or zero (external). ``brake``: the
-        safety stop (module doc), a linear ramp to zero at stop_deceleration.
+        safety stop (module doc), a linear ramp to zero at stop_deceleration; ``hold``: the
+        planner's hold, the same ramp at hold_deceleration (τ ignored in both).
         """
-        if brake:
-            self._stale_v0 = None
-            mag = np.maximum(np.abs(self.v) - self.astop * self.ts, 0.0)
-            self.v = np.sign(self.v) * mag
-            self.v[np.abs(self.v) < 1e-6] = 0.0
-            return self.v.copy()
+        if brake or hold:
+            return self._ramp_to_zero(self.astop if brake else self.ahold)
         vir = None if tau_vir is None else np.asarray(tau_vir, float)
         if vir is not None and not np.all(np.isfinite(vir)):
             vir = None
@@ -167,6 +183,15 @@ class BaseAdmittance:
         v[np.abs(v) < 1e-6] = 0.0
         self.v = v
         return v.copy()
+
+    def _ramp_to_zero(self, decel: np.ndarray) -> np.ndarray:
+        """Each axis |v| down by decel * t_s (a linear ramp to rest, τ ignored); the stale
+        envelope is dropped (the ramp is the stricter bound)."""
+        self._stale_v0 = None
+        mag = np.maximum(np.abs(self.v) - decel * self.ts, 0.0)
+        self.v = np.sign(self.v) * mag
+        self.v[np.abs(self.v) < 1e-6] = 0.0
+        return self.v.copy()
 
     @property
     def stopped(self) -> bool:

@@ -314,6 +314,8 @@ class BaseAdmittanceStep:
         self.vir_stale = False  # the last step had no fresh τ_B^vir
         self.alpha_limit: Input[float] = Input(params.alpha_limit_timeout_s)
         self.braking = False  # the last step was a safety stop
+        self.hold_in: Input[bool] = Input(params.hold_timeout_s)
+        self.holding = False  # the last step was a planner hold
 
     def on_virtual_torques(self, now_s: float, tau: Triple, frame_id: str = "") -> str | None:
         """τ_B^vir = (f_x, f_y, μ_z) in base_link; another frame: ignored."""
@@ -349,6 +351,15 @@ class BaseAdmittanceStep:
         """/safety/alpha_limit; a non-finite value counts as 0 (the safe side: a stop)."""
         self.alpha_limit.set(limit if math.isfinite(limit) else 0.0, now_s)
 
+    def on_hold(self, now_s: float, hold: bool) -> None:
+        """/obstacle_avoidance/hold: true while the planner holds the base (it yields to a
+        person, its TTC guard stops, its band is in collision)."""
+        self.hold_in.set(bool(hold), now_s)
+
+    def hold(self, now_s: float) -> bool:
+        """A planner hold: the last /obstacle_avoidance/hold is true and fresh (brake_on_hold)."""
+        return self.p.brake_on_hold and bool(self.hold_in.fresh(now_s))
+
     def brake(self, now_s: float) -> bool:
         """A safety stop: the limit at or below stop_alpha_limit, or missing while required."""
         limit = self.alpha_limit.fresh(now_s)
@@ -358,8 +369,9 @@ class BaseAdmittanceStep:
 
     def step(self, now_s: float) -> np.ndarray:
         """The commanded (v_x [m/s], v_y [m/s], ω_z [rad/s]) in base_link (eq. 12; the brake
-        during a safety stop)."""
+        during a safety stop, the ramp to rest during a planner hold)."""
         tau_vir = self.vir.fresh(now_s)
         self.vir_stale = tau_vir is None
         self.braking = self.brake(now_s)
-        return self.core.step(tau_vir, self.ext.fresh(now_s), brake=self.braking)
+        self.holding = not self.braking and self.hold(now_s)
+        return self.core.step(tau_vir, self.ext.fresh(now_s), brake=self.braking, hold=self.holding)

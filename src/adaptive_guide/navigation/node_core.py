@@ -118,6 +118,9 @@ class CycleOutput:
     people_horizon_s: float = 0.0  # predict their paths this far for the markers [s]
     guard: GuardDecision | None = None  # the TTC guard's last decision
     guard_diagnostics: bool = False  # publish the guard's /diagnostics status now
+    # /obstacle_avoidance/hold: a goal is ACTIVE and the planner holds (base_admittance then
+    # brakes the base to rest and ignores the person's push)
+    hold: bool = False
 
 
 class ObstacleAvoidanceCore:
@@ -310,6 +313,7 @@ class ObstacleAvoidanceCore:
         return CycleOutput(
             status, targets, res.target_times_s, p.targets_frame, res.global_plan, g, costmap,
             people, self._people_horizon_s(res), guard, self._diagnostics_due(now_s, guard),
+            active and res.hold,
         )  # fmt: skip
 
     def _latched_hold(self, targets: np.ndarray, text: str) -> np.ndarray:

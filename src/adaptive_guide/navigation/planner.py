@@ -154,6 +154,9 @@ class StepResult:
     target_times_s: np.ndarray
     global_plan: np.ndarray | None  # (M, 3) when newly planned, else None
     band: Band | None = None
+    # a hold (_hold, _hold_here): the base must stand, not be pushed on by the guided person
+    # (the node publishes it on /obstacle_avoidance/hold while ACTIVE; base_admittance brakes)
+    hold: bool = False
 
 
 def scan_points(
@@ -650,7 +653,12 @@ class NavigationPlanner:
     def _hold(self, text: str | None = None) -> StepResult:
         """No targets (hold position) with the current status; ``text`` for this cycle only."""
         return StepResult(
-            self.status, self.text if text is None else text, np.zeros((0, 3)), np.zeros(0), None
+            self.status,
+            self.text if text is None else text,
+            np.zeros((0, 3)),
+            np.zeros(0),
+            None,
+            hold=True,
         )
 
     def _goal_reached(self, robot: np.ndarray) -> bool:
@@ -804,6 +812,7 @@ class NavigationPlanner:
             np.zeros(1),
             new_plan,
             band,
+            hold=True,
         )
 
     def _static_person_near(self, now_s: float, poses: np.ndarray) -> int | None:
