@@ -14,7 +14,7 @@ pytestmark = pytest.mark.ros
 rospy = pytest.importorskip("rospy")
 from geometry_msgs.msg import PoseStamped, Twist, Vector3Stamped, WrenchStamped  # noqa: E402
 from nav_msgs.msg import Odometry, Path  # noqa: E402
-from std_msgs.msg import Float64  # noqa: E402
+from std_msgs.msg import Bool, Float64  # noqa: E402
 
 
 class Last:
@@ -256,6 +256,52 @@ def test_base_admittance_and_stop_when_its_input_dies(ros_client, node_procs, ro
     assert cmd.wait(lambda m: cmd.count > n + 20, 5.0) is not None  # still publishing
     assert cmd.msg.linear.x == 0.0  # and stays at zero
     cmd.close()
+
+
+def test_base_admittance_brakes_and_stands_during_a_planner_hold(ros_client, node_procs):
+    """/obstacle_avoidance/hold true: the base pushed on by the person (40 N forward, τ_vir 0,
+    eq. 10: 40 / D_adm = 0.25 m/s) ramps to rest and stands; false, or the planner silent for
+    longer than hold_timeout_s (0.5 s): eq. 12 again."""
+    cmd = Last("/cmd_vel", Twist)
+    hold = {"value": False, "on": True}
+    node_procs("base_admittance")
+    vir = Repeater("/base/virtual_torques", WrenchStamped, lambda: wrench_msg("base_link", 0.0))
+    # pushing forward: -x of arm_link0 (yawed by pi) is +x of base_link
+    hand = Repeater(
+        "/cartesian_impedance_controller/ee_wrench",
+        WrenchStamped,
+        lambda: wrench_msg("arm_link0", -40.0),
+    )
+    pub = rospy.Publisher("/obstacle_avoidance/hold", Bool, queue_size=1)
+
+    def planner() -> None:
+        while hold["on"]:
+            if hold["value"] is not None:
+                pub.publish(Bool(data=hold["value"]))
+            time.sleep(0.1)  # the planner's 10 Hz cycle
+
+    th = threading.Thread(target=planner, daemon=True)
+    th.start()
+    try:
+        assert cmd.wait(lambda m: near(m.linear.x, 0.25, 1e-3), 30.0) is not None, cmd.msg
+        hold["value"] = True
+        assert cmd.wait(lambda m: m.linear.x == 0.0, 5.0) is not None, cmd.msg
+        n = cmd.count
+        assert cmd.wait(lambda m: cmd.count > n + 100, 5.0) is not None  # 1 s on
+        assert cmd.msg.linear.x == 0.0  # stands against the push
+        hold["value"] = False
+        assert cmd.wait(lambda m: near(m.linear.x, 0.25, 1e-3), 10.0) is not None, cmd.msg
+        hold["value"] = True
+        assert cmd.wait(lambda m: m.linear.x == 0.0, 5.0) is not None, cmd.msg
+        hold["value"] = None  # the planner goes silent: its hold expires
+        assert cmd.wait(lambda m: near(m.linear.x, 0.25, 1e-3), 10.0) is not None, cmd.msg
+    finally:
+        hold["on"] = False
+        th.join(timeout=2.0)
+        for r in (vir, hand):
+            r.stop()
+        pub.unregister()
+        cmd.close()
 
 
 def test_human_guidance_predefined_trajectory(ros_client, node_procs, tmp_path):

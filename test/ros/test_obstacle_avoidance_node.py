@@ -190,22 +190,25 @@ def test_map_goal_in_targets_out_and_status(ros_client, node_procs, tmp_path):
 
 def test_scans_block_the_corridor_then_clear_it(ros_client, node_procs, tmp_path):
     """A wall seen by the front laser across the corridor: ABORTED (no path) after the
-    patience; once the rays pass through (no returns: inf) the cells are cleared and a new
-    goal is ACTIVE with targets through the old wall."""
+    patience, /obstacle_avoidance/hold true while the goal waits for a path and false once it
+    is aborted; once the rays pass through (no returns: inf) the cells are cleared and a new
+    goal is ACTIVE with targets through the old wall (and no hold)."""
     rospy = ros_client
     import tf2_ros
     from actionlib_msgs.msg import GoalStatusArray
     from geometry_msgs.msg import PoseStamped, TransformStamped
     from nav_msgs.msg import OccupancyGrid, Odometry, Path
     from sensor_msgs.msg import LaserScan
+    from std_msgs.msg import Bool
 
-    got = {"status": [], "targets": []}
+    got = {"status": [], "targets": [], "hold": []}
     lock = threading.Lock()
     subs = [
         rospy.Subscriber(
             "/obstacle_avoidance/status", GoalStatusArray, lambda m: got["status"].append(m)
         ),
         rospy.Subscriber("/obstacle_avoidance/targets", Path, lambda m: got["targets"].append(m)),
+        rospy.Subscriber("/obstacle_avoidance/hold", Bool, lambda m: got["hold"].append(m.data)),
     ]
     pub_goal = rospy.Publisher("/move_base_simple/goal", PoseStamped, queue_size=1)
     pub_odom = rospy.Publisher("/odom", Odometry, queue_size=1)
@@ -281,6 +284,10 @@ def test_scans_block_the_corridor_then_clear_it(ros_client, node_procs, tmp_path
             "ABORTED in the blocked corridor",
         )
         assert "no path" in s.text, s.text
+        assert True in got["hold"]  # the active goal without a path held the base
+        n = len(got["hold"])
+        _wait(lambda: len(got["hold"]) > n + 3, 5.0, "/obstacle_avoidance/hold after the abort")
+        assert not any(got["hold"][n:])  # aborted: no goal to hold for
         wall["on"] = False  # the obstacle left: rays with no return clear its cells
         time.sleep(1.5)
         goal(6.0, 0.0)
@@ -290,6 +297,7 @@ def test_scans_block_the_corridor_then_clear_it(ros_client, node_procs, tmp_path
         assert last_status().status == ACTIVE
         txy = np.array([[p.pose.position.x, p.pose.position.y] for p in got["targets"][-1].poses])
         assert txy[:, 0].max() > 2.2
+        assert got["hold"][-5:] == [False] * 5  # a band: no hold
     finally:
         stop.set()
         th.join(timeout=2.0)

@@ -57,11 +57,12 @@ passive stop, no crosser would walk into the standing system within ``passive_tt
 ``release_time_s``. Non-finite inputs (a pose, a velocity, a person's numbers, the time) take
 the safe side: stop, with the reason in the text; never an exception.
 
-The stop is a hold, not a brake command: the planner publishes a hold (an empty Path, status
-text ``hold: ttc 1.1 s to person 3 (arm)``), the human guidance then holds its target and the
-base admittance decelerates within its ``max_acceleration`` (config/base_admittance.yaml:
-1 m/s^2), so from 0.8 m/s the base stops in 0.8 s over 0.32 m and the person on the handle is
-not yanked. The threshold (1.5 s) is above that stopping time.
+The stop is a hold: the planner publishes a hold (the robot's pose as the only target, status
+text ``hold: ttc 1.1 s to person 3 (arm)``, /obstacle_avoidance/hold true); the human guidance
+holds its target and base_admittance ramps the base to rest at its ``hold_deceleration``
+(config/base_admittance.yaml: 1 m/s^2, ``brake_decel_mps2`` here), ignoring the guided person's
+push, so from 0.8 m/s the base stops in 0.8 s over 0.32 m and the person on the handle is not
+yanked. The threshold (1.5 s) is above that stopping time.
 """
 
 from __future__ import annotations
