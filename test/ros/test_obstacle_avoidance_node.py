@@ -284,7 +284,7 @@ def test_scans_block_the_corridor_then_clear_it(ros_client, node_procs, tmp_path
             "ABORTED in the blocked corridor",
         )
         assert "no path" in s.text, s.text
-        assert True in got["hold"]  # the active goal without a path held the base
+        assert any(got["hold"]), got["hold"]  # the active goal without a path held the base
         n = len(got["hold"])
         _wait(lambda: len(got["hold"]) > n + 3, 5.0, "/obstacle_avoidance/hold after the abort")
         assert not any(got["hold"][n:])  # aborted: no goal to hold for
