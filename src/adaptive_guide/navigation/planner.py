@@ -208,6 +208,8 @@ class NavigationPlanner:
         self.yielding_to: int | None = None  # the person the planner yields to (holding)
         self._last_path: np.ndarray | None = None  # the last valid path before it was blocked
         self._violated_since: float | None = None  # the band violates the people clearance
+        # a moving person whose cells the band met: held for while near the band (_local_plan)
+        self._cells_person: int | None = None
         self.costmap: Costmap | None = None
         self.scans: list[Scan] = []
         # add_scan (the node's scan callbacks) takes only this lock, never the node core's:
@@ -277,6 +279,7 @@ class NavigationPlanner:
         self.guard.reset()
         self.yielding_to = None
         self._violated_since = None
+        self._cells_person = None
         self._last_path = None
         if frame_error:
             return self._abort(f"goal rejected: {frame_error}")
@@ -789,10 +792,28 @@ class NavigationPlanner:
         blocker = self._yield_to(robot, band, dyn)
         if blocker is not None:
             return self._hold_here(robot, new_plan, band, f"hold: yielding to person {blocker}")
+        if self._cells_person is not None:  # the latch below: still near the band?
+            if self._person_near(now_s, band.poses, self._cells_person):
+                return self._hold_here(
+                    robot, new_plan, band, f"hold: yielding to person {self._cells_person}"
+                )
+            log.info("yield over (person %s clear of the band)", self._cells_person)
+            self._cells_person = None
         if in_collision:
             near = self._static_person_near(now_s, band.poses)
             if near is not None:  # the cells it touches are a (static) person's
                 return self._hold_here(robot, new_plan, band, f"hold: person {near} in the way")
+            near = self._static_person_near(now_s, band.poses, moving_too=True)
+            if near is not None:
+                # the cells are a moving person's (one slowing in a door, say): hold, latched
+                # while they stay within reach of the band (released when they leave it, turn
+                # static: then "in the way" and its patience, or are lost). A one-cycle hold
+                # let the next cycle's band, which missed their cells, drive on: the base crept
+                # on between the holds, 0.7 m toward a door a pedestrian was coming through,
+                # and blocked its exit (people_doorway social)
+                log.info("yielding to person %s (the band meets their cells)", near)
+                self._cells_person = near
+                return self._hold_here(robot, new_plan, band, f"hold: yielding to person {near}")
             log.warning(
                 "local plan in collision (%.2f m): holding", band.info["min_base_clearance_m"]
             )
@@ -815,16 +836,34 @@ class NavigationPlanner:
             hold=True,
         )
 
-    def _static_person_near(self, now_s: float, poses: np.ndarray) -> int | None:
-        """A static person within reach of the band's base rectangle (its circumscribed
-        radius plus the person's body and PERSON_BLOCK_MARGIN_M) of some pose, or None."""
+    def _person_near(self, now_s: float, poses: np.ndarray, pid: int) -> bool:
+        """Person ``pid`` is tracked, not static, and within the reach of
+        :meth:`_static_person_near` of some pose."""
         reach = (
             self.fp.base_circumscribed_radius_m
             + self.p.people.body_radius_m
             + PERSON_BLOCK_MARGIN_M
         )
         for q in self.people(now_s):
-            if q.static and np.min(np.hypot(poses[:, 0] - q.x, poses[:, 1] - q.y)) <= reach:
+            if q.id == pid and not q.static:
+                return bool(np.min(np.hypot(poses[:, 0] - q.x, poses[:, 1] - q.y)) <= reach)
+        return False
+
+    def _static_person_near(
+        self, now_s: float, poses: np.ndarray, moving_too: bool = False
+    ) -> int | None:
+        """A static person (``moving_too``: any tracked person) within reach of the band's
+        base rectangle (its circumscribed radius plus the person's body and
+        PERSON_BLOCK_MARGIN_M) of some pose, or None."""
+        reach = (
+            self.fp.base_circumscribed_radius_m
+            + self.p.people.body_radius_m
+            + PERSON_BLOCK_MARGIN_M
+        )
+        for q in self.people(now_s):
+            if not (q.static or moving_too):
+                continue
+            if np.min(np.hypot(poses[:, 0] - q.x, poses[:, 1] - q.y)) <= reach:
                 return q.id
         return None
 
