@@ -20,6 +20,7 @@ from adaptive_guide.navigation.people import PeopleTracker
 from adaptive_guide.navigation.planner import (
     ABORTED,
     ACTIVE,
+    CELLS_HOLD_MAX_S,
     SUCCEEDED,
     NavigationParams,
     NavigationPlanner,
@@ -428,13 +429,16 @@ def test_a_u_turn_plans_round_the_guided_person_where_there_is_room(width_m):
         assert np.min(np.hypot(stale[:, 0] - person[0], stale[:, 1] - person[1])) < 0.1
 
 
-def test_a_band_that_meets_a_moving_persons_cells_holds_while_they_stay_near_it():
+@pytest.mark.parametrize("turn_s", [2.0, None])
+def test_a_band_that_meets_a_moving_persons_cells_holds_while_they_stay_near_it(turn_s):
     """The band's base touches the cells of a moving person (one slowing in a door, whose
     legs the costmap marks): the hold is latched while that person stays within reach of the
     band, not for that cycle alone (the next cycle's band, which missed the cells, drove on:
     in people_doorway the base crept 0.7 m toward the door between such holds and blocked its
     exit). Here the first cycle's band is made to touch them; the person walks slowly ahead,
-    0.9 m beside the path, then turns away from it at t = 2 s."""
+    0.9 m beside the path, and turns away from it at ``turn_s`` (None: walks to and fro beside
+    it, and the latch is judged anew after CELLS_HOLD_MAX_S, so it cannot hold the robot for
+    good)."""
     p = NavigationPlanner(NavigationParams())
     p.set_map(_hall_map(6.0))
     assert p.set_goal(0.0, 10.0, 0.0, 0.0)[0] == ACTIVE
@@ -449,11 +453,13 @@ def test_a_band_that_meets_a_moving_persons_cells_holds_while_they_stay_near_it(
 
     p.fp.clearance = clearance
 
-    def ped(t):  # 0.3 m/s along +x, 0.9 m left of the path; from t = 2 s away at 1 m/s
-        return [(2.5 + 0.3 * t, 0.9 + 1.0 * max(t - 2.0, 0.0))]
+    def ped(t):  # 0.3 m/s along +x, 0.9 m left of the path; from turn_s away at 1 m/s
+        if turn_s is None:  # to and fro beside the band (up to 0.5 m/s), never static
+            return [(2.5 + 0.5 * math.sin(t), 0.9)]
+        return [(2.5 + 0.3 * t, 0.9 + 1.0 * max(t - turn_s, 0.0))]
 
     robot, texts = np.zeros(3), []
-    for k in range(int(round(4.0 / CYCLE_S))):
+    for k in range(int(round(6.0 / CYCLE_S))):
         t = k * CYCLE_S
         _legs_scan(p, t, robot, ped(t))
         touch["on"] = k == 8  # the people are tracked by then
@@ -461,10 +467,13 @@ def test_a_band_that_meets_a_moving_persons_cells_holds_while_they_stay_near_it(
         texts.append((round(t, 2), r.text, len(r.targets)))
     held = [t for t, s, n in texts if n == 1]  # a hold: the robot's pose, the only target
     # held from the touch (0.8 s) while he walked beside the band (before: for 0.8 s alone),
-    # released when he had left its reach (the base's circumscribed radius + a body + 0.3 m):
-    # on again before 4 s
+    # released when he had left its reach (the base's circumscribed radius + a body + 0.3 m,
+    # measured 2.3 s), or CELLS_HOLD_MAX_S after the touch; then on
     assert held and held[0] == pytest.approx(0.8), texts
-    assert held[-1] - held[0] >= 1.0, texts
+    if turn_s is None:
+        assert held[-1] == pytest.approx(0.8 + CELLS_HOLD_MAX_S - CYCLE_S), texts
+    else:
+        assert 1.0 <= held[-1] - held[0] < CELLS_HOLD_MAX_S - 1.0, texts
     assert all(s == "hold: yielding to person 0" for t, s, n in texts if n == 1), texts
     after = [(t, s, n) for t, s, n in texts if t > held[-1]]
     assert after and all(n > 1 and not s.startswith("hold") for _, s, n in after), texts

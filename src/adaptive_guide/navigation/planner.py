@@ -63,6 +63,9 @@ STATIC_NEIGHBOURHOOD_CELLS = 2
 #: a static person closer than the footprint's inscribed radius + their body + this to the
 #: blocked path is in the way: wait for them instead of aborting [m]
 PERSON_BLOCK_MARGIN_M = 0.3
+#: a hold latched on a moving person's cells (_local_plan) is judged anew after this long, so
+#: a person who keeps walking about near the band cannot hold the robot for good [s]
+CELLS_HOLD_MAX_S = 4.0
 
 
 @dataclass(frozen=True)
@@ -208,8 +211,9 @@ class NavigationPlanner:
         self.yielding_to: int | None = None  # the person the planner yields to (holding)
         self._last_path: np.ndarray | None = None  # the last valid path before it was blocked
         self._violated_since: float | None = None  # the band violates the people clearance
-        # a moving person whose cells the band met: held for while near the band (_local_plan)
-        self._cells_person: int | None = None
+        # a moving person whose cells the band met, and since when [s]: held for while near
+        # the band (_local_plan)
+        self._cells_person: tuple[int, float] | None = None
         self.costmap: Costmap | None = None
         self.scans: list[Scan] = []
         # add_scan (the node's scan callbacks) takes only this lock, never the node core's:
@@ -793,11 +797,11 @@ class NavigationPlanner:
         if blocker is not None:
             return self._hold_here(robot, new_plan, band, f"hold: yielding to person {blocker}")
         if self._cells_person is not None:  # the latch below: still near the band?
-            if self._person_near(now_s, band.poses, self._cells_person):
-                return self._hold_here(
-                    robot, new_plan, band, f"hold: yielding to person {self._cells_person}"
-                )
-            log.info("yield over (person %s clear of the band)", self._cells_person)
+            pid, since = self._cells_person
+            fresh = now_s - since < CELLS_HOLD_MAX_S  # then the band is judged anew
+            if fresh and self._person_near(now_s, band.poses, pid):
+                return self._hold_here(robot, new_plan, band, f"hold: yielding to person {pid}")
+            log.info("yield over (person %s clear of the band, or %.0f s)", pid, CELLS_HOLD_MAX_S)
             self._cells_person = None
         if in_collision:
             near = self._static_person_near(now_s, band.poses)
@@ -812,7 +816,7 @@ class NavigationPlanner:
                 # on between the holds, 0.7 m toward a door a pedestrian was coming through,
                 # and blocked its exit (people_doorway social)
                 log.info("yielding to person %s (the band meets their cells)", near)
-                self._cells_person = near
+                self._cells_person = (near, now_s)
                 return self._hold_here(robot, new_plan, band, f"hold: yielding to person {near}")
             log.warning(
                 "local plan in collision (%.2f m): holding", band.info["min_base_clearance_m"]
