@@ -470,6 +470,7 @@ def test_a_band_that_meets_a_moving_persons_cells_holds_while_they_stay_near_it(
     # released when he had left its reach (the base's circumscribed radius + a body + 0.3 m,
     # measured 2.3 s), or CELLS_HOLD_MAX_S after the touch; then on
     assert held and held[0] == pytest.approx(0.8), texts
+    assert np.allclose(np.diff(held), CYCLE_S), texts  # one hold, not a flicker
     if turn_s is None:
         assert held[-1] == pytest.approx(0.8 + CELLS_HOLD_MAX_S - CYCLE_S), texts
     else:

@@ -317,6 +317,7 @@ class NavigationPlanner:
         self.status, self.text = ABORTED, reason
         self.goal = None
         self.path = None
+        self._cells_person = None
         self.teb.reset()
         log.warning("goal %d aborted: %s", self.goal_id, reason)
         return self.status, self.text
@@ -677,6 +678,7 @@ class NavigationPlanner:
             log.info(self.text)
             self.goal = None
             self.path = None
+            self._cells_person = None
             self.teb.reset()
             return True
         return False
@@ -798,7 +800,7 @@ class NavigationPlanner:
             return self._hold_here(robot, new_plan, band, f"hold: yielding to person {blocker}")
         if self._cells_person is not None:  # the latch below: still near the band?
             pid, since = self._cells_person
-            fresh = now_s - since < CELLS_HOLD_MAX_S  # then the band is judged anew
+            fresh = 0.0 <= now_s - since < CELLS_HOLD_MAX_S  # then the band is judged anew
             if fresh and self._person_near(now_s, band.poses, pid):
                 return self._hold_here(robot, new_plan, band, f"hold: yielding to person {pid}")
             log.info("yield over (person %s clear of the band, or %.0f s)", pid, CELLS_HOLD_MAX_S)
@@ -807,11 +809,12 @@ class NavigationPlanner:
             near = self._static_person_near(now_s, band.poses)
             if near is not None:  # the cells it touches are a (static) person's
                 return self._hold_here(robot, new_plan, band, f"hold: person {near} in the way")
-            near = self._static_person_near(now_s, band.poses, moving_too=True)
+            near = self._moving_person_at(now_s, band.poses[1:][base_c[1:] < 0.0])
             if near is not None:
-                # the cells are a moving person's (one slowing in a door, say): hold, latched
-                # while they stay within reach of the band (released when they leave it, turn
-                # static: then "in the way" and its patience, or are lost). A one-cycle hold
+                # the touching poses are next to a moving person (one slowing in a door,
+                # whose legs are marked): hold, latched while they stay within reach of the
+                # band (released when they leave it, turn static, are lost, or after
+                # CELLS_HOLD_MAX_S; a band still in collision holds again). A one-cycle hold
                 # let the next cycle's band, which missed their cells, drive on: the base crept
                 # on between the holds, 0.7 m toward a door a pedestrian was coming through,
                 # and blocked its exit (people_doorway social)
@@ -853,21 +856,36 @@ class NavigationPlanner:
                 return bool(np.min(np.hypot(poses[:, 0] - q.x, poses[:, 1] - q.y)) <= reach)
         return False
 
-    def _static_person_near(
-        self, now_s: float, poses: np.ndarray, moving_too: bool = False
-    ) -> int | None:
-        """A static person (``moving_too``: any tracked person) within reach of the band's
-        base rectangle (its circumscribed radius plus the person's body and
-        PERSON_BLOCK_MARGIN_M) of some pose, or None."""
+    def _moving_person_at(self, now_s: float, poses: np.ndarray) -> int | None:
+        """The nearest moving (not static) person within the reach of
+        :meth:`_static_person_near` of some of ``poses`` (the band poses whose base touches
+        an obstacle cell), or None."""
+        reach = (
+            self.fp.base_circumscribed_radius_m
+            + self.p.people.body_radius_m
+            + PERSON_BLOCK_MARGIN_M
+        )
+        if len(poses) == 0:
+            return None
+        best: tuple[float, int] | None = None
+        for q in self.people(now_s):
+            if q.static:
+                continue
+            d = float(np.min(np.hypot(poses[:, 0] - q.x, poses[:, 1] - q.y)))
+            if d <= reach and (best is None or d < best[0]):
+                best = (d, q.id)
+        return None if best is None else best[1]
+
+    def _static_person_near(self, now_s: float, poses: np.ndarray) -> int | None:
+        """A static person within reach of the band's base rectangle (its circumscribed
+        radius plus the person's body and PERSON_BLOCK_MARGIN_M) of some pose, or None."""
         reach = (
             self.fp.base_circumscribed_radius_m
             + self.p.people.body_radius_m
             + PERSON_BLOCK_MARGIN_M
         )
         for q in self.people(now_s):
-            if not (q.static or moving_too):
-                continue
-            if np.min(np.hypot(poses[:, 0] - q.x, poses[:, 1] - q.y)) <= reach:
+            if q.static and np.min(np.hypot(poses[:, 0] - q.x, poses[:, 1] - q.y)) <= reach:
                 return q.id
         return None
 
