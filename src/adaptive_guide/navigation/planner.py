@@ -843,14 +843,19 @@ class NavigationPlanner:
             hold=True,
         )
 
-    def _person_near(self, now_s: float, poses: np.ndarray, pid: int) -> bool:
-        """Person ``pid`` is tracked, not static, and within the reach of
-        :meth:`_static_person_near` of some pose."""
-        reach = (
+    def _person_reach_m(self) -> float:
+        """A person this close to a band pose (base centre to body centre) is next to its base
+        rectangle: its circumscribed radius, their body and PERSON_BLOCK_MARGIN_M [m]."""
+        return (
             self.fp.base_circumscribed_radius_m
             + self.p.people.body_radius_m
             + PERSON_BLOCK_MARGIN_M
         )
+
+    def _person_near(self, now_s: float, poses: np.ndarray, pid: int) -> bool:
+        """Person ``pid`` is tracked, not static, and within the reach of
+        :meth:`_static_person_near` of some pose."""
+        reach = self._person_reach_m()
         for q in self.people(now_s):
             if q.id == pid and not q.static:
                 return bool(np.min(np.hypot(poses[:, 0] - q.x, poses[:, 1] - q.y)) <= reach)
@@ -860,11 +865,7 @@ class NavigationPlanner:
         """The nearest moving (not static) person within the reach of
         :meth:`_static_person_near` of some of ``poses`` (the band poses whose base touches
         an obstacle cell), or None."""
-        reach = (
-            self.fp.base_circumscribed_radius_m
-            + self.p.people.body_radius_m
-            + PERSON_BLOCK_MARGIN_M
-        )
+        reach = self._person_reach_m()
         if len(poses) == 0:
             return None
         best: tuple[float, int] | None = None
@@ -879,11 +880,7 @@ class NavigationPlanner:
     def _static_person_near(self, now_s: float, poses: np.ndarray) -> int | None:
         """A static person within reach of the band's base rectangle (its circumscribed
         radius plus the person's body and PERSON_BLOCK_MARGIN_M) of some pose, or None."""
-        reach = (
-            self.fp.base_circumscribed_radius_m
-            + self.p.people.body_radius_m
-            + PERSON_BLOCK_MARGIN_M
-        )
+        reach = self._person_reach_m()
         for q in self.people(now_s):
             if q.static and np.min(np.hypot(poses[:, 0] - q.x, poses[:, 1] - q.y)) <= reach:
                 return q.id
