@@ -429,16 +429,11 @@ def test_a_u_turn_plans_round_the_guided_person_where_there_is_room(width_m):
         assert np.min(np.hypot(stale[:, 0] - person[0], stale[:, 1] - person[1])) < 0.1
 
 
-@pytest.mark.parametrize("turn_s", [2.0, None])
-def test_a_band_that_meets_a_moving_persons_cells_holds_while_they_stay_near_it(turn_s):
-    """The band's base touches the cells of a moving person (one slowing in a door, whose
-    legs the costmap marks): the hold is latched while that person stays within reach of the
-    band, not for that cycle alone (the next cycle's band, which missed the cells, drove on:
-    in people_doorway the base crept 0.7 m toward the door between such holds and blocked its
-    exit). Here the first cycle's band is made to touch them; the person walks slowly ahead,
-    0.9 m beside the path, and turns away from it at ``turn_s`` (None: walks to and fro beside
-    it, and the latch is judged anew after CELLS_HOLD_MAX_S, so it cannot hold the robot for
-    good)."""
+def _held_beside_the_band(ped) -> list[float]:
+    """The planner in a 6 m hall, goal 10 m ahead, the robot standing; the person ``ped(t)``
+    walks beside the path, and the first cycle's band (at 0.8 s, once he is tracked) is made
+    to touch his cells. Checks that there is one hold (contiguous, from 0.8 s, the latch's
+    text) and that the walk goes on after it; returns the held cycles' times [s]."""
     p = NavigationPlanner(NavigationParams())
     p.set_map(_hall_map(6.0))
     assert p.set_goal(0.0, 10.0, 0.0, 0.0)[0] == ACTIVE
@@ -452,12 +447,6 @@ def test_a_band_that_meets_a_moving_persons_cells_holds_while_they_stay_near_it(
         return out
 
     p.fp.clearance = clearance
-
-    def ped(t):  # 0.3 m/s along +x, 0.9 m left of the path; from turn_s away at 1 m/s
-        if turn_s is None:  # to and fro beside the band (up to 0.5 m/s), never static
-            return [(2.5 + 0.5 * math.sin(t), 0.9)]
-        return [(2.5 + 0.3 * t, 0.9 + 1.0 * max(t - turn_s, 0.0))]
-
     robot, texts = np.zeros(3), []
     for k in range(int(round(6.0 / CYCLE_S))):
         t = k * CYCLE_S
@@ -466,15 +455,34 @@ def test_a_band_that_meets_a_moving_persons_cells_holds_while_they_stay_near_it(
         r = p.step(t, robot, np.zeros(3))
         texts.append((round(t, 2), r.text, len(r.targets)))
     held = [t for t, s, n in texts if n == 1]  # a hold: the robot's pose, the only target
-    # held from the touch (0.8 s) while he walked beside the band (before: for 0.8 s alone),
-    # released when he had left its reach (the base's circumscribed radius + a body + 0.3 m,
-    # measured 2.3 s), or CELLS_HOLD_MAX_S after the touch; then on
+    # held from the touch (0.8 s; before the latch: for 0.8 s alone)
     assert held and held[0] == pytest.approx(0.8), texts
     assert np.allclose(np.diff(held), CYCLE_S), texts  # one hold, not a flicker
-    if turn_s is None:
-        assert held[-1] == pytest.approx(0.8 + CELLS_HOLD_MAX_S - CYCLE_S), texts
-    else:
-        assert 1.0 <= held[-1] - held[0] < CELLS_HOLD_MAX_S - 1.0, texts
     assert all(s == "hold: yielding to person 0" for t, s, n in texts if n == 1), texts
     after = [(t, s, n) for t, s, n in texts if t > held[-1]]
     assert after and all(n > 1 and not s.startswith("hold") for _, s, n in after), texts
+    return held
+
+
+def test_a_band_that_meets_a_moving_persons_cells_holds_until_they_leave_its_reach():
+    """The band's base touches the cells of a moving person (one slowing in a door, whose
+    legs the costmap marks): the hold is latched while that person stays within reach of the
+    band, not for that cycle alone (the next cycle's band, which missed the cells, drove on:
+    in people_doorway the base crept 0.7 m toward the door between such holds and blocked its
+    exit). He walks slowly ahead, 0.9 m beside the path, and turns away from it at 2 s."""
+
+    def ped(t):  # 0.3 m/s along +x, 0.9 m left of the path; from 2 s away at 1 m/s
+        return [(2.5 + 0.3 * t, 0.9 + 1.0 * max(t - 2.0, 0.0))]
+
+    held = _held_beside_the_band(ped)
+    # released when he had left its reach (the base's circumscribed radius + a body + 0.3 m),
+    # measured 1.5 s after the touch: before CELLS_HOLD_MAX_S
+    assert 1.0 <= held[-1] - held[0] < CELLS_HOLD_MAX_S - 1.0, held
+
+
+def test_a_latched_hold_is_judged_anew_after_cells_hold_max_s():
+    """Someone walking to and fro beside the band (up to 0.5 m/s, never static) cannot hold
+    the robot for good: the latch ends CELLS_HOLD_MAX_S after the touch, and the band, clear
+    of obstacle cells, goes on."""
+    held = _held_beside_the_band(lambda t: [(2.5 + 0.5 * math.sin(t), 0.9)])
+    assert held[-1] == pytest.approx(0.8 + CELLS_HOLD_MAX_S - CYCLE_S), held

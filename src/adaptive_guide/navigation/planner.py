@@ -852,39 +852,33 @@ class NavigationPlanner:
             + PERSON_BLOCK_MARGIN_M
         )
 
-    def _person_near(self, now_s: float, poses: np.ndarray, pid: int) -> bool:
-        """Person ``pid`` is tracked, not static, and within the reach of
-        :meth:`_static_person_near` of some pose."""
+    def _people_near(self, now_s: float, poses: np.ndarray) -> list[tuple[PredictedPerson, float]]:
+        """The tracked people within :meth:`_person_reach_m` of some of ``poses`` (N, 3), each
+        with that smallest distance [m], in the tracker's order; none for no poses."""
+        if len(poses) == 0:
+            return []
         reach = self._person_reach_m()
+        out = []
         for q in self.people(now_s):
-            if q.id == pid and not q.static:
-                return bool(np.min(np.hypot(poses[:, 0] - q.x, poses[:, 1] - q.y)) <= reach)
-        return False
+            d = float(np.min(np.hypot(poses[:, 0] - q.x, poses[:, 1] - q.y)))
+            if d <= reach:
+                out.append((q, d))
+        return out
+
+    def _person_near(self, now_s: float, poses: np.ndarray, pid: int) -> bool:
+        """Person ``pid`` is tracked, not static, and within reach of some pose."""
+        return any(q.id == pid and not q.static for q, _ in self._people_near(now_s, poses))
 
     def _moving_person_at(self, now_s: float, poses: np.ndarray) -> int | None:
-        """The nearest moving (not static) person within the reach of
-        :meth:`_static_person_near` of some of ``poses`` (the band poses whose base touches
-        an obstacle cell), or None."""
-        reach = self._person_reach_m()
-        if len(poses) == 0:
-            return None
-        best: tuple[float, int] | None = None
-        for q in self.people(now_s):
-            if q.static:
-                continue
-            d = float(np.min(np.hypot(poses[:, 0] - q.x, poses[:, 1] - q.y)))
-            if d <= reach and (best is None or d < best[0]):
-                best = (d, q.id)
-        return None if best is None else best[1]
+        """The nearest moving (not static) person within reach of some of ``poses`` (the band
+        poses whose base touches an obstacle cell), or None."""
+        moving = [(d, q.id) for q, d in self._people_near(now_s, poses) if not q.static]
+        return min(moving)[1] if moving else None
 
     def _static_person_near(self, now_s: float, poses: np.ndarray) -> int | None:
         """A static person within reach of the band's base rectangle (its circumscribed
         radius plus the person's body and PERSON_BLOCK_MARGIN_M) of some pose, or None."""
-        reach = self._person_reach_m()
-        for q in self.people(now_s):
-            if q.static and np.min(np.hypot(poses[:, 0] - q.x, poses[:, 1] - q.y)) <= reach:
-                return q.id
-        return None
+        return next((q.id for q, _ in self._people_near(now_s, poses) if q.static), None)
 
     def _yield_to(self, robot: np.ndarray, band: Band, dyn: list[DynamicObstacle]) -> int | None:
         """The person to yield to, or None. The band still violates the people clearance when
