@@ -1,6 +1,7 @@
 """Messages of nodes/obstacle_avoidance about people (issue 11): the tracked people as a
 geometry_msgs/PoseArray, their markers (visualization_msgs/MarkerArray: a cylinder per person
-and a LINE_STRIP of its predicted path) and the TTC guard's /diagnostics status.
+and a LINE_STRIP of its predicted path) and the TTC guard's /diagnostics status, and their
+publishers (:class:`PeoplePublisher`).
 
 The inputs are the ROS-free :class:`~adaptive_guide.navigation.people.PredictedPerson` and
 :class:`~adaptive_guide.navigation.ttc_guard.GuardDecision` (the node core's CycleOutput)."""
@@ -17,6 +18,7 @@ from geometry_msgs.msg import Point, Pose, PoseArray
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
+from adaptive_guide.navigation.node_core import CycleOutput
 from adaptive_guide.navigation.people import PredictedPerson
 from adaptive_guide.navigation.ttc_guard import GuardDecision
 from adaptive_guide.ros.geometry_msgs_io import quaternion_msg
@@ -129,3 +131,25 @@ def guard_diagnostics(decision: GuardDecision, stamp: rospy.Time, node: str) -> 
     arr.header.stamp = stamp
     arr.status.append(st)
     return arr
+
+
+class PeoplePublisher:
+    """nodes/obstacle_avoidance's people topics: /obstacle_avoidance/people (PoseArray),
+    /obstacle_avoidance/people_markers (MarkerArray) and the TTC guard's /diagnostics status
+    (only when the core says it is due: every ~1 s and on a level change)."""
+
+    def __init__(self, node: str):
+        self.node = node
+        self.pub_people = rospy.Publisher("/obstacle_avoidance/people", PoseArray, queue_size=1)
+        self.pub_markers = rospy.Publisher(
+            "/obstacle_avoidance/people_markers", MarkerArray, queue_size=1
+        )
+        self.pub_diag = rospy.Publisher("/diagnostics", DiagnosticArray, queue_size=5)
+
+    def publish(self, out: CycleOutput, stamp: rospy.Time) -> None:
+        """One cycle's people (in its plan frame), their markers and the guard's status."""
+        frame = out.plan_frame
+        self.pub_people.publish(people_pose_array(out.people, frame, stamp))
+        self.pub_markers.publish(people_markers(out.people, frame, stamp, out.people_horizon_s))
+        if out.guard is not None and out.guard_diagnostics:
+            self.pub_diag.publish(guard_diagnostics(out.guard, stamp, self.node))
