@@ -57,6 +57,14 @@ person_walk_arm_s: 1.0
 # ... or until the base has stood for person_stopped_patience_s: a person who waits for the pull
 # (regrasped, standing) gets it, at the ramp; one who still stands trips the check again
 person_stopped_patience_s: 2.0
+# the person steps aside (safety/person_motion.py SideStepCue; docs/safety.md): Σ_H's velocity
+# over person_speed_window_s across the direction from Σ_H to the handle. Guided, the person walks
+# toward the handle, at corners too: the tracker's Σ_H crosses it at up to 0.23 m/s in normal walks
+# of corridor_two_turns (subjects 1-4, both turns); a 0.2-0.35 m side step at 0.26-0.34 s, peaking
+# at 0.5-0.7 m/s. Held until the cross speed is below side_step_release_mps (the step is done).
+person_side_step: {policy: stop, on_s: 0.04, off_s: 0.5}
+side_step_speed_mps: 0.3
+side_step_release_mps: 0.15
 # |hand force| above the limit (ISO/TS 15066: 140 N quasi-static on the hand): slow down,
 # released below hand_force_release_n for off_s
 hand_force: {policy: slow, on_s: 0.0, off_s: 1.0}

@@ -9,10 +9,11 @@ fault's end; the goal reached with no stall and the hand force under 140 N.
 
 The person's own faults (docs/safety.md "The person's own faults"): ``stop_walking`` (the
 person stands, holding; the emulator's stance braces against the pull) is stopped by the
-supervisor's ``person_stopped`` within 1 s (the person's own braking, ~0.3 s, comes first);
-the issue's 0.5 s for it and any stop for ``step_aside`` stay open:
-``test_person_faults_stop_the_base`` shows it (strict xfail). Here the let-go strikes as the base
-resumes after the e-stop, and is judged by its resume."""
+supervisor's ``person_stopped`` within 1 s (the person's own braking, ~0.3 s, comes first), and
+``step_aside`` (the person walks sideways, holding) by ``person_side_step`` within 1 s (the
+step takes ~0.3 s to cross the handle's direction at 0.3 m/s); the issue's 0.5 s for the two
+stays open: ``test_person_faults_stop_the_base`` shows it (strict xfail). Here the let-go
+strikes as the base resumes after the e-stop, and is judged by its resume."""
 
 from __future__ import annotations
 
@@ -87,8 +88,25 @@ def test_a_person_who_stops_walking_stops_the_base_within_a_second(report):
     assert any("person stopped walking" in s["reason"] for s in report["safety_stops"])
 
 
-@pytest.mark.xfail(strict=True, reason="open (issue 12): stop_walking stops in 0.6-0.9 s, not "
-                   "0.5 s; a step_aside is not told from the walk's own lateral moves")  # fmt: skip
+def test_a_person_who_steps_aside_stops_the_base_within_a_second(report):
+    brake = load_yaml(BaseAdmittanceParams, ROOT / "config" / "base_admittance.yaml")
+    steps = [e for e in report["events"] if e["kind"] == "step_aside"]
+    assert len(steps) == 2, steps  # aside and back
+    for e in steps:
+        if e["speed_at_fault_mps"] <= 0.15:  # the base already stands (the step before's stop)
+            continue
+        assert e["stopped_after_s"] is not None and e["stopped_after_s"] <= 1.0, e
+        assert e["max_decel_mps2"] <= DECEL_READ_FACTOR * brake.stop_deceleration[0], e
+    assert any(e["speed_at_fault_mps"] > 0.15 for e in steps), steps  # one met a walking base
+    trips = [s for s in report["safety_stops"] if "person stepped aside" in s["reason"]]
+    # every trip answers a step (from its start to 1 s after its end): the walk's own corners
+    # trip nothing
+    during = [(e["t_s"], (e["end_s"] or e["t_s"] + 5.0) + 1.0) for e in steps]
+    assert trips and all(any(a < s["start_s"] <= b for a, b in during) for s in trips), trips
+
+
+@pytest.mark.xfail(strict=True, reason="open (issue 12): stop_walking stops in 0.6-0.9 s and "
+                   "step_aside in 0.5-0.85 s, not 0.5 s")  # fmt: skip
 def test_person_faults_stop_the_base(report):
     for e in report["events"]:
         if e["kind"] in PERSON:

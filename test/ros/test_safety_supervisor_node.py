@@ -28,7 +28,8 @@ SOURCES = [
      "timeout_s": 0.5, "policy": "stop"},
 ]  # fmt: skip
 CHECKS = ["scan_front", "odom", "human_pose", "ee_wrench", "tracker_lost", "tracker_coasting",
-          "grip_released", "person_stopped", "hand_force", "e_stop"]  # fmt: skip
+          "grip_released", "person_stopped", "person_side_step", "hand_force",
+          "e_stop"]  # fmt: skip
 
 
 class Record:

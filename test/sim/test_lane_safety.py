@@ -52,3 +52,29 @@ def test_nothing_trips_while_the_walk_is_normal(report):
     stop = next(e for e in report["events"] if e["kind"] == "stop_walking")
     assert all(s["start_s"] > stop["t_s"] for s in walk), walk
     assert report["collisions"] == 0 and report["max_hand_force_n"] <= 140.0
+
+
+STEP_AT_S = 7.0
+
+
+@pytest.fixture(scope="module")
+def step_report() -> dict:
+    scn = dataclasses.replace(
+        load_scenario("corridor_two_turns"),
+        events=parse_events([{"kind": "step_aside", "at_s": STEP_AT_S, "distance_m": 0.25}]),
+    )
+    res, _ = planner_trial("corridor_two_turns", scn, 6, "adaptive", 6, 25.0, safety=True)
+    return res.report
+
+
+def test_a_person_who_steps_aside_stops_the_base_and_the_walk_goes_on(step_report):
+    step = next(e for e in step_report["events"] if e["kind"] == "step_aside")
+    assert step["speed_at_fault_mps"] > 0.25  # walking
+    # ~0.3 s for the step to cross the handle's direction at 0.3 m/s, then the brake: ~0.6 s;
+    # without the check the base went on (docs/safety.md)
+    assert step["stopped_after_s"] is not None and step["stopped_after_s"] <= 0.9, step
+    assert step["resumed_after_s"] is not None and step["resumed_after_s"] <= 3.0, step
+    trips = [s for s in step_report["safety_stops"] if "person stepped aside" in s["reason"]]
+    assert trips and step["t_s"] < trips[0]["start_s"] <= step["t_s"] + 0.6, trips
+    assert all(s["start_s"] <= step["end_s"] + 1.0 for s in trips), trips  # nothing after it
+    assert step_report["collisions"] == 0 and step_report["max_hand_force_n"] <= 140.0

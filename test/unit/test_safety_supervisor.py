@@ -100,7 +100,7 @@ def test_diagnostics_have_one_status_per_check():
     names = [c.name for c in out.checks]
     expected = [s.name for s in P.sources]
     expected += ["tracker_lost", "tracker_coasting", "grip_released", "person_stopped"]
-    expected += ["hand_force", "e_stop"]
+    expected += ["person_side_step", "hand_force", "e_stop"]
     assert names == expected
     assert all(c.level == Level.OK and c.message == "ok" for c in out.checks)
 

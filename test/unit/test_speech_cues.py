@@ -115,6 +115,7 @@ def test_metres_spoken():
         ("stop: grip released", "safety", "please take the handle"),
         ("stop: scan_front silent; grip released", "safety", "please take the handle"),
         ("stop: person stopped walking", "safety", "stopping: you have stopped"),
+        ("stop: person stepped aside", "safety", "stopping: you stepped aside"),
         ("stop: hand force over 150 N", "safety", "stopping: you are pulling hard"),
         ("stop: tracker lost", "safety", "stopping: I cannot see you"),
         ("slow: tracker coasting too long", "guidance", "slowing down: I can hardly see you"),

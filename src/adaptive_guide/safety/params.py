@@ -84,6 +84,12 @@ class SafetySupervisorParams:
     person_walk_arm_s: float = param(1.0, lo=0.0, hi=60.0)
     # ... or until the base has stood this long [s] (then it tries again, still armed)
     person_stopped_patience_s: float = param(2.0, lo=0.0, hi=600.0)
+    # the person steps aside (safety/person_motion.py SideStepCue): Σ_H's velocity (over
+    # person_speed_window_s) across the direction from Σ_H to the handle faster than
+    # side_step_speed_mps [m/s]; held until slower than side_step_release_mps, then off_s
+    person_side_step: CheckParams = param(CheckParams("stop", 0.04, 0.5))
+    side_step_speed_mps: float = param(0.3, lo=0.0, hi=5.0, lo_open=True)
+    side_step_release_mps: float = param(0.15, lo=0.0, hi=5.0)
     # the values the content checks use are fresh for this long (silence: the sources' checks)
     input_timeout_s: float = param(0.5, lo=0.0, hi=60.0, lo_open=True)
     # a source is silent when its last message is timeout_s older than the newest message of any
@@ -100,6 +106,8 @@ class SafetySupervisorParams:
     def __post_init__(self) -> None:
         if self.hand_force_release_n > self.hand_force_limit_n:
             raise ValueError("hand_force_release_n must be <= hand_force_limit_n")
+        if self.side_step_release_mps > self.side_step_speed_mps:
+            raise ValueError("side_step_release_mps must be <= side_step_speed_mps")
         if self.person_stopped_speed_mps >= self.person_walking_speed_mps:
             raise ValueError("person_stopped_speed_mps must be < person_walking_speed_mps")
         if len(self.nominal_handle_in_base_m) != 2:

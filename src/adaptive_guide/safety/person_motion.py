@@ -1,5 +1,6 @@
-"""The person's stance, from the motion of Σ_H against the base's (safety_supervisor's
-``person_stopped`` check; docs/safety.md "The person's own faults"). ROS-free.
+"""The person's stance and side steps, from the motion of Σ_H against the base's and the
+handle's (safety_supervisor's ``person_stopped`` and ``person_side_step`` checks; docs/safety.md
+"The person's own faults"). ROS-free.
 
 A person who stops walking while holding the handle plants their feet: Σ_H (the legs tracker's
 centre of the leg pair) stays still in odom while the base goes on. The cue is the speed of Σ_H
@@ -23,6 +24,14 @@ over a short window against the base's over the same window:
 Speeds are finite differences over ``window_s`` of the samples as they arrived (odom for the
 base; Σ_H moved into odom with the latest base pose), None while the window holds less than
 half its length of samples (a fresh start or a gap: the cue says nothing).
+
+A person who steps aside while holding the handle walks across the line from their centre to
+the handle: guided, the person follows the handle as a trailer follows its hitch (they walk
+toward the pull, and the handle keeps ahead of them), so Σ_H's velocity points at the handle,
+at corners too, where the handle swings and the person turns after it. :class:`SideStepCue`
+is Σ_H's velocity over the same window, its component across the direction from Σ_H to the
+handle (both in odom): on above ``on_speed_mps``, released below ``off_speed_mps`` (the step
+is done: the person stands, or walks toward the handle again).
 """
 
 from __future__ import annotations
@@ -63,6 +72,14 @@ class SpeedWindow:
         if t1 - t0 < 0.5 * self.window_s or now_s - t1 > self.window_s:
             return None
         return math.hypot(x1 - x0, y1 - y0) / (t1 - t0)
+
+    def velocity(self, now_s: float) -> tuple[float, float] | None:
+        """(vx, vy) [m/s] over the window, under the same conditions as :meth:`speed`."""
+        if self.speed(now_s) is None:
+            return None
+        t0, x0, y0 = self.samples[0]
+        t1, x1, y1 = self.samples[-1]
+        return (x1 - x0) / (t1 - t0), (y1 - y0) / (t1 - t0)
 
 
 class StanceCue:
@@ -126,3 +143,43 @@ class StanceCue:
             and vp < self.stopped_ratio * vb
             and vb > self.base_speed_mps
         )
+
+
+#: a person nearer the handle than this [m] has no direction to it worth judging
+MIN_HANDLE_DISTANCE_M = 0.1
+#: Σ_H faster than this [m/s] is no step but a jump of the track (a re-lock elsewhere)
+MAX_PERSON_SPEED_MPS = 2.0
+
+
+class SideStepCue:
+    """The ``person_side_step`` condition (module docstring): Σ_H's speed across the direction
+    from Σ_H to the handle [m/s], on above ``on_speed_mps``, held until below
+    ``off_speed_mps``."""
+
+    def __init__(self, person: SpeedWindow, on_speed_mps: float, off_speed_mps: float):
+        self.person = person  # Σ_H in odom (shared with the stance cue)
+        self.on_speed_mps = on_speed_mps
+        self.off_speed_mps = off_speed_mps
+        self.lateral_mps: float | None = None  # the last cross speed, signed (+ = to the left)
+
+    def cross_speed(self, now_s: float, handle_xy: tuple[float, float] | None) -> float | None:
+        """Σ_H's velocity across Σ_H -> handle [m/s] (+: to the left of that direction), None
+        without a velocity, a handle, with the handle within MIN_HANDLE_DISTANCE_M, or Σ_H faster
+        than MAX_PERSON_SPEED_MPS (the track jumped)."""
+        v = self.person.velocity(now_s)
+        if v is None or handle_xy is None or math.hypot(*v) > MAX_PERSON_SPEED_MPS:
+            return None
+        _, px, py = self.person.samples[-1]
+        ex, ey = handle_xy[0] - px, handle_xy[1] - py
+        d = math.hypot(ex, ey)
+        if d < MIN_HANDLE_DISTANCE_M:
+            return None
+        return (ex * v[1] - ey * v[0]) / d
+
+    def condition(self, now_s: float, active: bool, handle_xy: tuple[float, float] | None) -> bool:
+        """True while the person walks across the handle's direction (``active``: until the
+        cross speed falls below off_speed_mps); no cue holds what is."""
+        self.lateral_mps = c = self.cross_speed(now_s, handle_xy)
+        if c is None:
+            return active
+        return abs(c) > (self.off_speed_mps if active else self.on_speed_mps)

@@ -13,6 +13,8 @@ Checks (config/safety_supervisor.yaml; docs/safety.md):
   ``grip_distance_m`` from the handle;
 - ``person_stopped``: the person stands while the base moves on (:mod:`.person_motion`: Σ_H
   still in odom, the base not, armed by a second of walking; held until the person walks again);
+- ``person_side_step``: the person walks across the direction to the handle (a step aside,
+  :mod:`.person_motion`), held until the cross speed is low again;
 - ``hand_force``: |f| above ``hand_force_limit_n`` (released below ``hand_force_release_n``);
 - ``e_stop``: /e_stop true; released only by /e_stop false, never by a timeout.
 
@@ -33,7 +35,7 @@ from adaptive_guide.geometry import Pose2D
 from adaptive_guide.guidance.steps import Input
 from adaptive_guide.safety.checks import AlphaLimitRamp, CheckStatus, Hysteresis, Level
 from adaptive_guide.safety.params import CheckParams, SafetySupervisorParams, SourceParams
-from adaptive_guide.safety.person_motion import StanceCue
+from adaptive_guide.safety.person_motion import SideStepCue, StanceCue
 
 # the topics whose content the core reads (a source naming one of them is fed by its handler)
 ODOM_TOPIC = "/odom"
@@ -107,12 +109,16 @@ class SafetySupervisor:
             params.person_stopped_patience_s,
             params.person_stopped_ratio,
         )
+        self.side_step = SideStepCue(
+            self.stance.person, params.side_step_speed_mps, params.side_step_release_mps
+        )
         self.checks = [self._source_check(s) for s in params.sources]
         self.checks += [
             self._check("tracker_lost", params.tracker_lost, self._tracker_lost),
             self._check("tracker_coasting", params.tracker_coasting, self._coasting),
             self._check("grip_released", params.grip_released, self._grip_released),
             self._check("person_stopped", params.person_stopped, self._person_stopped),
+            self._check("person_side_step", params.person_side_step, self._person_side_step),
             self._check("hand_force", params.hand_force, self._hand_force),
         ]
 
@@ -234,6 +240,15 @@ class SafetySupervisor:
 
     def _person_stopped(self, now_s: float, active: bool) -> str | None:
         return "person stopped walking" if self.stance.condition(now_s, active) else None
+
+    def _person_side_step(self, now_s: float, active: bool) -> str | None:
+        base, handle = self.odom.fresh(now_s), self.handle.fresh(now_s)
+        handle_xy = None
+        if base is not None:  # the handle in odom, as Σ_H's window is
+            hx, hy = handle or self.p.nominal_handle_in_base_m
+            handle_xy = base.transform_point(hx, hy)
+        stepping = self.side_step.condition(now_s, active, handle_xy)
+        return "person stepped aside" if stepping else None
 
     def _hand_force(self, now_s: float, active: bool) -> str | None:
         f = self.force.fresh(now_s)

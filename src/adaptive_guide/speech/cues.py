@@ -129,6 +129,7 @@ _SAFETY_REASONS = (
     ("grip released", "please take the handle"),
     ("hand force", "stopping: you are pulling hard"),
     ("person stopped", "stopping: you have stopped"),
+    ("stepped aside", "stopping: you stepped aside"),
     ("tracker coasting", "slowing down: I can hardly see you"),
     ("tracker", "stopping: I cannot see you"),
     ("silent", "stopping: a sensor is not answering"),
