@@ -34,6 +34,16 @@ from adaptive_guide.navigation.ttc_guard import GuardParams, TtcGuard
 BENCH = "obstacle_avoidance"
 
 
+def follow(r, robot: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """The base of the closed loops: it follows the band's targets for ``dt`` [s] (pose and
+    the velocity it took), or stands (zero velocity) on a hold (no targets: before, the loops
+    kept reporting the last cycle's velocity to the planner while the base stood)."""
+    if len(r.targets) <= 1:
+        return robot, np.zeros(3)
+    new = np.array([np.interp(dt, r.target_times_s, r.targets[:, k]) for k in range(3)])
+    return new, (new - robot) / dt
+
+
 def emit(metric, value, unit, reference=None, ref_value=None):
     line = {"bench": BENCH, "metric": metric, "value": round(float(value), 4), "unit": unit}
     if reference is not None and ref_value:
@@ -150,9 +160,7 @@ def bench_local() -> None:
         step_t.append(time.perf_counter() - t0)
         if r.status != 1:
             break
-        if len(r.targets) > 1:
-            new = np.array([np.interp(dt, r.target_times_s, r.targets[:, k]) for k in range(3)])
-            vel, robot = (new - robot) / dt, new
+        robot, vel = follow(r, robot, dt)
         t += dt
     emit("local_plan_cycle_ms", 1e3 * np.median(teb_t), "ms")
     emit("local_plan_cycle_cpu_ms", 1e3 * np.median(teb_cpu), "ms")
@@ -264,9 +272,7 @@ def bench_local_people() -> None:
         r = nav.step(t, robot, vel)
         if r.status != 1:
             break
-        if len(r.targets) > 1:
-            new = np.array([np.interp(dt, r.target_times_s, r.targets[:, k]) for k in range(3)])
-            vel, robot = (new - robot) / dt, new
+        robot, vel = follow(r, robot, dt)
         t += dt
     ref = "the same TEB cycles without people"
     emit(
