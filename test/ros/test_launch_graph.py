@@ -14,9 +14,12 @@ node's record says the start, the two turns and the arrival in that order.
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import json
 import math
+import os
+import signal
 import subprocess
 import sys
 import time
@@ -195,3 +198,40 @@ def test_the_launch_graph_walks_to_the_scenarios_goal(launch_graph, probe):
     assert start and arrived and len(turns) >= 2, texts
     assert start[0] < turns[0] and turns[-1] < arrived[0], texts
     assert [texts[i].split()[1] for i in turns[:2]] == ["left", "right"], texts
+
+
+def graph_processes(ros_dir: str) -> list[int]:
+    """PIDs of the processes whose command line names ``ros_dir`` (every node roslaunch starts
+    gets ``__log:=<ros_dir>/...``), roscore's own but."""
+    pids = []
+    for proc in Path("/proc").iterdir():
+        if not proc.name.isdigit() or int(proc.name) == os.getpid():
+            continue
+        try:
+            cmdline = (proc / "cmdline").read_bytes().decode(errors="replace")
+        except OSError:  # gone meanwhile
+            continue
+        # the master's own (rosmaster, rosout) are roscore's, which the fixture stops last
+        if ros_dir in cmdline and "rosmaster" not in cmdline and "__name:=rosout" not in cmdline:
+            pids.append(int(proc.name))
+    return pids
+
+
+def test_stopping_the_launch_leaves_no_node_running(launch_graph):
+    """Last of the module: roslaunch stopped as the bringup stops a process (SIGINT to its
+    group, SIGKILL after 5 s) leaves none of its nodes behind. Before, the emulator, which
+    publishes from its main thread, could hang for good in rospy's own SIGINT shutdown
+    (adaptive_guide/stop_request.py) and outlive the test."""
+    launch_graph["sup"].stop(["roslaunch"])
+    ros_dir = str(launch_graph["tmp"] / "ros")
+    deadline = time.monotonic() + 20.0
+    while (left := graph_processes(ros_dir)) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    names = {}
+    for pid in left:
+        with contextlib.suppress(OSError):
+            names[pid] = Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")[:3]
+    for pid in left:  # never leave them running, whatever the verdict
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(pid, signal.SIGKILL)
+    assert not left, names
