@@ -359,3 +359,37 @@ def test_a_pedestrian_with_speed_0_stands_without_nan():
     ped = SocialPedestrian([(0.0, 0.0), (10.0, 0.0)], 0.0)
     run(SocialCrowd([ped], []), 1.0, _robot(0.0))
     assert ped.pos.tolist() == [0.0, 0.0] and np.all(np.isfinite(ped.vel))
+
+
+@pytest.mark.parametrize("yaw", [0.0, 0.3, -0.3])
+def test_a_waypoint_the_standing_robot_covers_is_passed_for_the_next(yaw):
+    """Addition (5): the route's middle waypoint lies under the standing robot's base (as the
+    end of a doorway's exit where the robot waits). The pedestrian goes round to the next
+    waypoint instead of standing in front of the robot for good (before: it stood 0.3 m
+    from the base's front for the whole run, and the robot waited for it)."""
+    robot = _robot(yaw)
+    ped = SocialPedestrian([(9.0, 0.3), (5.2, 0.0), (5.0, 4.0)], 1.0)
+    crowd = SocialCrowd([ped], [])
+    rect = np.array([[5.0, 0.0, math.cos(yaw), math.sin(yaw), HL, HW]])
+    clear = []
+
+    def watch(t):
+        clear.append(rect_nearest(ped.pos[None], rect)[1][0, 0] - ped.body_radius_m)
+        clear.append(math.dist(ped.pos, robot.person[:2]) - 0.22 - ped.body_radius_m)
+
+    run(crowd, 20.0, robot, watch)
+    assert ped.done  # at the end waypoint
+    assert min(clear) > 0.0
+
+
+def test_a_covered_waypoint_with_a_pause_is_still_waited_at():
+    """A waypoint with a pause (or the end) is a place to be, not a hint: the pedestrian does
+    not skip it, and stays as near as the robot lets it."""
+    robot = _robot(0.0)
+    ped = SocialPedestrian([(9.0, 0.3), (5.2, 0.0), (5.0, 4.0)], 1.0, wait_s=[0.0, 3.0, 0.0])
+    crowd = SocialCrowd([ped], [])
+    rect = np.array([[5.0, 0.0, 1.0, 0.0, HL, HW]])
+    clear = []
+    run(crowd, 20.0, robot, lambda t: clear.append(rect_nearest(ped.pos[None], rect)[1][0, 0]))
+    assert not ped.done and ped.k == 1  # still heading for the pause's waypoint
+    assert min(clear) > ped.body_radius_m  # beside the base, never through it

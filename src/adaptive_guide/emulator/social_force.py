@@ -25,7 +25,11 @@ convex hull on the side that is quicker in time (SocialPedestrian.direction); (2
 pedestrian repulsion of someone in view gets a sideways part to the right
 (``pass_right_weight``), the pass-on-the-right convention that also breaks the exact symmetry
 of a head-on encounter (which the point model turns into a deadlock); (3) impenetrable bodies
-(keep_apart); (4) impatience (Helbing, Farkas & Vicsek 2000; SocialPedestrian.impatient_speed).
+(keep_apart); (4) impatience (Helbing, Farkas & Vicsek 2000; SocialPedestrian.impatient_speed);
+(5) a waypoint is a route hint: one without a pause (not the end) that the robot covers (inside
+its tight hull: base, arm or guided person on it) is passed at the hull's border nearest to it
+(SocialPedestrian.pass_covered). Without it a pedestrian whose next waypoint the standing robot
+covered walked at it and stood there for good, each of them waiting for the other.
 
 Integration: semi-implicit Euler at ``step_s`` (100 Hz), deterministic.
 """
@@ -83,6 +87,8 @@ REACH_M = 0.05
 CONTACT_MARGIN_M = 0.02
 #: a pedestrian slower than this [m/s] within pass_waypoint_m of a pause's waypoint is there
 STUCK_SPEED_MPS = 0.05
+#: addition (5): a covered waypoint is passed at the robot hull's border, this far outside [m]
+COVERED_OUT_M = 0.05
 #: below this speed [m/s] the heading is kept (a standing person does not turn)
 HEADING_MIN_SPEED_MPS = 0.05
 #: a world of more static rectangles than this (a map's walls: thousands) hands the force only
@@ -486,6 +492,36 @@ class SocialPedestrian(PedestrianBase):
             self._advance()
         return self.wp[self.k], self.speed
 
+    def pass_covered(self, t_s: float, want, hull: RobotHull, prm: SocialForceParams):
+        """Addition (5): while the target of ``want`` (from :meth:`desired`) is a waypoint
+        without a pause, not the end, that ``hull`` (the robot's tight hull) covers, aim at the
+        hull's border point nearest to it (COVERED_OUT_M outside) instead, and pass the
+        waypoint once within ``pass_waypoint_m`` of that point (the route's next waypoint
+        then; its straight line may not cross the walls that the covered one routed round, so
+        the covered one is not simply skipped). Returns the new ``want`` (None: stands)."""
+        for _ in range(len(self.wp)):
+            if want is None or len(hull.poly) < 3:
+                return want
+            k = self.k
+            w = self.wp[k]
+            if self.waits[k] > 0.0 or self._ends_here(k) or not np.array_equal(want[0], w):
+                return want
+            if not inside_convex(w, hull.poly, hull.edges):
+                return want
+            ab = hull.edges
+            u = np.clip(
+                np.einsum("ij,ij->i", w - hull.poly, ab) / np.einsum("ij,ij->i", ab, ab), 0, 1
+            )
+            q = hull.poly + u[:, None] * ab
+            gap = np.hypot(*(q - w).T)
+            i = int(np.argmin(gap))
+            aim = q[i] + (q[i] - w) / max(float(gap[i]), 1e-9) * COVERED_OUT_M
+            if math.dist(self.pos, aim) >= prm.pass_waypoint_m:
+                return aim, want[1]
+            self._advance()
+            want = self.desired(t_s, 0.0, prm)
+        return want
+
     def direction(self, target: np.ndarray, hulls: Sequence[RobotHull]) -> np.ndarray:
         """e_a: toward the target, or, when the straight line crosses the robot's hull, toward
         the corner of the hull on the quicker side: the corner moves with the robot, so each
@@ -621,6 +657,12 @@ class SocialCrowd:
                         velocity = np.array([robot.vx, robot.vy])
                         hulls[r, ahead_s] = RobotHull(poly, polygon_edges(poly), velocity)
                     hull.append(hulls[r, ahead_s])
+            if hull:  # addition (5): a waypoint the robot covers is passed
+                want = ped.pass_covered(t_s, want, hull[-1], prm)
+                if want is None:
+                    ped.vel[:] = 0.0
+                    ped.v_bar = None
+                    continue
             moving.append(i)
             e = ped.direction(want[0], hull)
             targets.append(e)
