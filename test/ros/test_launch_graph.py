@@ -54,9 +54,10 @@ GOAL_XY_M = (14.0, 6.0)  # config/scenarios/corridor_two_turns.yaml
 WALK_S = 240.0  # wall guard for the walk [s]
 
 
-@pytest.fixture(scope="module")
-def launch_graph(tmp_path_factory):
-    tmp = tmp_path_factory.mktemp("launch")
+@contextlib.contextmanager
+def launched(tmp: Path):
+    """roscore and `scripts/launch guide.launch` (the bringup's parameters) on a free port,
+    until every node has registered; the graph's handles; everything stopped at the end."""
     cfg = CFG
     bringup = Bringup(cfg, monitor_factory=lambda **_k: None, out_dir=tmp / "run")
     run_dir = bringup.folder.root
@@ -83,6 +84,12 @@ def launch_graph(tmp_path_factory):
                "run_dir": run_dir}  # fmt: skip
     finally:
         sup.stop_all()
+
+
+@pytest.fixture(scope="module")
+def launch_graph(tmp_path_factory):
+    with launched(tmp_path_factory.mktemp("launch")) as graph:
+        yield graph
 
 
 def test_launch_sets_the_bringups_parameters(launch_graph):
@@ -217,13 +224,11 @@ def graph_processes(ros_dir: str) -> list[int]:
     return pids
 
 
-def test_stopping_the_launch_leaves_no_node_running(launch_graph):
-    """Last of the module: roslaunch stopped as the bringup stops a process (SIGINT to its
-    group, SIGKILL after 5 s) leaves none of its nodes behind. Before, the emulator, which
-    publishes from its main thread, could hang for good in rospy's own SIGINT shutdown
-    (adaptive_guide/stop_request.py) and outlive the test."""
-    launch_graph["sup"].stop(["roslaunch"])
-    ros_dir = str(launch_graph["tmp"] / "ros")
+def assert_stopping_leaves_no_node(graph: dict) -> None:
+    """roslaunch stopped as the bringup stops a process (SIGINT to its group, SIGKILL after
+    5 s) leaves none of its nodes running within 20 s (the stragglers are killed either way)."""
+    graph["sup"].stop(["roslaunch"])
+    ros_dir = str(graph["tmp"] / "ros")
     deadline = time.monotonic() + 20.0
     while (left := graph_processes(ros_dir)) and time.monotonic() < deadline:
         time.sleep(0.2)
@@ -235,3 +240,20 @@ def test_stopping_the_launch_leaves_no_node_running(launch_graph):
         with contextlib.suppress(ProcessLookupError):
             os.kill(pid, signal.SIGKILL)
     assert not left, names
+
+
+def test_stopping_the_launch_as_it_starts_leaves_no_node_running(tmp_path):
+    """Stopped as soon as every node has registered (most still subscribing, or waiting for
+    the first goal): before, a node (goal_sender, obstacle_avoidance or the emulator) was left
+    running in 6 of 9 such stops, rospy's SIGINT shutdown waiting for a lock its interrupted
+    main thread held (adaptive_guide/stop_request.py); it is a race, so a pass alone proves
+    little, a failure a lot."""
+    with launched(tmp_path) as graph:
+        assert_stopping_leaves_no_node(graph)
+
+
+def test_stopping_the_launch_after_the_walk_leaves_no_node_running(launch_graph):
+    """Last of the module: the graph that walked. Before, the emulator, which publishes from
+    its main thread, could hang in rospy's SIGINT shutdown inside a publish and outlive the
+    test (13 min once)."""
+    assert_stopping_leaves_no_node(launch_graph)

@@ -117,19 +117,26 @@ def _robot(yaw: float, person: bool = True) -> Robot:
     return Robot(5.0, 0.0, yaw, HL, HW, 0.0, 0.0, arm, 0.05, pers)
 
 
+def clearance_watch(ped, robot, yaw: float):
+    """A list and a per-step callback that appends the pedestrian's clearance [m] to the base
+    (the rectangle at (5, 0) with ``yaw``) and to the guided person (0.22 m disc)."""
+    rect = np.array([[5.0, 0.0, math.cos(yaw), math.sin(yaw), HL, HW]])
+    clear: list[float] = []
+
+    def watch(_t):
+        clear.append(rect_nearest(ped.pos[None], rect)[1][0, 0] - ped.body_radius_m)
+        clear.append(math.dist(ped.pos, robot.person[:2]) - 0.22 - ped.body_radius_m)
+
+    return clear, watch
+
+
 @pytest.mark.parametrize("yaw", [0.0, math.pi / 2, 0.4, -2.0])
 @pytest.mark.parametrize("y0", [0.0, 0.2, -0.3])
 def test_walks_around_a_standing_robot(yaw, y0):
     robot = _robot(yaw)
     ped = SocialPedestrian([(0.0, y0), (10.0, y0)], 1.2)
     crowd = SocialCrowd([ped], [])
-    rect = np.array([[5.0, 0.0, math.cos(yaw), math.sin(yaw), HL, HW]])
-    clear = []
-
-    def watch(t):
-        clear.append(rect_nearest(ped.pos[None], rect)[1][0, 0] - ped.body_radius_m)
-        clear.append(math.dist(ped.pos, robot.person[:2]) - 0.22 - ped.body_radius_m)
-
+    clear, watch = clearance_watch(ped, robot, yaw)
     t = run(crowd, 15.0, robot, watch)
     assert min(clear) > 0.1  # measured >= 0.35 m
     assert ped.done and t == pytest.approx(15.0)  # it got past (to its goal)
@@ -370,13 +377,7 @@ def test_a_waypoint_the_standing_robot_covers_is_passed_for_the_next(yaw):
     robot = _robot(yaw)
     ped = SocialPedestrian([(9.0, 0.3), (5.2, 0.0), (5.0, 4.0)], 1.0)
     crowd = SocialCrowd([ped], [])
-    rect = np.array([[5.0, 0.0, math.cos(yaw), math.sin(yaw), HL, HW]])
-    clear = []
-
-    def watch(t):
-        clear.append(rect_nearest(ped.pos[None], rect)[1][0, 0] - ped.body_radius_m)
-        clear.append(math.dist(ped.pos, robot.person[:2]) - 0.22 - ped.body_radius_m)
-
+    clear, watch = clearance_watch(ped, robot, yaw)
     run(crowd, 20.0, robot, watch)
     assert ped.done  # at the end waypoint
     assert min(clear) > 0.0

@@ -21,3 +21,24 @@ def test_a_signal_sets_the_flag_and_nothing_else():
     finally:
         stop.restore()
     assert (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)) == before
+
+
+def test_on_stop_runs_once_in_the_watcher_thread_not_in_the_handler():
+    import threading
+
+    calls: list[tuple[str, str]] = []
+    done = threading.Event()
+
+    def on_stop(reason: str) -> None:
+        calls.append((reason, threading.current_thread().name))
+        done.set()
+
+    stop = StopRequest(on_stop=on_stop)
+    try:
+        os.kill(os.getpid(), signal.SIGTERM)
+        os.kill(os.getpid(), signal.SIGINT)
+        assert done.wait(2.0)
+    finally:
+        stop.restore()
+    assert len(calls) == 1 and calls[0][0] == "SIGTERM received"
+    assert calls[0][1] != threading.main_thread().name  # rospy's shutdown off the main thread
