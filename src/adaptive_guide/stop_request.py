@@ -8,9 +8,10 @@ roslaunch had stopped (py-spy showed the main thread there):
 * nodes/emulator publishes from its main loop: interrupted inside
   ``QueuedConnection.write_data`` (holding the connection's lock), the shutdown's
   ``_closed_connection_callback`` waited for it;
-* goal_sender (and obstacle_avoidance), stopped while starting: interrupted inside a master
-  call of ``rospy.Subscriber`` (holding ``_LockedServerProxy``'s lock), the shutdown's
-  unregistration waited for it.
+* goal_sender, stopped while starting: interrupted inside a master call of
+  ``rospy.Subscriber`` (holding ``_LockedServerProxy``'s lock), the shutdown's unregistration
+  waited for it (obstacle_avoidance and the emulator were left by such stops too, not
+  inspected).
 
 So a node calls ``rospy.init_node(..., disable_signals=True)`` and installs
 :class:`StopRequest` with ``on_stop=rospy.signal_shutdown``: the handler only records the
