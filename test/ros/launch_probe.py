@@ -56,9 +56,20 @@ class TfParents:
             child = t.child_frame_id.lstrip("/")
             self.parents.setdefault(child, set()).add((t.header.frame_id.lstrip("/"), node))
 
-    def result(self) -> dict[str, list[list[str]]]:
+    def result(
+        self, wait_for: tuple[str, ...] = (), timeout_s: float = 30.0
+    ) -> dict[str, list[list[str]]]:
+        """The parents heard, after TF_LISTEN_S of listening, and after TF_LISTEN_S more once
+        every frame of ``wait_for`` has been heard (or ``timeout_s`` [s] wall has passed): a
+        publisher that starts late (robot_state_publisher on a loaded machine starts after the
+        emulator's first /odom) is heard, not taken for missing."""
+        end = time.monotonic() + timeout_s
+        while not all(f in self.parents for f in wait_for) and time.monotonic() < end:
+            time.sleep(0.05)
+        if wait_for:
+            self.t0 = max(self.t0, time.monotonic())
         time.sleep(max(0.0, TF_LISTEN_S - (time.monotonic() - self.t0)))
-        return {c: sorted(map(list, ps)) for c, ps in sorted(self.parents.items())}
+        return {c: sorted(map(list, ps)) for c, ps in sorted(dict(self.parents).items())}
 
 
 def assert_one_parent_per_tf_frame(tf_parents: dict) -> None:
@@ -130,7 +141,9 @@ def main() -> int:
     }  # fmt: skip
     if a.displays:
         out["displays"], out["robot_model"] = displays(buf, a.timeout_s)
-    out["tf_parents"] = tf_parents.result()
+    # every dynamic publisher's frames: the handle (robot_state_publisher), the base (the
+    # emulator), odom (map_odom)
+    out["tf_parents"] = tf_parents.result(("ee_link", "base_link", "odom"), a.timeout_s)
     if a.no_diag:
         print(json.dumps(out), flush=True)
         return 0
