@@ -65,20 +65,17 @@ class SpeedWindow:
     def speed(self, now_s: float) -> float | None:
         """Speed over the window ending at the newest sample; None when the samples span less
         than half the window or the newest is older than a window at ``now_s`` [s]."""
+        v = self.velocity(now_s)
+        return None if v is None else math.hypot(*v)
+
+    def velocity(self, now_s: float) -> tuple[float, float] | None:
+        """(vx, vy) [m/s] over the window, under the same conditions as :meth:`speed`."""
         if len(self.samples) < 2:
             return None
         t0, x0, y0 = self.samples[0]
         t1, x1, y1 = self.samples[-1]
         if t1 - t0 < 0.5 * self.window_s or now_s - t1 > self.window_s:
             return None
-        return math.hypot(x1 - x0, y1 - y0) / (t1 - t0)
-
-    def velocity(self, now_s: float) -> tuple[float, float] | None:
-        """(vx, vy) [m/s] over the window, under the same conditions as :meth:`speed`."""
-        if self.speed(now_s) is None:
-            return None
-        t0, x0, y0 = self.samples[0]
-        t1, x1, y1 = self.samples[-1]
         return (x1 - x0) / (t1 - t0), (y1 - y0) / (t1 - t0)
 
 

@@ -234,19 +234,22 @@ class SafetySupervisor:
         f, h = self.force.fresh(now_s), self.human.fresh(now_s)
         if f is None or h is None:  # silence is the sources' checks' business
             return None
-        hx, hy = self.handle.fresh(now_s) or self.p.nominal_handle_in_base_m
+        hx, hy = self._handle_in_base(now_s)
         away = math.hypot(h[0] - hx, h[1] - hy) > self.p.grip_distance_m
         return "grip released" if f < self.p.grip_force_n and away else None
 
     def _person_stopped(self, now_s: float, active: bool) -> str | None:
         return "person stopped walking" if self.stance.condition(now_s, active) else None
 
+    def _handle_in_base(self, now_s: float) -> Sequence[float]:
+        """The measured handle in base_link [m], or the nominal one without a fresh ee_pose."""
+        return self.handle.fresh(now_s) or self.p.nominal_handle_in_base_m
+
     def _person_side_step(self, now_s: float, active: bool) -> str | None:
-        base, handle = self.odom.fresh(now_s), self.handle.fresh(now_s)
+        base = self.odom.fresh(now_s)
         handle_xy = None
         if base is not None:  # the handle in odom, as Σ_H's window is
-            hx, hy = handle or self.p.nominal_handle_in_base_m
-            handle_xy = base.transform_point(hx, hy)
+            handle_xy = base.transform_point(*self._handle_in_base(now_s))
         stepping = self.side_step.condition(now_s, active, handle_xy)
         return "person stepped aside" if stepping else None
 
