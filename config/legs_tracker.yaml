@@ -44,8 +44,8 @@ exclude_chassis_box: true     # the reach disc: outside the chassis box (+ margi
 chassis_margin_m: 0.03
 # the track is kept in odom (tf odom <- base_link at the scan's stamp): a turn does not sweep it
 odom_frame: odom
-# furniture: in the same 0.08 m odom cell (+- 1 cell) for 1.5 s while the base moved > 0.3 m;
-# remembered 30 s
+# furniture: in the same 0.08 m odom cell (+- 1 cell) for 2 s while the base moved > 0.6 m
+# (>= 0.3 m/s); remembered 30 s, as is the spot of a track let go as no person (gait, following)
 static_window_s: 2.0
 static_cell_m: 0.08
 static_base_motion_m: 0.6
@@ -56,6 +56,12 @@ gait_window_s: 2.0
 gait_min_travel_m: 0.8
 gait_min_leg_motion_m: 0.06
 gait_min_samples: 20
+# following: the handle went > 0.5 m (more than an arm's swing) from where it is now within
+# 4 s while the track stayed within 0.1 m of one odom place: not holding it (a table leg
+# locked after a loss while the base creeps on below the static map's 0.3 m/s)
+follow_window_s: 4.0
+follow_min_handle_travel_m: 0.5
+follow_max_track_motion_m: 0.1
 lost_timeout_s: 1.0
 coast_gate_growth_mps: 1.0
 coast_velocity_decay: 0.5

@@ -58,3 +58,6 @@ gait_window_s: 2.0
 gait_min_travel_m: 0.8
 gait_min_leg_motion_m: 0.06
 gait_min_samples: 20
+follow_window_s: 4.0
+follow_min_handle_travel_m: 0.5
+follow_max_track_motion_m: 0.1

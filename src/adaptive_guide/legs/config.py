@@ -93,6 +93,14 @@ class LegsTrackerParams:
     gait_min_travel_m: float = param(0.8, lo=0.0, lo_open=True, hi=10.0)
     gait_min_leg_motion_m: float = param(0.06, lo=0.0, hi=1.0)
     gait_min_samples: int = param(20, lo=1, hi=10000)
+    # --- following: a locked track that stayed within follow_max_track_motion_m of one odom
+    #     place while, within follow_window_s, the handle was more than
+    #     follow_min_handle_travel_m from its place now is not holding it (furniture locked
+    #     while the base creeps on, too slowly for the static map) and is let go; needs
+    #     odometry (rejection.FollowCheck) ---
+    follow_window_s: float = param(4.0, lo=0.1, hi=30.0)
+    follow_min_handle_travel_m: float = param(0.5, lo=0.0, lo_open=True, hi=10.0)
+    follow_max_track_motion_m: float = param(0.1, lo=0.0, hi=5.0)
     # --- lost state: nothing coherent for this long -> "lost", no pose ---
     lost_timeout_s: float = param(1.0, lo=0.0, lo_open=True, hi=60.0)
     # while coasting, the person-level gate grows by this speed times the time unseen [m/s],

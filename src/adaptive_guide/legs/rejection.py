@@ -11,8 +11,16 @@ without gait (issue 12, beyond the paper).
 - :class:`GaitCheck`: a track that travels in odom (it should be walking) while the vector
   between its two legs does not move is no walker (a cart, a pair of boxes dragged by the
   prediction): it is let go.
+- :class:`FollowCheck`: a track that stays at one odom place while the handle it should hold
+  goes away from there is not holding it (a table leg locked after a loss while the base
+  creeps on, too slowly for the static map): it is let go. The hand is on the handle and the
+  pelvis (Sigma_H) within an arm's length of it: a handle that travels more than an arm's
+  swing from a pelvis that does not move is in nobody's hand.
 
-Both need odometry: without it (the real bag) nothing is rejected.
+A track let go by a rule leaves its spot in the static map's memory (:meth:`StaticMap.remember`),
+so the search after the loss does not take the same thing again at once.
+
+All need odometry: without it (the real bag) nothing is rejected.
 """
 
 from __future__ import annotations
@@ -58,6 +66,21 @@ class StaticMap:
     def _cells(self, pts: np.ndarray) -> list[tuple[int, int]]:
         ij = np.floor(np.asarray(pts, dtype=float).reshape(-1, 2) / self.cell_m).astype(int)
         return [(int(i), int(j)) for i, j in ij]
+
+    def remember(self, stamp_s: float, centres_xy: np.ndarray, radius_m: float) -> None:
+        """Mark the cells within radius_m [m] of each centre (N, 2) in odom as static from
+        stamp_s [s] (for memory_s): a track let go as no person (rejection rules) leaves its
+        spot here, so the search after the loss does not lock onto it again."""
+        n = int(math.ceil(radius_m / self.cell_m))
+        for cx, cy in np.asarray(centres_xy, dtype=float).reshape(-1, 2):
+            ci, cj = math.floor(cx / self.cell_m), math.floor(cy / self.cell_m)
+            for di in range(-n, n + 1):
+                for dj in range(-n, n + 1):
+                    # the cell's centre within radius_m (+ half a cell: the cell touches it)
+                    x = (ci + di + 0.5) * self.cell_m - cx
+                    y = (cj + dj + 0.5) * self.cell_m - cy
+                    if math.hypot(x, y) <= radius_m + 0.5 * self.cell_m:
+                        self.memory[(ci + di, cj + dj)] = stamp_s
 
     def update(
         self, stamp_s: float, base_xy: np.ndarray, pts: np.ndarray, source: str = ""
@@ -124,3 +147,36 @@ class GaitCheck:
         offsets = np.array([o for _, o in self._offsets])
         spread = float(np.hypot(*(offsets - offsets.mean(axis=0)).T).max())
         return spread < self.min_leg_motion_m
+
+
+class FollowCheck:
+    """Over a sliding window: how far the handle went from where it is now, and how far the
+    track did (both in odom). A person holding the handle moves when it does: a handle that
+    travelled more than ``min_handle_travel_m`` while the track stayed within
+    ``max_track_motion_m`` is not in that track's hand."""
+
+    def __init__(self, window_s: float, min_handle_travel_m: float, max_track_motion_m: float):
+        self.window_s = window_s
+        self.min_handle_travel_m = min_handle_travel_m
+        self.max_track_motion_m = max_track_motion_m
+        self.reset()
+
+    def reset(self) -> None:
+        # (stamp [s], track x, y, handle x, y [m] in odom)
+        self._hist: deque[tuple[float, float, float, float, float]] = deque()
+
+    def no_follow(self, stamp_s: float, person_xy: np.ndarray, handle_xy: np.ndarray) -> bool:
+        """Add one scan (the track's and the handle's odom positions [m]); True when, within
+        the window, the handle was more than min_handle_travel_m from its place now while the
+        track never left max_track_motion_m of its own place now (it does not follow)."""
+        px, py = float(person_xy[0]), float(person_xy[1])
+        hx, hy = float(handle_xy[0]), float(handle_xy[1])
+        self._hist.append((stamp_s, px, py, hx, hy))
+        while self._hist and stamp_s - self._hist[0][0] > self.window_s:
+            self._hist.popleft()
+        # plain floats: one window of ~80 scans (two lasers at 20 Hz), every scan
+        handle_travel = track_motion = 0.0
+        for _, x, y, u, v in self._hist:
+            handle_travel = max(handle_travel, math.hypot(u - hx, v - hy))
+            track_motion = max(track_motion, math.hypot(x - px, y - py))
+        return handle_travel > self.min_handle_travel_m and track_motion < self.max_track_motion_m

@@ -45,7 +45,7 @@ from adaptive_guide.legs.clustering import LegCluster, leg_clusters
 from adaptive_guide.legs.config import LegsTrackerParams
 from adaptive_guide.legs.filter import ConstantVelocityFilter
 from adaptive_guide.legs.passthrough import passthrough_mask, ranges_to_points
-from adaptive_guide.legs.rejection import GaitCheck, StaticMap
+from adaptive_guide.legs.rejection import FollowCheck, GaitCheck, StaticMap
 
 _LOG = logging.getLogger("adaptive_guide.legs")
 
@@ -114,6 +114,11 @@ class LegsTracker:
             self.p.gait_min_leg_motion_m,
             self.p.gait_min_samples,
         )
+        self.follow = FollowCheck(
+            self.p.follow_window_s,
+            self.p.follow_min_handle_travel_m,
+            self.p.follow_max_track_motion_m,
+        )
         self.kf = ConstantVelocityFilter(
             self.p.filter_accel_std_mps2, self.p.filter_meas_std_m, self.p.max_speed_mps
         )
@@ -146,6 +151,7 @@ class LegsTracker:
         self._handle_vel = np.zeros(2)  # the handle's velocity in the track frame [m/s]
         self.static.reset()
         self.gait.reset()
+        self.follow.reset()
 
     @property
     def expected(self) -> np.ndarray:
@@ -231,6 +237,7 @@ class LegsTracker:
             self._candidate = move(self._candidate)[0]
         self._handle_odom_prev = None
         self.gait.reset()
+        self.follow.reset()
 
     def _covers(
         self, sensor: Pose2D, angle_min: float, angle_inc: float, n: int, range_max: float
@@ -444,6 +451,7 @@ class LegsTracker:
         self.n_tracks += 1
         self.track_id = self.n_tracks
         self.gait.reset()
+        self.follow.reset()
         c_base = self._to_base(centre)
         self._set_status(Status.TRACKING, f" at ({c_base[0]:.2f}, {c_base[1]:.2f}) m")
         return self._output(stamp_s, Status.TRACKING, centre, self.legs, 2)
@@ -508,7 +516,21 @@ class LegsTracker:
         if self.odom_known and self.gait.no_gait(
             stamp_s, person, legs[1] - legs[0] if apart else None
         ):
-            return self._lose(stamp_s, " (no gait while moving: not a walker)")
+            return self._lose(stamp_s, " (no gait while moving: not a walker)", C, W)
+        # the measured legs' place (not Sigma_H: with one cluster seen, Sigma_H slides within
+        # half a stride of it, and a post's track moved 0.2 m so) and the handle's odom place
+        # this scan (_update_handle_velocity); held odometry (a freeze) stills both
+        h = self._handle_odom_prev
+        seen = C[self._measured(C, legs)]
+        if (
+            self.odom_known
+            and h is not None
+            and len(seen)
+            and self.follow.no_follow(stamp_s, seen.mean(axis=0), h)
+        ):
+            return self._lose(
+                stamp_s, " (stays put while the handle moves away: not holding it)", C, W
+            )
         self._set_status(Status.TRACKING)
         return self._output(stamp_s, Status.TRACKING, person, legs, n_seen)
 
@@ -643,7 +665,30 @@ class LegsTracker:
         legs[slot], legs[1 - slot] = C[i], 2.0 * z - C[i]  # their midpoint is z
         return 1, d, legs, 1
 
-    def _lose(self, stamp_s: float, why: str) -> TrackerOutput:
+    @staticmethod
+    def _measured(C: np.ndarray, legs: np.ndarray) -> np.ndarray:
+        """Mask of the clusters (centroids C (N, 2)) that are the track's legs (2, 2) this
+        scan: the associated ones (a hidden leg is an estimate, not a cluster)."""
+        if not len(C):
+            return np.zeros(0, dtype=bool)
+        d = np.hypot(C[:, None, 0] - legs[None, :, 0], C[:, None, 1] - legs[None, :, 1])
+        return d.min(axis=1) <= 1e-9
+
+    def _lose(
+        self,
+        stamp_s: float,
+        why: str,
+        C: np.ndarray | None = None,
+        W: np.ndarray | None = None,
+    ) -> TrackerOutput:
+        """Let the track go. C, W: this scan's cluster centroids (track frame) and widths [m]
+        when a rejection rule let it go (no person): the clusters it holds are remembered as
+        static (StaticMap.remember), so the search does not take them again at once (on
+        Willow, seed 11, a table leg let go for lack of gait was locked again 0.07 s later)."""
+        if C is not None and W is not None and self.legs is not None and len(C):
+            held = self._measured(C, self.legs)
+            for c, w in zip(C[held], W[held], strict=True):
+                self.static.remember(stamp_s, c, 0.5 * float(w) + self.p.leg_centre_offset_m)
         self.legs = None
         self.track_id = 0
         self._candidate, self._candidate_count = None, 0
