@@ -25,7 +25,8 @@ Beyond the paper:
   ``handle_reach_m`` around the handle is searched and never let go: after a sharp turn the
   person walks beside the handle, outside the window behind the base;
 - furniture (clusters fixed in odom while the base moves) is never associated, and a track
-  without gait is let go (rejection.py).
+  without gait, or one that stays put while the handle goes away, is let go, its clusters
+  remembered as static (rejection.py).
 """
 
 from __future__ import annotations
