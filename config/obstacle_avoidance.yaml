@@ -18,9 +18,12 @@ xy_goal_tolerance_m: 0.2
 yaw_goal_tolerance_rad: 3.141592653589793   # pi: the goal's yaw is not required
 path_spacing_m: 0.05             # global path resampling / footprint check spacing
 heading_lookahead_m: 0.3         # path heading = chord over +-0.3 m
+heading_blend_m: 1.0             # ... turned from the robot's own yaw over the first 1 m
 blocked_check_distance_m: 4.0    # footprint-check this much of the path ahead every cycle
 max_repairs: 4                   # replans around colliding footprint poses
 repair_radius_m: 0.1
+escape_zone_m: 0.3               # within this of the robot a colliding pose counts only if
+escape_tolerance_m: 0.02         # deeper in than the robot is now (+ this): it can leave a wall
 person_filter_radius_m: 0.7      # laser points this close to the handle or the person (on the
                                  # base's past path at D2, D2 + D3) = the guided person
 human_filter_radius_m: 0.5       # laser points this close to /human_pose (Σ_H) = the person

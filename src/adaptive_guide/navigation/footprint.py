@@ -30,6 +30,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from adaptive_guide import robot_description as rd
+from adaptive_guide.geometry import wrap_angle
 from adaptive_guide.params import param
 
 
@@ -202,6 +203,44 @@ def path_headings(xy: np.ndarray, lookahead_m: float, spacing_m: float) -> np.nd
     b = xy[np.clip(i + k, 0, n - 1)]
     d = b - a
     return np.arctan2(d[:, 1], d[:, 0])
+
+
+def counted_collisions(
+    xy: np.ndarray, clear: np.ndarray, zone_m: float, tolerance_m: float
+) -> np.ndarray:
+    """Indices (from 1 on) of the poses of a path or band starting at the robot (``xy`` (N, 2)
+    [m], ``clear`` (N,) their clearance [m], pose 0 the robot's) that are in collision. Within
+    ``zone_m`` [m] of the start a pose counts only if it is deeper in than the robot is now
+    (min(clear[0], 0) - ``tolerance_m``): a robot beside a wall, or within the padding of one,
+    cannot leave without passing that close, and counting those poses held it there for good."""
+    xy = np.asarray(xy, dtype=float)
+    clear = np.asarray(clear, dtype=float)
+    if len(clear) < 2:
+        return np.zeros(0, dtype=np.int64)
+    idx = np.nonzero(clear[1:] < 0.0)[0] + 1
+    near = np.hypot(*(xy[idx] - xy[0]).T) <= zone_m
+    deeper = clear[idx] < min(float(clear[0]), 0.0) - tolerance_m
+    return idx[~near | deeper]
+
+
+def blend_headings(
+    xy: np.ndarray, headings: np.ndarray, yaw0_rad: float, blend_m: float
+) -> np.ndarray:
+    """``headings`` [rad] along the path ``xy`` (N, 2) turned from ``yaw0_rad`` (the robot's
+    yaw at the first point) to the tangent linearly over the first ``blend_m`` [m] of arc
+    (the shorter way round); beyond it, the tangent. The first point has ``yaw0_rad`` always
+    (it is the robot); ``blend_m`` 0: the tangent from the second point on."""
+    headings = np.asarray(headings, dtype=float)
+    if len(headings) == 0 or not math.isfinite(yaw0_rad):
+        return headings.copy()
+    if blend_m <= 0.0:
+        out = headings.copy()
+        out[0] = wrap_angle(float(yaw0_rad))
+        return out
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(xy, axis=0), axis=1))])
+    w = np.clip(s / blend_m, 0.0, 1.0)
+    turn = np.arctan2(np.sin(headings - yaw0_rad), np.cos(headings - yaw0_rad))
+    return wrap_angle(yaw0_rad + w * turn)
 
 
 def resample_path(xy: np.ndarray, spacing_m: float) -> np.ndarray:

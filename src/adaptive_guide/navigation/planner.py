@@ -37,6 +37,8 @@ from adaptive_guide.navigation.costmap import (
 from adaptive_guide.navigation.footprint import (
     FootprintParams,
     GuidedFootprint,
+    blend_headings,
+    counted_collisions,
     path_headings,
     resample_path,
 )
@@ -90,6 +92,16 @@ class NavigationParams:
     yaw_goal_tolerance_rad: float = param(math.pi, lo=0.0, hi=math.pi)  # pi: ignore yaw
     path_spacing_m: float = param(0.05, lo=0.01, hi=1.0)  # footprint check spacing
     heading_lookahead_m: float = param(0.30, lo=0.0, hi=5.0)  # path tangent smoothing
+    # the path's yaw turns from the robot's own yaw to the tangent over this arc [m]: the band
+    # starts at the robot's pose and turns while it drives, so a tangent taken at once (an
+    # in-place turn) swung the base's corners into a wall it stood beside, every replan failed
+    # and the walk stood still (Willow, seed 11)
+    heading_blend_m: float = param(1.0, lo=0.0, hi=10.0)
+    # within this of the robot a path or band pose in collision counts only if deeper in than
+    # the robot is now, by more than the tolerance (footprint.counted_collisions): a base beside
+    # a wall must pass near it to leave; repairs there make cells costly, not blocked [m]
+    escape_zone_m: float = param(0.3, lo=0.0, hi=2.0)
+    escape_tolerance_m: float = param(0.02, lo=0.0, hi=0.5)
     blocked_check_distance_m: float = param(4.0, lo=0.0, hi=100.0)
     max_repairs: int = param(4, lo=0, hi=50)
     repair_radius_m: float = param(0.10, lo=0.0, hi=2.0)
@@ -482,6 +494,10 @@ class NavigationPlanner:
             sub = c[r0:r1, c0:c1]
             sub[sub == INSCRIBED] = MAX_NON_OBSTACLE
         tree = cm.obstacle_tree
+        zone_m = self.p.escape_zone_m + self.p.repair_radius_m
+        # (off the grid: the first plan raises before any repair)
+        goal_in = bool(cm.in_bounds(np.array([goal]))[0])
+        goal_costs = [int(c[goal[1], goal[0]]) if goal_in else 0 for c in costs]
         for _attempt in range(self.p.max_repairs + 1):
             for k, c in enumerate(costs):
                 try:
@@ -494,26 +510,39 @@ class NavigationPlanner:
             xy[0] = robot[:2]
             xy[-1] = self.goal[:2]
             xy = resample_path(xy, self.p.path_spacing_m)
-            yaw = path_headings(xy, self.p.heading_lookahead_m, self.p.path_spacing_m)
+            yaw = blend_headings(
+                xy,
+                path_headings(xy, self.p.heading_lookahead_m, self.p.path_spacing_m),
+                float(robot[2]),
+                self.p.heading_blend_m,
+            )
             if len(yaw):
                 yaw[-1] = self.goal[2] if self.p.yaw_goal_tolerance_rad < math.pi else yaw[-1]
             poses = np.column_stack([xy, yaw])
             clear = self.fp.clearance(
                 poses, tree, self.p.path_spacing_m, trailing_yaw0=robot[2], check_tail=False
             )
-            # the first poses: the robot is where it is; judge the path from half a cell on
-            bad = np.nonzero(clear[1:] < 0.0)[0] + 1
+            # the first pose is the robot where it is; near it only a pose deeper in than the
+            # robot counts (counted_collisions)
+            bad = counted_collisions(xy, clear, self.p.escape_zone_m, self.p.escape_tolerance_m)
             if bad.size == 0:
                 return poses
             rep = cm.world_to_cell(xy[bad])
             rc = int(math.ceil(self.p.repair_radius_m / res))
-            for c in costs:
-                for dc in range(-rc, rc + 1):
-                    for dr in range(-rc, rc + 1):
-                        cc = np.clip(rep[:, 0] + dc, 0, cm.width - 1)
-                        rw = np.clip(rep[:, 1] + dr, 0, cm.height - 1)
-                        c[rw, cc] = np.maximum(c[rw, cc], INSCRIBED)
-                c[start[1], start[0]] = min(int(c[start[1], start[0]]), MAX_NON_OBSTACLE)
+            for dc in range(-rc, rc + 1):
+                for dr in range(-rc, rc + 1):
+                    cc = np.clip(rep[:, 0] + dc, 0, cm.width - 1)
+                    rw = np.clip(rep[:, 1] + dr, 0, cm.height - 1)
+                    # within the escape zone costly, not blocked: blocked cells there sealed
+                    # the start (every plan, and every later goal, "unreachable")
+                    near = np.hypot(cc - start[0], rw - start[1]) * res <= zone_m
+                    level = np.where(near, MAX_NON_OBSTACLE, INSCRIBED).astype(np.uint8)
+                    for c in costs:
+                        c[rw, cc] = np.maximum(c[rw, cc], level)
+            # nor the goal cell: the path must end there (a repair around poses near the goal
+            # blocked it: "goal is inside an obstacle" for a goal that was not)
+            for c, g0 in zip(costs, goal_costs, strict=True):
+                c[goal[1], goal[0]] = g0
         raise NoPathError("no path keeps the whole guided system (base, arm, person) clear")
 
     def _with_guided_person(self, cost: np.ndarray, robot: np.ndarray) -> np.ndarray | None:
@@ -610,7 +639,10 @@ class NavigationPlanner:
             trailing_yaw0=robot[2],
             check_tail=False,
         )
-        return bool((clear[1:] < 0.0).any())
+        xy = np.vstack([robot[None, :2], seg[1:, :2]])
+        return bool(
+            counted_collisions(xy, clear, self.p.escape_zone_m, self.p.escape_tolerance_m).size
+        )
 
     def _nearest(self, robot: np.ndarray) -> int:
         d = np.linalg.norm(self.path[:, :2] - robot[:2], axis=1)
@@ -788,7 +820,10 @@ class NavigationPlanner:
             band.poses, self.costmap.obstacle_tree, self.p.path_spacing_m, parts=True
         )
         band.info["min_base_clearance_m"] = float(base_c[1:].min()) if len(base_c) > 1 else 1.0
-        in_collision = band.info["min_base_clearance_m"] < 0.0
+        touching = counted_collisions(
+            band.poses[:, :2], base_c, self.p.escape_zone_m, self.p.escape_tolerance_m
+        )
+        in_collision = touching.size > 0
         if in_collision:
             self.teb.reset()
         # a hold because of a person first (the reason the band may have been pushed into a
@@ -809,7 +844,7 @@ class NavigationPlanner:
             near = self._static_person_near(now_s, band.poses)
             if near is not None:  # the cells it touches are a (static) person's
                 return self._hold_here(robot, new_plan, band, f"hold: person {near} in the way")
-            near = self._moving_person_at(now_s, band.poses[1:][base_c[1:] < 0.0])
+            near = self._moving_person_at(now_s, band.poses[touching])
             if near is not None:
                 # the touching poses are next to a moving person (one slowing in a door,
                 # whose legs are marked): hold, latched while they stay within reach of the
