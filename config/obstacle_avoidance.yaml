@@ -24,6 +24,8 @@ max_repairs: 4                   # replans around colliding footprint poses
 repair_radius_m: 0.1
 escape_zone_m: 0.3               # within this of the robot a colliding pose counts only if
 escape_tolerance_m: 0.02         # deeper in than the robot is now (+ this): it can leave a wall
+escape_max_m: 1.0                # ... and, if it is in collision itself, on its way out this far
+footprint_clearing: true         # cells under the bare base are no obstacle while it is on them
 person_filter_radius_m: 0.7      # laser points this close to the handle or the person (on the
                                  # base's past path at D2, D2 + D3) = the guided person
 human_filter_radius_m: 0.5       # laser points this close to /human_pose (Σ_H) = the person

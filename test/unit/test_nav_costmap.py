@@ -400,3 +400,41 @@ def test_a_snapshot_keeps_its_grid_and_geometry_through_scans_and_regrids():
     np.testing.assert_array_equal(snap.cost, cost)
     np.testing.assert_array_equal(snap.to_occupancy_values(), values)
     assert (snap.width, snap.height, snap.origin_x_m, snap.origin_y_m) == geometry
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_footprint_clearing_frees_the_cells_under_the_base_and_gives_them_back(seed):
+    """Cells set cleared are no obstacle (static or marked) while they stay cleared, their
+    marks are dropped, they come back when cleared no more; the incremental update equals the
+    full re-inflation bit for bit all along (a base footprint walked across random boxes)."""
+    rng = np.random.default_rng(seed)
+    m = _random_world(rng)
+    p = CostmapParams(obstacle_persistence_s=0.0)
+    inc = Costmap.from_map(p, 0.34, m)
+    ref = Costmap.from_map(p, 0.34, m)
+    static = inc.static == LETHAL
+    size = m.width * m.resolution_m
+    seen_under = 0
+    for k in range(30):
+        sensor, ends, hit = _random_scan(rng, size)
+        c0 = rng.integers(10, m.width - 30, 2)
+        dc, dr = np.meshgrid(np.arange(20), np.arange(13))  # a base of 1.0 x 0.65 m
+        cells = np.column_stack([c0[0] + dc.ravel(), c0[1] + dr.ravel()])
+        for cm in (inc, ref):
+            cm.update_scan(tuple(sensor), ends, hit, 0.1 * k)
+            under = cm.set_footprint_cleared(cells)
+        inc.update()
+        ref.update(full=True)
+        _assert_same(inc, ref)
+        box = np.s_[c0[1] : c0[1] + 13, c0[0] : c0[0] + 20]
+        assert not inc.marks[box].any()
+        assert (inc.cost[box] != LETHAL).all()  # none lethal: cleared
+        seen_under += under > 0
+    assert seen_under > 3  # the footprint stood on boxes of the map
+    for cm in (inc, ref):
+        assert cm.set_footprint_cleared(np.zeros((0, 2))) == 0
+    inc.update()
+    ref.update(full=True)
+    _assert_same(inc, ref)
+    lethal_now = inc.cost == LETHAL
+    assert (lethal_now[static]).all()  # every cell of the map is an obstacle again

@@ -9,6 +9,12 @@ the start, so the next plan found the start sealed. Now the path's yaw turns fro
 over ``heading_blend_m``, near the start only a pose deeper in than the robot counts
 (footprint.counted_collisions), repairs there make cells costly, not blocked, and the goal
 cell is never blocked by a repair.
+
+Goal 15 of the same patrol, after those fixes: a turn in a room of desks drove the base over
+a chair's legs of the map (the emulator lets the base pass through map geometry); with two
+leg cells under the base every band was in collision ("local plan in collision: holding")
+for 118 s. Now the cells under the bare base are no obstacle while it stands on them
+(``footprint_clearing``, costmap_2d's footprint clearing, for the map too).
 """
 
 from __future__ import annotations
@@ -21,7 +27,13 @@ import pytest
 from adaptive_guide.navigation.footprint import blend_headings, counted_collisions
 from adaptive_guide.navigation.global_planner import NoPathError
 from adaptive_guide.navigation.map_io import map_from_geometry
-from adaptive_guide.navigation.planner import ACTIVE, SUCCEEDED, NavigationParams, NavigationPlanner
+from adaptive_guide.navigation.planner import (
+    ABORTED,
+    ACTIVE,
+    SUCCEEDED,
+    NavigationParams,
+    NavigationPlanner,
+)
 
 CYCLE_S = 0.1
 HALF_M = 2.0  # the hall's half width; wall faces at +-(HALF_M - 0.05)
@@ -40,9 +52,37 @@ def _planner(**kw) -> NavigationPlanner:
     return p
 
 
+#: a chair's five legs (5 cm squares) round (2.0, 1.0) [m]
+CHAIR = [(2.0 + dx, 1.0 + dy, 0.05, 0.05, 0.0) for dx, dy in
+         ((0.25, 0.0), (0.08, 0.24), (-0.2, 0.15), (-0.2, -0.15), (0.08, -0.24))]  # fmt: skip
+
+
+def _walk(p: NavigationPlanner, robot: np.ndarray, t_end_s: float = 40.0):
+    """Closed loop (the band's pose at the next cycle is the robot's). Returns the last
+    status, the texts seen and the robot's path."""
+    vel = np.zeros(3)
+    texts, path = set(), [robot.copy()]
+    status = ACTIVE
+    for k in range(int(round(t_end_s / CYCLE_S))):
+        r = p.step(k * CYCLE_S, robot, vel)
+        status = r.status
+        texts.add(r.text)
+        if status != ACTIVE:
+            break
+        if len(r.targets) > 1:
+            new = np.array(
+                [np.interp(CYCLE_S, r.target_times_s, r.targets[:, i]) for i in range(3)]
+            )
+        else:
+            new = robot.copy()
+        vel, robot = (new - robot) / CYCLE_S, new
+        path.append(robot.copy())
+    return status, texts, np.array(path)
+
+
 def _old_rules() -> dict:
     """The rules before the fix: the tangent at once, every pose near the start counted."""
-    return dict(heading_blend_m=0.0, escape_zone_m=0.0, escape_tolerance_m=0.0)
+    return dict(heading_blend_m=0.0, escape_zone_m=0.0, escape_tolerance_m=0.0, escape_max_m=0.0)
 
 
 def test_counted_collisions_near_the_start_only_when_deeper():
@@ -148,3 +188,42 @@ def test_the_walk_from_beside_a_wall_reaches_the_goal_without_touching_it():
         worst = min(worst, float(base_c[0]) + pad)
     assert status == SUCCEEDED, p.text
     assert worst > -0.005  # the bare base: a cell centre's half-cell round-off at most
+
+
+@pytest.mark.parametrize("yaw0", [0.0, 0.6])
+def test_a_base_standing_over_a_chairs_legs_drives_off_them(yaw0):
+    """The base over a chair of the map (legs under it, as the emulator allows): without the
+    footprint clearing it stands and the goal is aborted after the patience; with it, it
+    reaches the goal, and once off the chair it
+    never drives over a leg again (the legs under it are obstacles again once it left them)."""
+    h = HALF_M
+    walls = [(-2.0, -h, 14, -h, 0.1), (-2.0, h, 14, h, 0.1), (-2.0, -h, -2.0, h, 0.1),
+             (14, -h, 14, h, 0.1)]  # fmt: skip
+    m = map_from_geometry(walls, CHAIR)
+    robot = np.array([2.0, 1.0, yaw0])
+
+    def planner(**kw):
+        p = NavigationPlanner(NavigationParams(**kw))
+        p.set_map(m)
+        p.set_goal(0.0, 7.0, -0.5, 0.0)
+        return p
+
+    p = planner(footprint_clearing=False)
+    status, texts, path = _walk(p, robot.copy(), 20.0)
+    assert status == ABORTED and np.allclose(path[-1], robot)  # stood, then gave up
+    p = planner()
+    status, texts, path = _walk(p, robot.copy())
+    assert status == SUCCEEDED, texts
+    legs = np.array([c[:2] for c in CHAIR])
+    hl, hw = 0.978 / 2, 0.615 / 2
+
+    def legs_under(pose) -> int:
+        d = legs - pose[:2]
+        c, s_ = math.cos(pose[2]), math.sin(pose[2])
+        x, y = c * d[:, 0] + s_ * d[:, 1], -s_ * d[:, 0] + c * d[:, 1]
+        return int(((np.abs(x) <= hl + 0.025) & (np.abs(y) <= hw + 0.025)).sum())
+
+    n = [legs_under(q) for q in path]
+    assert n[0] >= 2
+    off = n.index(0)
+    assert off * CYCLE_S < 10.0 and max(n[off:]) == 0

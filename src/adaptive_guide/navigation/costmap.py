@@ -10,6 +10,12 @@ col = x index, cell (0, 0)'s lower-left corner at (origin_x_m, origin_y_m); no r
   moved away (a pedestrian who walked on: ros-planning/navigation issue 808) is cleared by the
   next rays through its old cells. Marks not re-observed within ``obstacle_persistence_s`` expire
   (cells no ray reaches any more, e.g. behind the robot).
+- Footprint clearing (costmap_2d's ``footprint_clearing_enabled``, applied to the static layer
+  too): the cells under the robot's own base (:meth:`Costmap.set_footprint_cleared`, each
+  cycle) are no obstacle while it stands on them - the robot is there, so they are free; a
+  chair of the map that has been moved, or (in the emulator, which lets the base pass through
+  map geometry) a base that was driven over a chair's legs and could then plan no way out.
+  The cells come back when the base has left them (and the lasers mark what is really there).
 - Inflation: cost 253 within the inscribed radius of an obstacle cell centre, then
   ``252 exp(-cost_scaling_factor (d - r_inscribed))`` up to ``inflation_radius_m`` (costmap_2d's
   InflationLayer formula), from an exact Euclidean distance transform.
@@ -141,6 +147,8 @@ class Costmap:
         self.marks = np.zeros(shape, dtype=bool)  # obstacle layer
         self.mark_time = np.zeros(shape, dtype=np.float64)
         self.observed = np.zeros(shape, dtype=bool)  # cleared by a ray at least once
+        self.cleared = np.zeros(shape, dtype=bool)  # under the robot's base: no obstacle
+        self._cleared_flat = np.zeros(0, dtype=np.int64)  # its cells (flat indices)
         #: distances [m] are exact up to this, inf beyond (see the module doc)
         self.distance_range_m = max(
             params.inflation_radius_m, self.inscribed_radius_m, DISTANCE_FIELD_MIN_RANGE_M
@@ -262,6 +270,8 @@ class Costmap:
         self.marks = moved(self.marks, False)
         self.mark_time = moved(self.mark_time, 0.0)
         self.observed = moved(self.observed, False)
+        self.cleared = moved(self.cleared, False)
+        self._cleared_flat = np.flatnonzero(self.cleared)  # flat indices of the new grid
         # a new cell has no obstacle within range (dist inf) and is unknown: cost = init
         self._cost = moved(self._cost, init)
         self._dist = moved(self._dist, np.inf)
@@ -421,6 +431,25 @@ class Costmap:
             old = old[self.static.flat[old] != LETHAL]
             self._lethal_box = _grow_box(self._lethal_box, old, self.width)
 
+    def set_footprint_cleared(self, cells_cr: np.ndarray) -> int:
+        """The cells (K, 2) (col, row) under the robot's base now (off-grid ones ignored):
+        they are no obstacle until the next call, and their marks are dropped (costmap_2d's
+        footprint clearing). Returns how many of them held an obstacle of the static layer or
+        a mark (0 when the base stands clear, as it should)."""
+        cr = np.asarray(cells_cr, dtype=np.int64).reshape(-1, 2)
+        cr = cr[self.in_bounds(cr)]
+        new = np.unique(cr[:, 1] * self.width + cr[:, 0])
+        old = self._cleared_flat
+        under = int(np.count_nonzero((self.static.flat[new] == LETHAL) | self.marks.flat[new]))
+        flips = np.setxor1d(old, new, assume_unique=True)
+        if flips.size:
+            self._lethal_box = _grow_box(self._lethal_box, flips, self.width)
+        self.cleared.flat[old] = False
+        self.cleared.flat[new] = True
+        self.marks.flat[new] = False
+        self._cleared_flat = new
+        return under
+
     def _note_observed(self, flat: np.ndarray) -> None:
         """Cells ``flat`` are observed now: those that were unknown change their cost."""
         new = flat[~self.observed.flat[flat] & (self.static.flat[flat] == UNKNOWN)]
@@ -444,7 +473,7 @@ class Costmap:
         self.version += 1
 
     def _update_all(self) -> None:
-        lethal = (self.static == LETHAL) | self.marks
+        lethal = ((self.static == LETHAL) | self.marks) & ~self.cleared
         self._lethal = lethal
         self._dist = self._distance(lethal)
         cost = inflate(
@@ -466,7 +495,7 @@ class Costmap:
         if self._lethal_box is not None:
             r0, r1, c0, c1 = self._lethal_box
             lb = np.s_[r0:r1, c0:c1]
-            self._lethal[lb] = (self.static[lb] == LETHAL) | self.marks[lb]
+            self._lethal[lb] = ((self.static[lb] == LETHAL) | self.marks[lb]) & ~self.cleared[lb]
             self._marks_at_update[lb] = self.marks[lb]  # every changed mark is inside lb
             # the transform sees every obstacle within the range of the window (2 m around)
             e0, e1 = max(r0 - 2 * m, 0), min(r1 + 2 * m, h)

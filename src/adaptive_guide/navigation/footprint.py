@@ -206,21 +206,35 @@ def path_headings(xy: np.ndarray, lookahead_m: float, spacing_m: float) -> np.nd
 
 
 def counted_collisions(
-    xy: np.ndarray, clear: np.ndarray, zone_m: float, tolerance_m: float
+    xy: np.ndarray,
+    clear: np.ndarray,
+    zone_m: float,
+    tolerance_m: float,
+    escape_max_m: float = 0.0,
 ) -> np.ndarray:
     """Indices (from 1 on) of the poses of a path or band starting at the robot (``xy`` (N, 2)
-    [m], ``clear`` (N,) their clearance [m], pose 0 the robot's) that are in collision. Within
-    ``zone_m`` [m] of the start a pose counts only if it is deeper in than the robot is now
-    (min(clear[0], 0) - ``tolerance_m``): a robot beside a wall, or within the padding of one,
-    cannot leave without passing that close, and counting those poses held it there for good."""
+    [m], ``clear`` (N,) their clearance [m], pose 0 the robot's) whose collision counts.
+
+    A pose near the start is excused if it is not deeper in than the robot is now
+    (clear >= min(clear[0], 0) - ``tolerance_m``): within ``zone_m`` [m] of the start always
+    (a robot beside a wall, or within the padding of one, cannot leave without passing that
+    close), and, when the robot itself is in collision, on the way out too: the poses before
+    the first clear one, up to ``escape_max_m`` [m] from the start (a base that ended up over
+    a chair's legs of the map must cross them to leave). Counting those poses held the robot
+    where it was for good."""
     xy = np.asarray(xy, dtype=float)
     clear = np.asarray(clear, dtype=float)
     if len(clear) < 2:
         return np.zeros(0, dtype=np.int64)
     idx = np.nonzero(clear[1:] < 0.0)[0] + 1
-    near = np.hypot(*(xy[idx] - xy[0]).T) <= zone_m
+    dist = np.hypot(*(xy[idx] - xy[0]).T)
+    excusable = dist <= zone_m
+    if clear[0] < 0.0:
+        ok = np.nonzero(clear[1:] >= 0.0)[0]
+        first_clear = ok[0] + 1 if ok.size else len(clear)
+        excusable |= (idx < first_clear) & (dist <= escape_max_m)
     deeper = clear[idx] < min(float(clear[0]), 0.0) - tolerance_m
-    return idx[~near | deeper]
+    return idx[~excusable | deeper]
 
 
 def blend_headings(

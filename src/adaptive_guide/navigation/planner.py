@@ -102,6 +102,11 @@ class NavigationParams:
     # a wall must pass near it to leave; repairs there make cells costly, not blocked [m]
     escape_zone_m: float = param(0.3, lo=0.0, hi=2.0)
     escape_tolerance_m: float = param(0.02, lo=0.0, hi=0.5)
+    # ... and, when the robot itself is in collision, on its way out up to this far [m]
+    escape_max_m: float = param(1.0, lo=0.0, hi=5.0)
+    # the cells under the bare base are no obstacle while it stands on them (costmap_2d's
+    # footprint_clearing_enabled, here for the map too: Costmap.set_footprint_cleared)
+    footprint_clearing: bool = True
     blocked_check_distance_m: float = param(4.0, lo=0.0, hi=100.0)
     max_repairs: int = param(4, lo=0, hi=50)
     repair_radius_m: float = param(0.10, lo=0.0, hi=2.0)
@@ -223,6 +228,7 @@ class NavigationPlanner:
         self.yielding_to: int | None = None  # the person the planner yields to (holding)
         self._last_path: np.ndarray | None = None  # the last valid path before it was blocked
         self._violated_since: float | None = None  # the band violates the people clearance
+        self._on_obstacles = False  # the base stood on obstacle cells in the last cycle
         # a moving person whose cells the band met, and since when [s]: held for while near
         # the band (_local_plan)
         self._cells_person: tuple[int, float] | None = None
@@ -494,7 +500,6 @@ class NavigationPlanner:
             sub = c[r0:r1, c0:c1]
             sub[sub == INSCRIBED] = MAX_NON_OBSTACLE
         tree = cm.obstacle_tree
-        zone_m = self.p.escape_zone_m + self.p.repair_radius_m
         # (off the grid: the first plan raises before any repair)
         goal_in = bool(cm.in_bounds(np.array([goal]))[0])
         goal_costs = [int(c[goal[1], goal[0]]) if goal_in else 0 for c in costs]
@@ -524,11 +529,15 @@ class NavigationPlanner:
             )
             # the first pose is the robot where it is; near it only a pose deeper in than the
             # robot counts (counted_collisions)
-            bad = counted_collisions(xy, clear, self.p.escape_zone_m, self.p.escape_tolerance_m)
+            bad = self._counted(xy, clear)
             if bad.size == 0:
                 return poses
             rep = cm.world_to_cell(xy[bad])
             rc = int(math.ceil(self.p.repair_radius_m / res))
+            zone_m = self.p.repair_radius_m + (
+                max(self.p.escape_zone_m, self.p.escape_max_m) if clear[0] < 0.0
+                else self.p.escape_zone_m
+            )  # fmt: skip
             for dc in range(-rc, rc + 1):
                 for dr in range(-rc, rc + 1):
                     cc = np.clip(rep[:, 0] + dc, 0, cm.width - 1)
@@ -544,6 +553,12 @@ class NavigationPlanner:
             for c, g0 in zip(costs, goal_costs, strict=True):
                 c[goal[1], goal[0]] = g0
         raise NoPathError("no path keeps the whole guided system (base, arm, person) clear")
+
+    def _counted(self, xy: np.ndarray, clear: np.ndarray) -> np.ndarray:
+        """The poses (from 1 on) of a path or band from the robot whose collision counts
+        (footprint.counted_collisions with the escape parameters)."""
+        p = self.p
+        return counted_collisions(xy, clear, p.escape_zone_m, p.escape_tolerance_m, p.escape_max_m)
 
     def _with_guided_person(self, cost: np.ndarray, robot: np.ndarray) -> np.ndarray | None:
         """A copy of ``cost`` (the global plan's) with the fresh guided person's disc not
@@ -640,9 +655,7 @@ class NavigationPlanner:
             check_tail=False,
         )
         xy = np.vstack([robot[None, :2], seg[1:, :2]])
-        return bool(
-            counted_collisions(xy, clear, self.p.escape_zone_m, self.p.escape_tolerance_m).size
-        )
+        return bool(self._counted(xy, clear).size)
 
     def _nearest(self, robot: np.ndarray) -> int:
         d = np.linalg.norm(self.path[:, :2] - robot[:2], axis=1)
@@ -658,6 +671,8 @@ class NavigationPlanner:
             self._update_history(robot)
         if self.costmap is not None:
             self._process_scans(now_s, robot)
+            if self.p.footprint_clearing and np.all(np.isfinite(robot)):
+                self._clear_footprint(robot)
         self._update_guard(now_s, robot, robot_vel)
         if self.goal is None or self.status != ACTIVE:
             return self._hold()
@@ -670,6 +685,31 @@ class NavigationPlanner:
             return self._hold()
         self.text = f"goal {self.goal_id} active"
         return self._local_plan(now_s, robot, robot_vel, new_plan)
+
+    def _clear_footprint(self, robot: np.ndarray) -> None:
+        """The cells under the bare base rectangle (no padding) are no obstacle while the base
+        stands on them (Costmap.set_footprint_cleared): Willow seed 11 goal 15, the base
+        driven over a chair's legs of the map in a turn, every band in collision, a 118 s
+        stall."""
+        cm = self.costmap
+        hl, hw = 0.5 * self.fp.p.base_length_m, 0.5 * self.fp.p.base_width_m
+        res = cm.resolution_m
+        c0 = cm.world_to_cell(robot[None, :2])[0]
+        k = int(math.ceil(math.hypot(hl, hw) / res)) + 1
+        dc, dr = np.meshgrid(np.arange(-k, k + 1), np.arange(-k, k + 1))
+        cells = np.column_stack([c0[0] + dc.ravel(), c0[1] + dr.ravel()])
+        d = cm.cell_to_world(cells) - robot[:2]
+        c, s = math.cos(robot[2]), math.sin(robot[2])
+        inside = (np.abs(c * d[:, 0] + s * d[:, 1]) <= hl) & (
+            np.abs(-s * d[:, 0] + c * d[:, 1]) <= hw
+        )
+        under = cm.set_footprint_cleared(cells[inside])
+        if under and not self._on_obstacles:
+            log.warning(
+                "the base stands on %d obstacle cells at (%.2f, %.2f): cleared under it", under,
+                robot[0], robot[1],
+            )  # fmt: skip
+        self._on_obstacles = under > 0
 
     def _update_guard(self, now_s: float, robot: np.ndarray, robot_vel: np.ndarray) -> None:
         """The TTC guard (ttc_guard.py, contract 5) on the current motion, every cycle (it is
@@ -820,9 +860,7 @@ class NavigationPlanner:
             band.poses, self.costmap.obstacle_tree, self.p.path_spacing_m, parts=True
         )
         band.info["min_base_clearance_m"] = float(base_c[1:].min()) if len(base_c) > 1 else 1.0
-        touching = counted_collisions(
-            band.poses[:, :2], base_c, self.p.escape_zone_m, self.p.escape_tolerance_m
-        )
+        touching = self._counted(band.poses[:, :2], base_c)
         in_collision = touching.size > 0
         if in_collision:
             self.teb.reset()
