@@ -438,3 +438,13 @@ def test_footprint_clearing_frees_the_cells_under_the_base_and_gives_them_back(s
     _assert_same(inc, ref)
     lethal_now = inc.cost == LETHAL
     assert (lethal_now[static]).all()  # every cell of the map is an obstacle again
+
+
+def test_footprint_clearing_over_free_cells_rewrites_nothing():
+    cm = _empty(size=6.0)
+    cm.update()
+    for k in range(5):  # the base driving over free floor
+        cells = np.column_stack([np.arange(20) + 10 * k, np.full(20, 40)])
+        assert cm.set_footprint_cleared(cells) == 0
+        cm.update()
+        assert cm.last_update_cells == 0

@@ -442,6 +442,9 @@ class Costmap:
         old = self._cleared_flat
         under = int(np.count_nonzero((self.static.flat[new] == LETHAL) | self.marks.flat[new]))
         flips = np.setxor1d(old, new, assume_unique=True)
+        # only a flip on an obstacle cell changes the grid (the base moving over free cells,
+        # every cycle, must not re-inflate its surroundings)
+        flips = flips[(self.static.flat[flips] == LETHAL) | self.marks.flat[flips]]
         if flips.size:
             self._lethal_box = _grow_box(self._lethal_box, flips, self.width)
         self.cleared.flat[old] = False
