@@ -161,33 +161,16 @@ def test_plans_from_every_place_and_heading_in_the_hall():
 
 
 def test_the_walk_from_beside_a_wall_reaches_the_goal_without_touching_it():
-    """Closed loop (the band's pose at the next cycle is the robot's): from 1 cm off the wall
-    the robot reaches a goal 4 m on; its bare base (the padding off) never touches a wall."""
+    """Closed loop: from 1 cm off the wall the robot reaches a goal 4 m on; its bare base
+    (the padding off) never touches a wall."""
     y = HALF_M - 0.05 - 0.615 / 2 - 0.01
-    robot, vel = np.array([2.0, y, 0.0]), np.zeros(3)
     p = _planner(planner_patience_s=3.0)
     p.set_goal(0.0, 6.0, 0.0, 0.0)
-    pad = p.fp.p.padding_m
-    worst = math.inf
-    status = ACTIVE
-    for k in range(400):
-        r = p.step(k * CYCLE_S, robot, vel)
-        status = r.status
-        if status != ACTIVE:
-            break
-        if len(r.targets) > 1:
-            new = np.array(
-                [np.interp(CYCLE_S, r.target_times_s, r.targets[:, i]) for i in range(3)]
-            )
-        else:
-            new = robot.copy()
-        vel, robot = (new - robot) / CYCLE_S, new
-        _, base_c, _, _ = p.fp.clearance(
-            robot[None, :], p.costmap.obstacle_tree, p.p.path_spacing_m, parts=True
-        )
-        worst = min(worst, float(base_c[0]) + pad)
-    assert status == SUCCEEDED, p.text
-    assert worst > -0.005  # the bare base: a cell centre's half-cell round-off at most
+    status, texts, path = _walk(p, np.array([2.0, y, 0.0]))
+    assert status == SUCCEEDED, texts
+    _, base_c, _, _ = p.fp.clearance(path, p.costmap.obstacle_tree, p.p.path_spacing_m, parts=True)
+    # the bare base: a cell centre's half-cell round-off at most
+    assert base_c.min() + p.fp.p.padding_m > -0.005
 
 
 @pytest.mark.parametrize("yaw0", [0.0, 0.6])
