@@ -12,7 +12,8 @@ tf_cache_s: 10.0                 # the node's tf buffer length
 scan_topics: [/scan_front, /scan_rear]
 controller_frequency_hz: 10.0    # local planner (TEB) and status rate
 planner_frequency_hz: 1.0        # global replanning rate (0: only on a new goal / blocked path)
-planner_patience_s: 3.0          # no valid path for this long: ABORTED
+planner_patience_s: 3.0          # no valid path for this long: ABORTED, but first, once per
+clear_marks_recovery: true       # goal, the laser marks cleared and another patience (move_base)
 costmap_publish_frequency_hz: 1.0
 xy_goal_tolerance_m: 0.2
 yaw_goal_tolerance_rad: 3.141592653589793   # pi: the goal's yaw is not required

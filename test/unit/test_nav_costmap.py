@@ -448,3 +448,24 @@ def test_footprint_clearing_over_free_cells_rewrites_nothing():
         assert cm.set_footprint_cleared(cells) == 0
         cm.update()
         assert cm.last_update_cells == 0
+
+
+def test_clear_marks_drops_every_mark_and_equals_a_full_reinflation():
+    rng = np.random.default_rng(7)
+    m = _random_world(rng)
+    p = CostmapParams(obstacle_persistence_s=0.0)
+    inc = Costmap.from_map(p, 0.34, m)
+    ref = Costmap.from_map(p, 0.34, m)
+    for k in range(10):
+        sensor, ends, hit = _random_scan(rng, m.width * m.resolution_m)
+        for cm in (inc, ref):
+            cm.update_scan(tuple(sensor), ends, hit, 0.1 * k)
+    inc.update()
+    n = int(inc.marks.sum())
+    assert n > 20
+    assert inc.clear_marks() == n and ref.clear_marks() == n
+    inc.update()
+    ref.update(full=True)
+    _assert_same(inc, ref)
+    assert not inc.marks.any()
+    np.testing.assert_array_equal(inc.cost == LETHAL, inc.static == LETHAL)  # the map alone

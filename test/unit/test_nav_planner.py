@@ -14,7 +14,7 @@ import math
 import numpy as np
 import pytest
 
-from adaptive_guide.navigation.costmap import LETHAL
+from adaptive_guide.navigation.costmap import LETHAL, CostmapParams
 from adaptive_guide.navigation.map_io import corridor_two_turns_map, map_from_geometry
 from adaptive_guide.navigation.people import PeopleTracker
 from adaptive_guide.navigation.planner import (
@@ -98,8 +98,41 @@ def test_replans_around_a_new_obstacle_and_aborts_when_the_corridor_is_blocked()
     assert r.status == ACTIVE and "replanning" in r.text and len(r.targets) == 0
     r = p.step(0.8, robot, np.zeros(3))
     assert r.status == ACTIVE
+    # after the patience the recovery clears the marks once; the wall, still there, is seen
+    # again by the next scans, and after another patience the goal is aborted
     r = p.step(1.3, robot, np.zeros(3))
+    assert r.status == ACTIVE and "recovery" in r.text and len(r.targets) == 0
+    for t in (1.4, 1.9, 2.25):
+        _wall_scan(p, t, (0.3, 0.0), 2.0, -1.2, 1.2)
+        r = p.step(t, robot, np.zeros(3))
+        assert r.status == ACTIVE and len(r.targets) == 0, (t, r.text)
+    _wall_scan(p, 2.4, (0.3, 0.0), 2.0, -1.2, 1.2)
+    r = p.step(2.4, robot, np.zeros(3))
     assert r.status == ABORTED and "no path" in r.text
+
+
+def test_stale_marks_that_close_the_way_are_cleared_once_before_an_abort():
+    """A wall marked once across the corridor and never seen again (no ray passes there any
+    more: marks without expiry): without the recovery the goal is aborted after the
+    patience; with it the marks are cleared, a path is found, and the goal stays ACTIVE."""
+    for recovery in (False, True):
+        p = _planner(
+            planner_frequency_hz=0.0, planner_patience_s=1.0, clear_marks_recovery=recovery,
+            costmap=CostmapParams(obstacle_persistence_s=0.0),
+        )  # fmt: skip
+        robot = np.zeros(3)
+        assert p.set_goal(0.0, 6.0, 0.0, 0.0)[0] == ACTIVE
+        _wall_scan(p, 0.0, (0.3, 0.0), 2.0, -1.2, 1.2)
+        r = p.step(0.1, robot, np.zeros(3))
+        assert r.status == ACTIVE and len(r.targets) == 0
+        r = p.step(1.2, robot, np.zeros(3))
+        if not recovery:
+            assert r.status == ABORTED and "no path" in r.text
+            continue
+        assert r.status == ACTIVE and "recovery" in r.text
+        r = p.step(1.3, robot, np.zeros(3))
+        assert r.status == ACTIVE and r.global_plan is not None and len(r.targets) >= 3
+        assert r.global_plan[:, 0].max() > 5.5  # through where the marks were
 
 
 def test_the_guided_person_behind_the_handle_is_not_an_obstacle():

@@ -431,6 +431,16 @@ class Costmap:
             old = old[self.static.flat[old] != LETHAL]
             self._lethal_box = _grow_box(self._lethal_box, old, self.width)
 
+    def clear_marks(self) -> int:
+        """Drop every mark of the obstacle layer (move_base's clear-costmap recovery; the next
+        scans mark again what is really there). Returns how many marks were dropped."""
+        marked = np.flatnonzero(self.marks)
+        if marked.size:
+            self.marks.flat[marked] = False
+            changed = marked[self.static.flat[marked] != LETHAL]
+            self._lethal_box = _grow_box(self._lethal_box, changed, self.width)
+        return int(marked.size)
+
     def set_footprint_cleared(self, cells_cr: np.ndarray) -> int:
         """The cells (K, 2) (col, row) under the robot's base now (off-grid ones ignored):
         they are no obstacle until the next call, and their marks are dropped (costmap_2d's

@@ -3,7 +3,8 @@
 State machine (actionlib_msgs/GoalStatus codes): no goal -> ACTIVE on a valid goal; ACTIVE ->
 SUCCEEDED within the goal tolerance, -> ABORTED (with the reason as text) when the goal is
 unusable (bad numbers, unknown frame, off the map, inside an obstacle) or no path is found for
-``planner_patience_s`` (a blocked corridor). A new goal pre-empts the current one.
+``planner_patience_s`` (a blocked corridor) twice: after the first, once per goal, the laser
+marks are cleared (move_base's clear-costmap recovery). A new goal pre-empts the current one.
 
 Each control cycle (:meth:`NavigationPlanner.step`):
 1. the scans received since the last cycle clear (ray tracing) and mark the obstacle layer;
@@ -87,6 +88,11 @@ class NavigationParams:
     controller_frequency_hz: float = param(10.0, lo=0.5, hi=100.0)
     planner_frequency_hz: float = param(1.0, lo=0.0, hi=50.0)  # 0: only on goal / blocked
     planner_patience_s: float = param(3.0, lo=0.0, hi=120.0)  # replan this long, then abort
+    # ... but first, once per goal, clear the laser marks and replan for another patience
+    # (move_base's clear-costmap recovery): marks that no ray clears any more (behind the
+    # person, in the base's blind spots) closed a clear corridor 1.7 m before a goal (Willow
+    # seed 11 goal 15, aborted); the next scans mark again what is really there
+    clear_marks_recovery: bool = True
     costmap_publish_frequency_hz: float = param(1.0, lo=0.0, hi=50.0)
     xy_goal_tolerance_m: float = param(0.20, lo=0.01, hi=5.0)
     yaw_goal_tolerance_rad: float = param(math.pi, lo=0.0, hi=math.pi)  # pi: ignore yaw
@@ -229,6 +235,7 @@ class NavigationPlanner:
         self._last_path: np.ndarray | None = None  # the last valid path before it was blocked
         self._violated_since: float | None = None  # the band violates the people clearance
         self._on_obstacles = False  # the base stood on obstacle cells in the last cycle
+        self._recovered = False  # the clear-marks recovery was done for this goal
         # a moving person whose cells the band met, and since when [s]: held for while near
         # the band (_local_plan)
         self._cells_person: tuple[int, float] | None = None
@@ -303,6 +310,7 @@ class NavigationPlanner:
         self._violated_since = None
         self._cells_person = None
         self._last_path = None
+        self._recovered = False
         if frame_error:
             return self._abort(f"goal rejected: {frame_error}")
         if not all(math.isfinite(v) for v in (x, y, yaw)):
@@ -785,6 +793,10 @@ class NavigationPlanner:
                 self.last_valid_plan_s = now_s
                 self.text = f"hold: waiting for person {blocker} (in the way)"
                 return None, True
+            if now_s - self.last_valid_plan_s >= self.p.planner_patience_s and self._recover():
+                self.last_valid_plan_s = now_s
+                self.text = f"recovery: laser marks cleared, replanning ({e.reason})"
+                return None, True
             if now_s - self.last_valid_plan_s >= self.p.planner_patience_s:
                 self._abort(
                     f"no path to the goal for {self.p.planner_patience_s:.1f} s: {e.reason}"
@@ -798,6 +810,19 @@ class NavigationPlanner:
         self.last_plan_s = now_s
         self._last_path = None
         return self.path, False
+
+    def _recover(self) -> bool:
+        """The recovery before an abort, once per goal: the laser marks cleared. False when it
+        is off or was done for this goal (then: abort)."""
+        if not self.p.clear_marks_recovery or self._recovered:
+            return False
+        self._recovered = True
+        n = self.costmap.clear_marks()
+        log.warning(
+            "goal %d: no path for %.1f s: %d laser marks cleared, replanning (recovery)",
+            self.goal_id, self.p.planner_patience_s, n,
+        )  # fmt: skip
+        return True
 
     def _person_in_the_way(self, now_s: float, robot: np.ndarray) -> int | None:
         """The static person (marked in the costmap) standing on the last valid path (or the
