@@ -210,3 +210,19 @@ def test_a_base_standing_over_a_chairs_legs_drives_off_them(yaw0):
     assert n[0] >= 2
     off = n.index(0)
     assert off * CYCLE_S < 10.0 and max(n[off:]) == 0
+
+
+def test_the_final_heading_is_not_the_grid_paths_last_diagonal_step():
+    """A grid path along a corridor whose last cells step diagonally (as A* ends on a goal cell
+    off its row): the heading at the end is the chord of the last 0.6 m (half the angle off
+    the corridor, or less), not of the last 0.3 m (Willow seed 11 goal 15: -2.4 rad in a
+    corridor along pi, the base turned so touched its wall at the goal, then "goal
+    unreachable")."""
+    from adaptive_guide.navigation.footprint import path_headings, resample_path
+
+    cells = [(0.05 * i, 0.0) for i in range(40)] + [(1.95 + 0.05 * j, -0.05 * j) for j in (1, 2)]
+    xy = resample_path(np.array(cells), 0.05)
+    yaw = path_headings(xy, 0.3, 0.05)
+    half = math.atan2(xy[-1, 1] - xy[-7, 1], xy[-1, 0] - xy[-7, 0])  # the old end chord
+    assert abs(half) > 0.2
+    assert abs(yaw[-1]) <= 0.5 * abs(half) and np.all(np.abs(yaw[:30]) < 1e-9)

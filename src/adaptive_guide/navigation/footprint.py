@@ -193,14 +193,20 @@ class GuidedFootprint:
 
 def path_headings(xy: np.ndarray, lookahead_m: float, spacing_m: float) -> np.ndarray:
     """Heading [rad] along a path: the direction of the chord over +-lookahead_m (a smooth
-    tangent for a grid path; the last pose keeps the final direction)."""
+    tangent for a grid path). Near the ends the chord keeps its full length (the first or the
+    last 2 lookahead_m): a half chord at the end took a grid path's last diagonal step for the
+    final heading, 0.7 rad off a corridor, and the base turned so touched its wall at the goal
+    (Willow seed 11 goal 15)."""
     n = len(xy)
     if n < 2:
         return np.zeros(n)
     k = max(1, int(round(lookahead_m / spacing_m)))
     i = np.arange(n)
-    a = xy[np.clip(i - k, 0, n - 1)]
-    b = xy[np.clip(i + k, 0, n - 1)]
+    if n - 1 >= 2 * k:
+        c = np.clip(i, k, n - 1 - k)
+        a, b = xy[c - k], xy[c + k]
+    else:  # shorter than one chord: the whole path's
+        a, b = xy[np.zeros(n, dtype=int)], xy[np.full(n, n - 1)]
     d = b - a
     return np.arctan2(d[:, 1], d[:, 0])
 

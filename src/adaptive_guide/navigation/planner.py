@@ -508,6 +508,7 @@ class NavigationPlanner:
             sub = c[r0:r1, c0:c1]
             sub[sub == INSCRIBED] = MAX_NON_OBSTACLE
         tree = cm.obstacle_tree
+        goal_zone_m = self.p.escape_zone_m + self.p.repair_radius_m
         # (off the grid: the first plan raises before any repair)
         goal_in = bool(cm.in_bounds(np.array([goal]))[0])
         goal_costs = [int(c[goal[1], goal[0]]) if goal_in else 0 for c in costs]
@@ -552,7 +553,11 @@ class NavigationPlanner:
                     rw = np.clip(rep[:, 1] + dr, 0, cm.height - 1)
                     # within the escape zone costly, not blocked: blocked cells there sealed
                     # the start (every plan, and every later goal, "unreachable")
-                    near = np.hypot(cc - start[0], rw - start[1]) * res <= zone_m
+                    # ... nor near the goal: blocked cells round it sealed it ("goal
+                    # unreachable") when the pose at the goal touched a wall
+                    near = (np.hypot(cc - start[0], rw - start[1]) * res <= zone_m) | (
+                        np.hypot(cc - goal[0], rw - goal[1]) * res <= goal_zone_m
+                    )
                     level = np.where(near, MAX_NON_OBSTACLE, INSCRIBED).astype(np.uint8)
                     for c in costs:
                         c[rw, cc] = np.maximum(c[rw, cc], level)
