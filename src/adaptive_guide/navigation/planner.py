@@ -90,8 +90,9 @@ class NavigationParams:
     planner_patience_s: float = param(3.0, lo=0.0, hi=120.0)  # replan this long, then abort
     # ... but first, once per goal, clear the laser marks and replan for another patience
     # (move_base's clear-costmap recovery): marks that no ray clears any more (behind the
-    # person, in the base's blind spots) closed a clear corridor 1.7 m before a goal (Willow
-    # seed 11 goal 15, aborted); the next scans mark again what is really there
+    # person, in the base's blind spots) can close a way for good; the next scans mark again
+    # what is really there. (Made for Willow seed 11 goal 15, aborted in a clear corridor;
+    # the cause there proved to be the repair at the goal's pose, fixed in _plan_global.)
     clear_marks_recovery: bool = True
     costmap_publish_frequency_hz: float = param(1.0, lo=0.0, hi=50.0)
     xy_goal_tolerance_m: float = param(0.20, lo=0.01, hi=5.0)
