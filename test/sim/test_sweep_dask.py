@@ -134,7 +134,6 @@ def test_sweep_on_two_workers_one_killed_equals_in_process(cluster, tmp_path):
         os.kill(victim.pid, signal.SIGKILL)  # mid-sweep: it dies with its running trial
         victim.wait(timeout=10)
         killed_at = time.time()
-        n_at_kill = len(first)
 
         # meanwhile (one core is free now): the same trials, in this process
         trials = plan_sweep(load_sweep(spec_file), load_base_config())
@@ -149,6 +148,9 @@ def test_sweep_on_two_workers_one_killed_equals_in_process(cluster, tmp_path):
     assert "6 ran, 0 already stored, 0 failed" in out
     rows = _rows(store)
     assert sorted(r["key"] for r in rows) == sorted(ref)  # each trial once, none lost
+    # counted by the same clock as "after": a trial stored between reading ``first`` and the
+    # kill was in neither count (a CI run: 4 == 6 - 1)
+    n_at_kill = sum(r["stored_unix_s"] <= killed_at for r in rows)
     assert n_at_kill < 6
     after = [r for r in rows if r["stored_unix_s"] > killed_at]
     survivor = f":{workers['wb'].pid}"

@@ -509,7 +509,6 @@ class NavigationPlanner:
             sub = c[r0:r1, c0:c1]
             sub[sub == INSCRIBED] = MAX_NON_OBSTACLE
         tree = cm.obstacle_tree
-        goal_zone_m = self.p.escape_zone_m + self.p.repair_radius_m
         # (off the grid: the first plan raises before any repair)
         goal_in = bool(cm.in_bounds(np.array([goal]))[0])
         goal_costs = [int(c[goal[1], goal[0]]) if goal_in else 0 for c in costs]
@@ -542,31 +541,40 @@ class NavigationPlanner:
             bad = self._counted(xy, clear)
             if bad.size == 0:
                 return poses
-            rep = cm.world_to_cell(xy[bad])
-            rc = int(math.ceil(self.p.repair_radius_m / res))
-            zone_m = self.p.repair_radius_m + (
-                max(self.p.escape_zone_m, self.p.escape_max_m) if clear[0] < 0.0
-                else self.p.escape_zone_m
-            )  # fmt: skip
-            for dc in range(-rc, rc + 1):
-                for dr in range(-rc, rc + 1):
-                    cc = np.clip(rep[:, 0] + dc, 0, cm.width - 1)
-                    rw = np.clip(rep[:, 1] + dr, 0, cm.height - 1)
-                    # within the escape zone costly, not blocked: blocked cells there sealed
-                    # the start (every plan, and every later goal, "unreachable")
-                    # ... nor near the goal: blocked cells round it sealed it ("goal
-                    # unreachable") when the pose at the goal touched a wall
-                    near = (np.hypot(cc - start[0], rw - start[1]) * res <= zone_m) | (
-                        np.hypot(cc - goal[0], rw - goal[1]) * res <= goal_zone_m
-                    )
-                    level = np.where(near, MAX_NON_OBSTACLE, INSCRIBED).astype(np.uint8)
-                    for c in costs:
-                        c[rw, cc] = np.maximum(c[rw, cc], level)
+            self._repair(costs, cm.world_to_cell(xy[bad]), start, goal, bool(clear[0] < 0.0))
             # nor the goal cell: the path must end there (a repair around poses near the goal
             # blocked it: "goal is inside an obstacle" for a goal that was not)
             for c, g0 in zip(costs, goal_costs, strict=True):
                 c[goal[1], goal[0]] = g0
         raise NoPathError("no path keeps the whole guided system (base, arm, person) clear")
+
+    def _repair(
+        self, costs: list[np.ndarray], rep: np.ndarray, start: tuple, goal: tuple, stuck: bool
+    ) -> None:
+        """Raise the cost of the cells within repair_radius_m of the colliding poses' cells
+        ``rep`` (K, 2) in every plan grid of ``costs``: blocked (INSCRIBED), but only costly
+        (MAX_NON_OBSTACLE) within the escape zone of the start (``stuck``: the robot is in
+        collision itself, then up to escape_max_m) and of the goal."""
+        cm, p = self.costmap, self.p
+        res = cm.resolution_m
+        rc = int(math.ceil(p.repair_radius_m / res))
+        zone_m = p.repair_radius_m + (
+            max(p.escape_zone_m, p.escape_max_m) if stuck else p.escape_zone_m
+        )
+        goal_zone_m = p.escape_zone_m + p.repair_radius_m
+        for dc in range(-rc, rc + 1):
+            for dr in range(-rc, rc + 1):
+                cc = np.clip(rep[:, 0] + dc, 0, cm.width - 1)
+                rw = np.clip(rep[:, 1] + dr, 0, cm.height - 1)
+                # blocked cells in the escape zone sealed the start (every plan, and every later
+                # goal, "unreachable"); round the goal they sealed it when the pose at the goal
+                # touched a wall
+                near = (np.hypot(cc - start[0], rw - start[1]) * res <= zone_m) | (
+                    np.hypot(cc - goal[0], rw - goal[1]) * res <= goal_zone_m
+                )
+                level = np.where(near, MAX_NON_OBSTACLE, INSCRIBED).astype(np.uint8)
+                for c in costs:
+                    c[rw, cc] = np.maximum(c[rw, cc], level)
 
     def _counted(self, xy: np.ndarray, clear: np.ndarray) -> np.ndarray:
         """The poses (from 1 on) of a path or band from the robot whose collision counts
